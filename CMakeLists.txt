@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(mcnr LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_compile_options(-Wall -Wextra)
+
+# Debian 12 packages only (tools/setup.sh installs them).
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO config names /usr/include/opencv4 even when OpenCV is not installed;
+# mcnr does not use OpenCV, so drop the path rather than install OpenCV.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_subdirectory(denoise)
+add_subdirectory(renderer)
+add_subdirectory(tools)
+
+enable_testing()
+add_subdirectory(tests)

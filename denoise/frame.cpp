@@ -1,0 +1,27 @@
+#include "frame.h"
+
+namespace mcnr {
+
+glm::mat4 FrameTransforms::viewport() const {
+    // x_pix = (x_ndc + 1) * W / 2, y_pix = (1 - y_ndc) * H / 2 (row 0 at the top).
+    glm::mat4 m(1.0f);
+    m[0][0] = 0.5f * float(width);
+    m[3][0] = 0.5f * float(width);
+    m[1][1] = -0.5f * float(height);
+    m[3][1] = 0.5f * float(height);
+    return m;
+}
+
+Frame::Frame(int index_, int width_, int height_) : index(index_), width(width_), height(height_) {
+    const size_t n = pixelCount();
+    beauty.assign(n, glm::vec3(0.0f));
+    for (Image3& f : fields) f.assign(n, glm::vec3(0.0f));
+    id.assign(n, kBackgroundId);
+    z.assign(n, 0.0f);
+    normal.assign(n, glm::vec3(0.0f));
+    occluders.assign(n, IdSet{});
+    mirrored.assign(n, IdSet{});
+    lightMask.assign(n, 0u);
+}
+
+}  // namespace mcnr

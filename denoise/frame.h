@@ -1,0 +1,91 @@
+// The frame the renderer fills and the denoiser consumes: separated illumination fields,
+// transformation numbers, depth and the per-frame transforms (ALGORITHM.md §1-3).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace mcnr {
+
+// The illumination fields of eq. 2, in the order they are stored.
+enum class Field : int { Albedo = 0, Emission, Shadow, Reflection, Spot };
+inline constexpr int kFieldCount = 5;
+inline constexpr std::array<const char*, kFieldCount> kFieldNames = {"albedo", "emission", "shadow",
+                                                                     "reflection", "spot"};
+
+// Transformation number 0 is the background (no object).
+inline constexpr uint32_t kBackgroundId = 0;
+
+// A small set of object ids per pixel: which objects blocked its shadow rays, or were seen in
+// its mirror reflection. When more than kCapacity distinct ids arrive the set is marked
+// overflowed; the denoiser then treats the pixel as not predictable.
+struct IdSet {
+    static constexpr int kCapacity = 4;
+    static constexpr uint32_t kOverflow = 0xffffffffu;
+    std::array<uint32_t, kCapacity> ids{};  // 0 = empty slot
+
+    void insert(uint32_t id) {
+        if (id == kBackgroundId) return;
+        for (uint32_t& slot : ids) {
+            if (slot == id) return;
+            if (slot == kBackgroundId) {
+                slot = id;
+                return;
+            }
+        }
+        ids.back() = kOverflow;
+    }
+    void merge(const IdSet& other) {
+        for (uint32_t id : other.ids) insert(id);
+    }
+    bool overflowed() const { return ids.back() == kOverflow; }
+    bool empty() const { return ids.front() == kBackgroundId; }
+    bool operator==(const IdSet&) const = default;
+};
+
+// Everything eq. 3 needs for one frame: model -> world per object id, world -> camera,
+// camera -> clip (OpenGL convention), and the viewport that maps NDC to pixels (x right,
+// y down, pixel centres at half-integers). Lights are kept for the predictability tests.
+struct FrameTransforms {
+    int width = 0, height = 0;
+    glm::mat4 view{1.0f};
+    glm::mat4 projection{1.0f};
+    std::vector<glm::mat4> model;  // indexed by object id; model[0] (background) is identity
+    std::vector<glm::mat4> light;  // light i's local -> world
+
+    // NDC -> pixel coordinates.
+    glm::mat4 viewport() const;
+    // Model space of object `id` -> (x_pixel, y_pixel, z_ndc, w) before the perspective divide.
+    glm::mat4 objectToScreen(uint32_t id) const { return viewport() * projection * view * model[id]; }
+};
+
+using Image3 = std::vector<glm::vec3>;
+
+struct Frame {
+    int index = 0;  // frame number in the sequence
+    int width = 0, height = 0;
+
+    Image3 beauty;
+    std::array<Image3, kFieldCount> fields;
+    std::vector<uint32_t> id;  // object seen through the pixel centre
+    std::vector<float> z;      // camera-space depth at the pixel centre; +inf for the background
+    Image3 normal;             // world-space shading normal at the pixel centre
+    std::vector<IdSet> occluders;  // objects that blocked any of the pixel's shadow rays
+    std::vector<IdSet> mirrored;   // objects seen along the pixel's mirror reflection path
+    std::vector<uint32_t> lightMask;  // bit k: light k lit the surface (lights >= 32 share bit 31)
+
+    FrameTransforms transforms;
+
+    Frame() = default;
+    Frame(int index, int width, int height);
+
+    size_t pixelCount() const { return size_t(width) * size_t(height); }
+    Image3& field(Field f) { return fields[int(f)]; }
+    const Image3& field(Field f) const { return fields[int(f)]; }
+};
+
+}  // namespace mcnr

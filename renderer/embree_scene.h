@@ -1,0 +1,88 @@
+// Embree 3 behind small RAII handles: one Embree scene per object (its own geometry in model
+// space), instanced into a top-level scene whose instance transforms are set per frame.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <embree3/rtcore.h>
+#include <glm/glm.hpp>
+
+#include "renderer/scene.h"
+
+namespace mcnr {
+
+class EmbreeDevice {
+public:
+    EmbreeDevice();
+    ~EmbreeDevice();
+    EmbreeDevice(const EmbreeDevice&) = delete;
+    EmbreeDevice& operator=(const EmbreeDevice&) = delete;
+    RTCDevice get() const { return device_; }
+
+private:
+    RTCDevice device_;
+};
+
+class EmbreeSceneHandle {
+public:
+    explicit EmbreeSceneHandle(RTCDevice device) : scene_(rtcNewScene(device)) {}
+    ~EmbreeSceneHandle() {
+        if (scene_) rtcReleaseScene(scene_);
+    }
+    EmbreeSceneHandle(EmbreeSceneHandle&& o) noexcept : scene_(o.scene_) { o.scene_ = nullptr; }
+    EmbreeSceneHandle(const EmbreeSceneHandle&) = delete;
+    EmbreeSceneHandle& operator=(const EmbreeSceneHandle&) = delete;
+    RTCScene get() const { return scene_; }
+
+private:
+    RTCScene scene_;
+};
+
+struct Ray {
+    glm::vec3 origin;
+    glm::vec3 direction;  // unit
+    float tnear = 0.0f;
+    float tfar = 1e30f;
+};
+
+struct Hit {
+    uint32_t objectId = 0;  // 0: nothing hit
+    float t = 0.0f;
+    glm::vec3 normal{0.0f};  // unit world-space geometric normal (not flipped)
+};
+
+// Per-thread counters of the rays cast, and optionally the rays themselves (for the
+// benchmark's ray-cast floor).
+struct RayStats {
+    uint64_t intersectRays = 0;
+    uint64_t occlusionRays = 0;
+    std::vector<Ray>* recordIntersect = nullptr;
+    std::vector<Ray>* recordOcclusion = nullptr;
+};
+
+class EmbreeScene {
+public:
+    EmbreeScene(const EmbreeDevice& device, const Scene& scene);
+
+    // Sets every instance transform for `time` and commits the top-level scene.
+    void setTime(float time);
+
+    const glm::mat4& model(uint32_t objectId) const { return model_[objectId]; }
+    const glm::mat4& worldToObject(uint32_t objectId) const { return worldToObject_[objectId]; }
+
+    Hit intersect(const Ray& ray, RayStats& stats) const;
+    // The id of an object blocking the segment, or 0 when it is clear.
+    uint32_t occluder(const Ray& ray, RayStats& stats) const;
+
+    RTCScene topLevel() const { return top_.get(); }
+
+private:
+    const Scene& scene_;
+    std::vector<EmbreeSceneHandle> objectScenes_;
+    EmbreeSceneHandle top_;
+    std::vector<RTCGeometry> instances_;  // owned by top_
+    std::vector<glm::mat4> model_, worldToObject_;  // indexed by object id
+};
+
+}  // namespace mcnr

@@ -1,0 +1,249 @@
+#include "integrator.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <tbb/parallel_for.h>
+
+#include "renderer/lights.h"
+#include "renderer/microfacet.h"
+#include "renderer/sampler.h"
+#include "renderer/wood.h"
+
+namespace mcnr {
+
+struct Renderer::FieldSample {
+    glm::vec3 albedo{0.0f}, emission{0.0f}, shadow{0.0f}, reflection{0.0f}, spot{0.0f};
+    glm::vec3 beauty(const glm::vec3& ambient) const {
+        return albedo * (ambient + shadow) + emission + reflection + spot;
+    }
+};
+
+// What stays fixed while a frame renders.
+struct Renderer::Context {
+    int frame;
+    CameraFrame camera;
+    std::vector<WorldSphereLight> lights;
+};
+
+Renderer::Renderer(Scene scene)
+    : scene_(std::move(scene)),
+      device_(std::make_unique<EmbreeDevice>()),
+      embree_(std::make_unique<EmbreeScene>(*device_, scene_)) {}
+
+Renderer::~Renderer() = default;
+
+CameraFrame Renderer::camera(int frame) const {
+    return makeCameraFrame(scene_.camera, scene_.settings.width, scene_.settings.height,
+                           scene_.timeOfFrame(frame));
+}
+
+FrameTransforms Renderer::transforms(int frame) const {
+    const float time = scene_.timeOfFrame(frame);
+    const CameraFrame cam = camera(frame);
+    FrameTransforms t;
+    t.width = cam.width;
+    t.height = cam.height;
+    t.view = cam.view;
+    t.projection = cam.projection;
+    t.model.push_back(glm::mat4(1.0f));
+    for (const Object& o : scene_.objects) t.model.push_back(o.modelAt(time));
+    for (const SphereLight& l : scene_.lights) t.light.push_back(l.animation.matrixAt(time));
+    return t;
+}
+
+namespace {
+// Offsets secondary rays off the surface they leave, scaled to the magnitude of the point.
+glm::vec3 offsetOrigin(const glm::vec3& p, const glm::vec3& n) {
+    const float scale = 1e-4f * std::max(1.0f, std::max(std::fabs(p.x), std::max(std::fabs(p.y), std::fabs(p.z))));
+    return p + n * scale;
+}
+}  // namespace
+
+Renderer::FieldSample Renderer::trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth,
+                                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
+                                      RayStats& stats) const {
+    const Hit hit = embree_->intersect(ray, stats);
+    if (hit.objectId == kBackgroundId) {
+        FieldSample f;
+        f.emission = scene_.settings.background;
+        return f;
+    }
+    return shade(ctx, ray, hit, sampler, depth, occluders, mirrored, lightMask, stats);
+}
+
+Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler,
+                                      int depth, IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
+                                      RayStats& stats) const {
+    const Object& object = scene_.objects[hit.objectId - 1];
+    const Material& m = object.material;
+    const glm::vec3 p = ray.origin + hit.t * ray.direction;
+    const glm::vec3 v = -ray.direction;
+    const glm::vec3 n = glm::dot(hit.normal, v) < 0.0f ? -hit.normal : hit.normal;
+    const glm::vec3 origin = offsetOrigin(p, n);
+
+    FieldSample f;
+    f.albedo = reflectanceAt(m, embree_->worldToObject(hit.objectId), p);
+    f.emission = m.emission;
+
+    const int samples = scene_.settings.lightSamples;
+    const bool hasSpot = m.specularColor != glm::vec3(0.0f);
+    for (size_t k = 0; k < ctx.lights.size(); ++k) {
+        const WorldSphereLight& light = ctx.lights[k];
+        glm::vec3 shadow(0.0f), spot(0.0f);
+        for (int s = 0; s < samples; ++s) {
+            // Stratified over the cap's polar angle: still unbiased, less noise.
+            glm::vec2 u = sampler.get2D();
+            u.x = (float(s) + u.x) / float(samples);
+            LightSample ls;
+            if (!sampleSphereLight(light, p, u, ls)) continue;
+            const float cosine = glm::dot(n, ls.direction);
+            if (cosine <= 0.0f) continue;
+            if (lightMask) *lightMask |= 1u << std::min<size_t>(k, 31);
+            Ray shadowRay{origin, ls.direction, 0.0f, ls.distance * (1.0f - 1e-4f)};
+            const uint32_t blocker = embree_->occluder(shadowRay, stats);
+            if (blocker != kBackgroundId) {
+                if (occluders) occluders->insert(blocker);
+                else mirrored.insert(blocker);
+                continue;
+            }
+            shadow += glm::vec3(cosine * ls.solidAngle);
+            if (hasSpot) spot += glm::vec3(cookTorrance(n, ls.direction, v, m.roughness, m.ior) * cosine * ls.solidAngle);
+        }
+        // E / pi: albedo * shadow is then the Lambertian radiance.
+        f.shadow += light.radiance * shadow * float(1.0 / (M_PI * samples));
+        f.spot += light.radiance * m.specularColor * spot / float(samples);
+    }
+
+    if (m.mirror > 0.0f && depth < scene_.settings.maxMirrorDepth) {
+        const glm::vec3 r = glm::reflect(ray.direction, n);
+        const Ray reflected{origin, glm::normalize(r), 0.0f, 1e30f};
+        const Hit seen = embree_->intersect(reflected, stats);
+        if (seen.objectId == kBackgroundId) {
+            f.reflection = m.mirror * scene_.settings.background;
+        } else {
+            mirrored.insert(seen.objectId);
+            // Shadows seen in the mirror are part of the reflection, not of this pixel's shadow.
+            const FieldSample seenFields =
+                shade(ctx, reflected, seen, sampler, depth + 1, nullptr, mirrored, nullptr, stats);
+            f.reflection = m.mirror * seenFields.beauty(scene_.settings.ambient);
+        }
+    }
+    return f;
+}
+
+void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, uint64_t& nans) const {
+    const RenderSettings& rs = scene_.settings;
+    const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
+    const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
+    const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
+    const int spp = rs.samplesPerPixel;
+
+    for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x) {
+            const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+
+            // The geometry ray through the pixel centre: transformation number, depth, normal.
+            const Ray centre = ctx.camera.generateRay(float(x) + 0.5f, float(y) + 0.5f);
+            const Hit hit = embree_->intersect(centre, stats);
+            out.id[pixel] = hit.objectId;
+            if (hit.objectId != kBackgroundId) {
+                const glm::vec3 p = centre.origin + hit.t * centre.direction;
+                out.z[pixel] = ctx.camera.depth(p);
+                out.normal[pixel] = glm::dot(hit.normal, centre.direction) > 0.0f ? -hit.normal : hit.normal;
+            } else {
+                out.z[pixel] = std::numeric_limits<float>::infinity();
+            }
+
+            FieldSample sum;
+            glm::vec3 beautySum(0.0f);
+            IdSet occluders, mirrored;
+            uint32_t lightMask = 0;
+            for (int s = 0; s < spp; ++s) {
+                Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, uint32_t(s));
+                const glm::vec2 jitter = sampler.get2D();
+                const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
+                const FieldSample f = trace(ctx, ray, sampler, 0, &occluders, mirrored, &lightMask, stats);
+                const glm::vec3 b = f.beauty(rs.ambient);
+                const bool finite = std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z);
+                if (!finite) {
+                    if (nans++ == 0)
+                        std::fprintf(stderr, "mcnr: non-finite sample at pixel (%d, %d), sample %d of frame %d; dropped\n",
+                                     x, y, s, ctx.frame);
+                    continue;
+                }
+                sum.albedo += f.albedo;
+                sum.emission += f.emission;
+                sum.shadow += f.shadow;
+                sum.reflection += f.reflection;
+                sum.spot += f.spot;
+                beautySum += b;
+            }
+            const float inv = 1.0f / float(spp);
+            out.beauty[pixel] = beautySum * inv;
+            out.field(Field::Albedo)[pixel] = sum.albedo * inv;
+            out.field(Field::Emission)[pixel] = sum.emission * inv;
+            out.field(Field::Shadow)[pixel] = sum.shadow * inv;
+            out.field(Field::Reflection)[pixel] = sum.reflection * inv;
+            out.field(Field::Spot)[pixel] = sum.spot * inv;
+            out.occluders[pixel] = occluders;
+            out.mirrored[pixel] = mirrored;
+            out.lightMask[pixel] = lightMask;
+        }
+    }
+}
+
+Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& progress, RayRecording* recording) {
+    const auto start = std::chrono::steady_clock::now();
+    const RenderSettings& rs = scene_.settings;
+    const float time = scene_.timeOfFrame(frame);
+    embree_->setTime(time);
+
+    Context ctx{frame, camera(frame), {}};
+    for (const SphereLight& l : scene_.lights) ctx.lights.push_back(placeLight(l, time));
+
+    Frame out(frame, rs.width, rs.height);
+    out.transforms = transforms(frame);
+
+    const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
+    const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
+    const int tileCount = tilesX * tilesY;
+    if (recording) {
+        recording->intersect.assign(size_t(tileCount), {});
+        recording->occlusion.assign(size_t(tileCount), {});
+    }
+    std::atomic<uint64_t> intersectRays{0}, occlusionRays{0}, nanSamples{0};
+    std::atomic<int> tilesDone{0};
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tileCount, 1),
+        [&](const tbb::blocked_range<int>& range) {
+            for (int tile = range.begin(); tile != range.end(); ++tile) {
+                RayStats rayStats;
+                if (recording) {
+                    rayStats.recordIntersect = &recording->intersect[size_t(tile)];
+                    rayStats.recordOcclusion = &recording->occlusion[size_t(tile)];
+                }
+                uint64_t nans = 0;
+                renderTile(ctx, tile, out, rayStats, nans);
+                intersectRays += rayStats.intersectRays;
+                occlusionRays += rayStats.occlusionRays;
+                nanSamples += nans;
+                const int done = ++tilesDone;
+                if (progress) progress(done, tileCount);
+            }
+        },
+        tbb::simple_partitioner());
+
+    if (stats) {
+        stats->intersectRays = intersectRays;
+        stats->occlusionRays = occlusionRays;
+        stats->nanSamples = nanSamples;
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    return out;
+}
+
+}  // namespace mcnr

@@ -1,0 +1,70 @@
+// The integrator: fills a Frame with the separated illumination fields (ALGORITHM.md §1),
+// the transformation numbers, depth and normals, and what the denoiser needs to decide
+// rbm-predictability (occluders, objects seen in mirrors, lights that lit the surface).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "denoise/frame.h"
+#include "renderer/camera.h"
+#include "renderer/embree_scene.h"
+#include "renderer/sampler.h"
+#include "renderer/scene.h"
+
+namespace mcnr {
+
+struct FrameStats {
+    uint64_t intersectRays = 0;
+    uint64_t occlusionRays = 0;
+    uint64_t nanSamples = 0;
+    double seconds = 0.0;
+    uint64_t rays() const { return intersectRays + occlusionRays; }
+};
+
+// Every ray a frame cast, for replaying them through Embree without shading.
+struct RayRecording {
+    std::vector<std::vector<Ray>> intersect;  // one list per tile
+    std::vector<std::vector<Ray>> occlusion;
+};
+
+// Called after each tile with (tiles done, tiles in the frame), from any thread.
+using TileProgress = std::function<void(int, int)>;
+
+class Renderer {
+public:
+    static constexpr int kTileSize = 16;
+
+    explicit Renderer(Scene scene);
+    ~Renderer();
+
+    const Scene& scene() const { return scene_; }
+
+    Frame renderFrame(int frame, FrameStats* stats = nullptr, const TileProgress& progress = {},
+                      RayRecording* recording = nullptr);
+
+    // The matrices eq. 3 needs for a frame (no rendering).
+    FrameTransforms transforms(int frame) const;
+    CameraFrame camera(int frame) const;
+
+    // The Embree scene as set for the last frame rendered (for the ray-cast benchmark).
+    const EmbreeScene& embree() const { return *embree_; }
+
+    struct FieldSample;
+    struct Context;
+
+private:
+    FieldSample shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler, int depth,
+                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
+    FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth, IdSet* occluders,
+                      IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
+    void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, uint64_t& nans) const;
+
+    Scene scene_;
+    std::unique_ptr<EmbreeDevice> device_;
+    std::unique_ptr<EmbreeScene> embree_;
+};
+
+}  // namespace mcnr

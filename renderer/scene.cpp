@@ -1,0 +1,20 @@
+#include "scene.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace mcnr {
+
+glm::mat4 Camera::cameraToWorld(float time) const {
+    const glm::mat4 lookAtFrame = glm::inverse(glm::lookAt(position, lookAt, up));
+    RigidTransform motion = animation.at(time);
+    motion.scale = 1.0f;  // a camera moves rigidly; scaling it would only rescale depth
+    return motion.matrix() * lookAtFrame;
+}
+
+WorldSphereLight placeLight(const SphereLight& light, float time) {
+    const RigidTransform t = light.animation.at(time);
+    return {glm::vec3(t.matrix() * glm::vec4(light.center, 1.0f)), light.radius * t.scale,
+            light.radiance()};
+}
+
+}  // namespace mcnr

@@ -1,0 +1,22 @@
+// Procedural wood (after Peachey and Perlin): concentric rings around an axis, displaced by
+// Perlin turbulence, with fine grain. Evaluated in object space so it moves with its object.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include "renderer/scene.h"
+
+namespace mcnr {
+
+// Ken Perlin's improved gradient noise, in [-1, 1] roughly.
+float perlinNoise(const glm::vec3& p);
+// Sum of |noise| over octaves: turbulence in [0, ~1].
+float turbulence(const glm::vec3& p, int octaves);
+
+// Colour of the wood at an object-space point.
+glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint);
+
+// Reflectance (rho) of a material at a world point on an object with the given model matrix.
+glm::vec3 reflectanceAt(const Material& m, const glm::mat4& worldToObject, const glm::vec3& worldPoint);
+
+}  // namespace mcnr

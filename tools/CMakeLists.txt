@@ -1,0 +1,14 @@
+# What the executables share: file formats, options, progress.
+add_library(mcnr_tools frame_io.cpp progress.cpp render_options.cpp render_command.cpp)
+target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(mcnr_tools PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(mcnr_tools PUBLIC mcnr_renderer OpenImageIO::OpenImageIO CLI11::CLI11
+                                        nlohmann_json::nlohmann_json)
+
+add_executable(mcnr main.cpp)
+target_link_libraries(mcnr PRIVATE mcnr_tools)
+
+# Renderer throughput against Embree's ray-cast floor (Google Benchmark).
+add_executable(mcnr_bench bench_render.cpp)
+target_link_libraries(mcnr_bench PRIVATE mcnr_tools benchmark::benchmark)
+target_compile_definitions(mcnr_bench PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

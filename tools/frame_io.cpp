@@ -1,0 +1,255 @@
+#include "frame_io.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+namespace mcnr {
+namespace {
+
+constexpr int kIdChannels = IdSet::kCapacity;
+const char* kAxes[3] = {"X", "Y", "Z"};
+const char* kRgb[3] = {"R", "G", "B"};
+
+// Channel layout: how many there are and which hold uint32.
+constexpr int kFloatRgbChannels = 3 * (1 + kFieldCount);  // beauty + fields
+constexpr int kIdChannel = kFloatRgbChannels;
+constexpr int kZChannel = kIdChannel + 1;
+constexpr int kNChannel = kZChannel + 1;
+constexpr int kOccluderChannel = kNChannel + 3;
+constexpr int kMirroredChannel = kOccluderChannel + kIdChannels;
+constexpr int kLightsChannel = kMirroredChannel + kIdChannels;
+constexpr int kChannelCount = kLightsChannel + 1;
+
+bool isUintChannel(int c) { return c == kIdChannel || c >= kOccluderChannel; }
+
+uint32_t floatBits(float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    return u;
+}
+
+}  // namespace
+
+std::vector<std::string> frameChannelNames() {
+    std::vector<std::string> names = {"R", "G", "B"};
+    for (const char* field : kFieldNames)
+        for (const char* c : kRgb) names.push_back(std::string(field) + "." + c);
+    names.push_back("id");
+    names.push_back("Z");
+    for (const char* a : kAxes) names.push_back(std::string("N.") + a);
+    for (int i = 0; i < kIdChannels; ++i) names.push_back("occluders." + std::to_string(i));
+    for (int i = 0; i < kIdChannels; ++i) names.push_back("mirrored." + std::to_string(i));
+    names.push_back("lights");
+    return names;
+}
+
+void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+    const std::filesystem::path p(path);
+    // Keep the extension last: OpenImageIO picks the format from it.
+    const std::filesystem::path tmp = p.parent_path() / (p.stem().string() + ".tmp" + p.extension().string());
+    try {
+        write(tmp.string());
+        std::filesystem::rename(tmp, p);
+    } catch (...) {
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw;
+    }
+}
+
+void writeFrameExr(const std::string& path, const Frame& f) {
+    const size_t n = f.pixelCount();
+    std::vector<uint32_t> data(n * kChannelCount);
+    for (size_t i = 0; i < n; ++i) {
+        uint32_t* px = &data[i * kChannelCount];
+        for (int c = 0; c < 3; ++c) px[c] = floatBits(f.beauty[i][c]);
+        for (int k = 0; k < kFieldCount; ++k)
+            for (int c = 0; c < 3; ++c) px[3 + 3 * k + c] = floatBits(f.fields[k][i][c]);
+        px[kIdChannel] = f.id[i];
+        px[kZChannel] = floatBits(f.z[i]);
+        for (int c = 0; c < 3; ++c) px[kNChannel + c] = floatBits(f.normal[i][c]);
+        for (int k = 0; k < kIdChannels; ++k) {
+            px[kOccluderChannel + k] = f.occluders[i].ids[k];
+            px[kMirroredChannel + k] = f.mirrored[i].ids[k];
+        }
+        px[kLightsChannel] = f.lightMask[i];
+    }
+    OIIO::ImageSpec spec(f.width, f.height, kChannelCount, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = frameChannelNames();
+    spec.channelformats.assign(kChannelCount, OIIO::TypeDesc::FLOAT);
+    for (int c = 0; c < kChannelCount; ++c)
+        if (isUintChannel(c)) spec.channelformats[size_t(c)] = OIIO::TypeDesc::UINT32;
+    spec.attribute("compression", "zip");
+    spec.attribute("mcnr:frame", f.index);
+
+    writeAtomically(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
+        // TypeUnknown: the buffer is in each channel's own format (all 4 bytes wide here).
+        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeUnknown, data.data()) || !out->close())
+            throw std::runtime_error(path + ": " + out->geterror());
+    });
+}
+
+Frame readFrameExr(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw std::runtime_error(path + ": cannot read: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    const std::vector<std::string> names = frameChannelNames();
+    std::vector<int> fileChannel(names.size());
+    for (size_t c = 0; c < names.size(); ++c) {
+        fileChannel[c] = spec.channelindex(names[c]);
+        if (fileChannel[c] < 0) throw std::runtime_error(path + ": missing channel " + names[c]);
+    }
+    const int nch = spec.nchannels;
+    std::vector<float> floats(size_t(spec.width) * spec.height * nch);
+    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, floats.data()))
+        throw std::runtime_error(path + ": " + in->geterror());
+    // Integer channels are read again in their own type so ids above 2^24 survive.
+    std::vector<uint32_t> uints(floats.size());
+    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT32, uints.data()))
+        throw std::runtime_error(path + ": " + in->geterror());
+
+    Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
+    for (int c = 0; c < kChannelCount; ++c) {
+        if (isUintChannel(c) && spec.channelformat(fileChannel[size_t(c)]) != OIIO::TypeDesc::UINT32)
+            throw std::runtime_error(path + ": channel " + names[size_t(c)] + " is not uint32");
+    }
+    for (size_t i = 0; i < f.pixelCount(); ++i) {
+        auto fl = [&](int c) { return floats[i * nch + size_t(fileChannel[size_t(c)])]; };
+        auto ui = [&](int c) { return uints[i * nch + size_t(fileChannel[size_t(c)])]; };
+        for (int c = 0; c < 3; ++c) f.beauty[i][c] = fl(c);
+        for (int k = 0; k < kFieldCount; ++k)
+            for (int c = 0; c < 3; ++c) f.fields[k][i][c] = fl(3 + 3 * k + c);
+        f.id[i] = ui(kIdChannel);
+        f.z[i] = fl(kZChannel);
+        for (int c = 0; c < 3; ++c) f.normal[i][c] = fl(kNChannel + c);
+        for (int k = 0; k < kIdChannels; ++k) {
+            f.occluders[i].ids[k] = ui(kOccluderChannel + k);
+            f.mirrored[i].ids[k] = ui(kMirroredChannel + k);
+        }
+        f.lightMask[i] = ui(kLightsChannel);
+    }
+    return f;
+}
+
+void writeBeautyPng(const std::string& path, const Frame& f) {
+    const size_t n = f.pixelCount();
+    std::vector<uint8_t> rgb(n * 3);
+    for (size_t i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) {
+            // Clamp, then the sRGB transfer curve.
+            float v = std::isfinite(f.beauty[i][c]) ? std::clamp(f.beauty[i][c], 0.0f, 1.0f) : 0.0f;
+            v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+            rgb[i * 3 + size_t(c)] = uint8_t(std::lround(v * 255.0f));
+        }
+    }
+    OIIO::ImageSpec spec(f.width, f.height, 3, OIIO::TypeDesc::UINT8);
+    writeAtomically(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) throw std::runtime_error(path + ": cannot create a PNG writer: " + OIIO::geterror());
+        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) || !out->close())
+            throw std::runtime_error(path + ": " + out->geterror());
+    });
+}
+
+std::string framePath(const std::string& dir, int frame, const char* extension) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d.%s", frame, extension);
+    return (std::filesystem::path(dir) / name).string();
+}
+
+namespace {
+using nlohmann::json;
+
+json matrixJson(const glm::mat4& m) {
+    json a = json::array();
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) a.push_back(m[c][r]);
+    return a;
+}
+glm::mat4 matrixFrom(const json& a, const std::string& where) {
+    if (!a.is_array() || a.size() != 16) throw std::runtime_error(where + ": expected 16 numbers (column-major)");
+    glm::mat4 m;
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) m[c][r] = a[size_t(c * 4 + r)].get<float>();
+    return m;
+}
+}  // namespace
+
+void writeSequence(const std::string& path, const Sequence& s) {
+    json j;
+    j["scene"] = s.scene;
+    j["width"] = s.width;
+    j["height"] = s.height;
+    j["fps"] = s.framesPerSecond;
+    j["matrix_layout"] = "column-major 4x4; view: world->camera, projection: camera->clip (OpenGL), "
+                         "viewport: NDC->pixels (y down), model: model->world";
+    json objects = json::array();
+    for (size_t i = 0; i < s.objectNames.size(); ++i) objects.push_back({{"id", i + 1}, {"name", s.objectNames[i]}});
+    j["objects"] = objects;
+    j["lights"] = s.lightNames;
+    json frames = json::array();
+    for (size_t f = 0; f < s.frames.size(); ++f) {
+        const FrameTransforms& t = s.frames[f];
+        json fr;
+        fr["frame"] = f;
+        fr["time"] = float(f) / s.framesPerSecond;
+        fr["view"] = matrixJson(t.view);
+        fr["projection"] = matrixJson(t.projection);
+        fr["viewport"] = matrixJson(t.viewport());
+        json models = json::object();
+        for (size_t id = 1; id < t.model.size(); ++id) models[std::to_string(id)] = matrixJson(t.model[id]);
+        fr["models"] = models;
+        json lights = json::array();
+        for (const glm::mat4& m : t.light) lights.push_back(matrixJson(m));
+        fr["lights"] = lights;
+        frames.push_back(fr);
+    }
+    j["frames"] = frames;
+    writeAtomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp);
+        out << j.dump(1) << "\n";
+        if (!out) throw std::runtime_error(path + ": cannot write");
+    });
+}
+
+Sequence readSequence(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot open");
+    json j;
+    try {
+        j = json::parse(in);
+        Sequence s;
+        s.scene = j.at("scene").get<std::string>();
+        s.width = j.at("width").get<int>();
+        s.height = j.at("height").get<int>();
+        s.framesPerSecond = j.at("fps").get<float>();
+        for (const json& o : j.at("objects")) s.objectNames.push_back(o.at("name").get<std::string>());
+        s.lightNames = j.at("lights").get<std::vector<std::string>>();
+        for (const json& fr : j.at("frames")) {
+            const std::string where = path + ": /frames/" + std::to_string(s.frames.size());
+            FrameTransforms t;
+            t.width = s.width;
+            t.height = s.height;
+            t.view = matrixFrom(fr.at("view"), where + "/view");
+            t.projection = matrixFrom(fr.at("projection"), where + "/projection");
+            t.model.assign(s.objectNames.size() + 1, glm::mat4(1.0f));
+            for (size_t id = 1; id <= s.objectNames.size(); ++id)
+                t.model[id] = matrixFrom(fr.at("models").at(std::to_string(id)), where + "/models/" + std::to_string(id));
+            for (const json& l : fr.at("lights")) t.light.push_back(matrixFrom(l, where + "/lights"));
+            s.frames.push_back(std::move(t));
+        }
+        return s;
+    } catch (const nlohmann::json::exception& e) {
+        throw std::runtime_error(path + ": " + e.what());
+    }
+}
+
+}  // namespace mcnr

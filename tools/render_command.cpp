@@ -1,0 +1,79 @@
+#include "render_command.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <tbb/global_control.h>
+
+#include "renderer/integrator.h"
+#include "tools/frame_io.h"
+#include "tools/progress.h"
+#include "tools/render_options.h"
+
+namespace mcnr {
+namespace {
+
+struct RenderCommand {
+    RenderOptions options;
+    std::string outDir;
+};
+
+Sequence sequenceOf(const Renderer& renderer) {
+    const Scene& scene = renderer.scene();
+    Sequence s;
+    s.scene = scene.path;
+    s.width = scene.settings.width;
+    s.height = scene.settings.height;
+    s.framesPerSecond = scene.settings.framesPerSecond;
+    for (const Object& o : scene.objects) s.objectNames.push_back(o.name);
+    for (const SphereLight& l : scene.lights) s.lightNames.push_back(l.name);
+    for (int f = 0; f < scene.settings.frameCount; ++f) s.frames.push_back(renderer.transforms(f));
+    return s;
+}
+
+int run(const RenderCommand& cmd) {
+    FrameRange range;
+    Scene scene = loadSceneWithOverrides(cmd.options, range);  // throws before anything is written
+    std::unique_ptr<tbb::global_control> threads;
+    if (cmd.options.threads > 0)
+        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                        size_t(cmd.options.threads));
+    std::filesystem::create_directories(cmd.outDir);
+
+    Renderer renderer(std::move(scene));
+    writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(), sequenceOf(renderer));
+
+    ProgressBar bar("render", range.count(), cmd.options.quiet);
+    uint64_t rays = 0;
+    double seconds = 0.0;
+    for (int f = range.first; f <= range.last; ++f) {
+        const int done = f - range.first;
+        FrameStats stats;
+        const Frame frame = renderer.renderFrame(f, &stats, [&](int tiles, int total) {
+            bar.frameProgress(done, double(tiles) / total);
+        });
+        bar.addRays(stats.rays());
+        rays += stats.rays();
+        seconds += stats.seconds;
+        writeFrameExr(framePath(cmd.outDir, f, "exr"), frame);
+        writeBeautyPng(framePath(cmd.outDir, f, "png"), frame);
+    }
+    bar.done();
+    if (!cmd.options.quiet)
+        std::fprintf(stderr, "rendered %d frames in %.2f s: %.3g rays, %.2f Mrays/s\n", range.count(), seconds,
+                     double(rays), seconds > 0 ? double(rays) / seconds * 1e-6 : 0.0);
+    return 0;
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, int& exitCode) {
+    auto cmd = std::make_shared<RenderCommand>();
+    CLI::App* sub = app.add_subcommand("render", "Render a scene's frames with their illumination fields");
+    cmd->options.addTo(*sub);
+    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
+    sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
+}
+
+}  // namespace mcnr

@@ -1,0 +1,56 @@
+#include "render_options.h"
+
+#include <filesystem>
+#include <regex>
+
+#include "renderer/scene_json.h"
+
+namespace mcnr {
+
+void RenderOptions::addTo(CLI::App& app) {
+    app.add_option("scene", scenePath, "Scene file (JSON); default scenes/paper-wood.json");
+    app.add_option("--frames", frames, "Frames to render: A-B or A (default: all)");
+    app.add_option("--spp", spp, "Camera samples per pixel (overrides the scene)");
+    app.add_option("--light-samples", lightSamples, "Shadow rays per light per camera sample");
+    app.add_option("--seed", seed, "Random seed (overrides the scene)");
+    app.add_option("--threads", threads, "Worker threads (default: all cores)");
+    app.add_flag("--quiet", quiet, "No progress bar");
+}
+
+std::string defaultScenePath() {
+    const std::filesystem::path local = "scenes/paper-wood.json";
+    if (std::filesystem::exists(local)) return local.string();
+    return (std::filesystem::path(MCNR_SOURCE_DIR) / local).string();
+}
+
+Scene loadSceneWithOverrides(const RenderOptions& o, FrameRange& range) {
+    Scene scene = loadScene(o.scenePath.empty() ? defaultScenePath() : o.scenePath);
+    RenderSettings& s = scene.settings;
+    if (o.spp) {
+        if (*o.spp <= 0) throw InputError("--spp: expected a positive integer, found " + std::to_string(*o.spp));
+        s.samplesPerPixel = *o.spp;
+    }
+    if (o.lightSamples) {
+        if (*o.lightSamples <= 0)
+            throw InputError("--light-samples: expected a positive integer, found " + std::to_string(*o.lightSamples));
+        s.lightSamples = *o.lightSamples;
+    }
+    if (o.seed) s.seed = *o.seed;
+    if (o.threads < 0) throw InputError("--threads: expected a positive integer, found " + std::to_string(o.threads));
+
+    range = {0, s.frameCount - 1};
+    if (!o.frames.empty()) {
+        std::smatch m;
+        static const std::regex pattern(R"(^(\d+)(?:-(\d+))?$)");
+        if (!std::regex_match(o.frames, m, pattern))
+            throw InputError("--frames: expected A-B or A (frame numbers), found \"" + o.frames + "\"");
+        range.first = std::stoi(m[1]);
+        range.last = m[2].matched ? std::stoi(m[2]) : range.first;
+        if (range.first > range.last || range.last >= s.frameCount)
+            throw InputError("--frames: expected a range within 0-" + std::to_string(s.frameCount - 1) + " of " +
+                             scene.path + ", found " + o.frames);
+    }
+    return scene;
+}
+
+}  // namespace mcnr

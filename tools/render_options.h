@@ -1,0 +1,44 @@
+// The options every rendering subcommand shares: the scene, the frame range and the
+// overrides of the scene's sampling settings.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "renderer/scene.h"
+
+namespace mcnr {
+
+// Bad input on the command line or in a file: one line, exit status 2.
+class InputError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+struct FrameRange {
+    int first = 0, last = -1;  // inclusive
+    int count() const { return last - first + 1; }
+};
+
+struct RenderOptions {
+    std::string scenePath;  // empty: the default scene (paper-wood)
+    std::string frames;     // "A-B" or "A"; empty: all
+    std::optional<int> spp, lightSamples;
+    std::optional<uint64_t> seed;
+    int threads = 0;  // 0: all cores
+    bool quiet = false;
+
+    void addTo(CLI::App& app);
+};
+
+// scenes/paper-wood.json, found next to the working directory or the source tree.
+std::string defaultScenePath();
+
+// Loads the scene, applies the overrides and checks the frame range; throws InputError or
+// SceneError before anything is written.
+Scene loadSceneWithOverrides(const RenderOptions& options, FrameRange& range);
+
+}  // namespace mcnr
