@@ -14,6 +14,14 @@ float fresnelDielectric(float cosThetaI, float ior) {
     return 0.5f * (rs * rs + rp * rp);
 }
 
+float ggxDistribution(float nh, float roughness) {
+    if (nh <= 0.0f) return 0.0f;
+    const float alpha = roughness * roughness;
+    const float a2 = alpha * alpha;
+    const float denom = nh * nh * (a2 - 1.0f) + 1.0f;
+    return a2 / (float(M_PI) * denom * denom);
+}
+
 float cookTorrance(const glm::vec3& n, const glm::vec3& l, const glm::vec3& v, float roughness, float ior) {
     const float nl = glm::dot(n, l), nv = glm::dot(n, v);
     if (nl <= 0.0f || nv <= 0.0f) return 0.0f;
@@ -21,8 +29,7 @@ float cookTorrance(const glm::vec3& n, const glm::vec3& l, const glm::vec3& v, f
     const float nh = glm::max(glm::dot(n, h), 0.0f);
     const float alpha = roughness * roughness;
     const float a2 = alpha * alpha;
-    const float denom = nh * nh * (a2 - 1.0f) + 1.0f;
-    const float D = a2 / (float(M_PI) * denom * denom);
+    const float D = ggxDistribution(nh, roughness);
     auto lambda = [a2](float c) { return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c * c) / (c * c)) - 1.0f); };
     const float G = 1.0f / (1.0f + lambda(nl) + lambda(nv));
     const float F = fresnelDielectric(glm::dot(v, h), ior);

@@ -9,6 +9,9 @@ namespace mcnr {
 // Unpolarised Fresnel reflectance of a dielectric for the cosine of the incident angle.
 float fresnelDielectric(float cosThetaI, float ior);
 
+// GGX normal distribution for cos(theta_h) and alpha = roughness^2.
+float ggxDistribution(float cosThetaH, float roughness);
+
 // BRDF value (without the specular colour) for unit n, l (to light), v (to eye).
 float cookTorrance(const glm::vec3& n, const glm::vec3& l, const glm::vec3& v, float roughness, float ior);
 

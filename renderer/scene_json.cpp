@@ -311,6 +311,8 @@ Scene parseScene(const std::string& text, const std::string& file) {
         const size_t p = what.find("syntax error");
         throw SceneError(file + ":" + std::to_string(line) + ":" + std::to_string(col) +
                          ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
+    } catch (const json::exception& e) {  // e.g. a number too large for a double
+        throw SceneError(file + ": malformed JSON: " + e.what());
     }
 
     Scene scene;

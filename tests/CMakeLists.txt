@@ -1,1 +1,21 @@
+include(Catch)
 
+add_executable(mcnr_tests
+    main.cpp
+    test_animation.cpp
+    test_camera.cpp
+    test_composition.cpp
+    test_determinism.cpp
+    test_exr.cpp
+    test_microfacet.cpp
+    test_sampler.cpp
+    test_scene_json.cpp
+    test_sphere_light.cpp
+    test_wood.cpp)
+target_link_libraries(mcnr_tests PRIVATE mcnr_tools Catch2::Catch2)
+target_compile_definitions(mcnr_tests PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+catch_discover_tests(mcnr_tests)
+
+# The executable's handling of bad input: one line, exit status 2, nothing written.
+add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:mcnr>
+                                    ${CMAKE_SOURCE_DIR})

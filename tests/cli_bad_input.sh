@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Bad input to `mcnr render`: exit status 2, exactly one line on stderr that names the problem,
+# and no output folder left behind.
+set -u
+mcnr=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+
+expect_bad() {  # expect_bad NAME PATTERN ARGS...
+    local name=$1 pattern=$2
+    shift 2
+    local out="$tmp/out_$name"
+    "$mcnr" render "$@" -o "$out" --quiet 2>"$tmp/err" >/dev/null
+    local status=$?
+    local lines
+    lines=$(wc -l <"$tmp/err")
+    if [[ $status -ne 2 ]]; then echo "FAIL $name: exit status $status, expected 2"; fail=1; fi
+    if [[ $lines -ne 1 ]]; then echo "FAIL $name: $lines lines on stderr, expected 1"; cat "$tmp/err"; fail=1; fi
+    if ! grep -q -- "$pattern" "$tmp/err"; then echo "FAIL $name: stderr lacks '$pattern':"; cat "$tmp/err"; fail=1; fi
+    if [[ -e $out ]]; then echo "FAIL $name: $out was written"; fail=1; fi
+    [[ $fail -eq 0 ]] && echo "ok $name: $(cat "$tmp/err")"
+}
+
+printf '{"settings": {"width": 4,}' >"$tmp/malformed.json"
+printf '{"settings": {"width": 4, "colour": 1}}' >"$tmp/unknown.json"
+printf '{"settings": {"width": [4]}}' >"$tmp/type.json"
+printf '{"objects": [{"type": "sphere", "radius": -2}]}' >"$tmp/radius.json"
+printf '{"settings": {"width": 0}}' >"$tmp/size.json"
+
+expect_bad missing "nothing.json: cannot open" "$tmp/nothing.json"
+expect_bad malformed "malformed.json:1:" "$tmp/malformed.json"
+expect_bad unknown "/settings/colour: unknown key" "$tmp/unknown.json"
+expect_bad type "/settings/width: expected a positive integer" "$tmp/type.json"
+expect_bad radius "/objects/0/radius: expected a positive number" "$tmp/radius.json"
+expect_bad size "/settings/width: expected a positive integer, found a number 0" "$tmp/size.json"
+expect_bad frames "expected a range within 0-29" "$src/scenes/paper-gray.json" --frames 25-40
+expect_bad option "--spp" "$src/scenes/paper-gray.json" --spp zero
+
+# And a good run writes what it should.
+"$mcnr" render "$src/scenes/paper-gray.json" --frames 2-2 --spp 1 -o "$tmp/good" --quiet || { echo "FAIL good run"; fail=1; }
+for f in frame_0002.exr frame_0002.png sequence.json; do
+    [[ -f $tmp/good/$f ]] || { echo "FAIL good run: no $f"; fail=1; }
+done
+ls "$tmp/good" | grep -q tmp && { echo "FAIL good run: temporary files left"; fail=1; }
+exit $fail

@@ -1,0 +1,104 @@
+#include <catch2/catch.hpp>
+
+#include "test_helpers.h"
+#include "tools/render_options.h"
+
+using namespace mcnr;
+using Catch::Contains;
+
+TEST_CASE("the paper scenes load with the paper's set-up", "[scene]") {
+    for (const char* name : {"scenes/paper-wood.json", "scenes/paper-gray.json"}) {
+        const Scene s = loadScene(test::sourcePath(name));
+        CHECK(s.settings.width == 320);
+        CHECK(s.settings.height == 243);
+        CHECK(s.settings.frameCount == 30);
+        CHECK(s.settings.samplesPerPixel == 1);
+        CHECK(s.settings.lightSamples == 2);
+        CHECK(s.lights.size() == 11);
+        CHECK_FALSE(s.camera.animation.isStatic());
+        int mirrors = 0, glossy = 0, moving = 0;
+        bool wood = false;
+        for (const Object& o : s.objects) {
+            mirrors += o.material.mirror > 0.5f;
+            glossy += o.material.specularColor != glm::vec3(0.0f);
+            moving += !o.animation.isStatic();
+            wood |= o.material.hasWood;
+        }
+        CHECK(mirrors >= 1);
+        CHECK(glossy >= 2);
+        CHECK(moving >= 1);
+        CHECK(wood == (std::string(name).find("wood") != std::string::npos));
+        bool mesh = false;
+        for (const Object& o : s.objects) mesh |= std::holds_alternative<MeshShape>(o.shape);
+        CHECK(mesh);
+    }
+}
+
+TEST_CASE("bad scenes give one line naming the file and the JSON path and what was expected", "[scene]") {
+    SECTION("malformed JSON gives line and column") {
+        CHECK_THROWS_WITH(test::sceneFromJson("{\n  \"settings\": {\"width\": 3,,}\n}"),
+                          Contains("test.json:2:") && Contains("malformed JSON"));
+    }
+    SECTION("unknown key") {
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"widht": 3}})"),
+                          Contains("test.json: /settings/widht: unknown key") && Contains("width"));
+    }
+    SECTION("wrong type") {
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"width": "wide"}})"),
+                          Contains("/settings/width: expected a positive integer, found a string \"wide\""));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"camera": {"position": [1, 2]}})"),
+                          Contains("/camera/position: expected an array of 3 numbers"));
+    }
+    SECTION("negative radius") {
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "sphere", "radius": -1}]})"),
+                          Contains("/objects/0/radius: expected a positive number, found a number -1"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"lights": [{}, {"radius": -0.5}]})"),
+                          Contains("/lights/1/radius: expected a positive number"));
+    }
+    SECTION("zero image size") {
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"height": 0}})"),
+                          Contains("/settings/height: expected a positive integer, found a number 0"));
+    }
+    SECTION("other checks") {
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "cone"}]})"),
+                          Contains("/objects/0/type: expected one of"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "box", "radius": 1}]})"),
+                          Contains("/objects/0/radius: only a sphere has a radius"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "sphere", "material": "chrome"}]})"),
+                          Contains("/objects/0/material: expected the name of a material"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "sphere", "animation": [{"time": 0}, {"time": 0}]}]})"),
+                          Contains("/objects/0/animation/1/time"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "mesh", "file": "nope.obj"}]})"),
+                          Contains("nope.obj: cannot open") && Contains("/objects/0/file"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"fps": 1e999}})"), Contains("malformed JSON"));
+    }
+    SECTION("missing file") {
+        CHECK_THROWS_WITH(loadScene("/no/such/scene.json"), Contains("/no/such/scene.json: cannot open"));
+    }
+}
+
+TEST_CASE("frame ranges outside the scene are rejected before rendering", "[scene]") {
+    RenderOptions o;
+    o.scenePath = test::sourcePath("scenes/paper-gray.json");
+    FrameRange range;
+    o.frames = "3-4";
+    loadSceneWithOverrides(o, range);
+    CHECK(range.first == 3);
+    CHECK(range.last == 4);
+    o.frames = "28-30";
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, range), Contains("--frames: expected a range within 0-29"));
+    o.frames = "5-2";
+    CHECK_THROWS_AS(loadSceneWithOverrides(o, range), InputError);
+    o.frames = "-1";
+    CHECK_THROWS_AS(loadSceneWithOverrides(o, range), InputError);
+    o.frames = "";
+    o.spp = 0;
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, range), Contains("--spp"));
+}
+
+TEST_CASE("obj files are read into triangles", "[scene]") {
+    const MeshShape m = loadObj(test::sourcePath("scenes/meshes/icosahedron.obj"));
+    CHECK(m.positions.size() == 12);
+    CHECK(m.triangles.size() == 20);
+    for (const glm::vec3& p : m.positions) CHECK(glm::length(p) == Approx(1.0f).epsilon(1e-5));
+}

@@ -1,0 +1,76 @@
+#include <random>
+
+#include <catch2/catch.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "renderer/integrator.h"
+#include "renderer/wood.h"
+#include "test_helpers.h"
+
+using namespace mcnr;
+
+namespace {
+Material woodMaterial() {
+    Material m;
+    m.hasWood = true;
+    m.wood.axis = glm::normalize(glm::vec3(1, 0.2f, 0));
+    m.wood.center = {0.0f, -1.0f, 0.3f};
+    return m;
+}
+}  // namespace
+
+TEST_CASE("wood at a surface point is unchanged when the object and the point move together", "[wood]") {
+    const Material m = woodMaterial();
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+    for (int i = 0; i < 500; ++i) {
+        const glm::vec3 p(u(rng), u(rng), u(rng));
+        RigidTransform motion;
+        motion.translation = {u(rng) * 3, u(rng) * 3, u(rng) * 3};
+        motion.rotation = glm::angleAxis(u(rng), glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + 0.01f));
+        motion.scale = 1.0f + 0.2f * u(rng);
+        const glm::mat4 model = motion.matrix();
+        const glm::vec3 moved(model * glm::vec4(p, 1.0f));
+        const glm::vec3 atRest = reflectanceAt(m, glm::mat4(1.0f), p);
+        const glm::vec3 carried = reflectanceAt(m, glm::inverse(model), moved);
+        CHECK(glm::length(atRest - carried) < 2e-3f);
+    }
+}
+
+TEST_CASE("wood is not constant: rings and grain vary across the surface", "[wood]") {
+    const Material m = woodMaterial();
+    float lo = 1e9f, hi = -1e9f;
+    for (int i = 0; i < 400; ++i) {
+        const float v = reflectanceAt(m, glm::mat4(1.0f), {0.0f, 0.0f, i * 0.01f}).r;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    CHECK(hi - lo > 0.2f);
+    CHECK(perlinNoise({1.0f, 2.0f, 3.0f}) == 0.0f);  // gradient noise vanishes at lattice points
+}
+
+TEST_CASE("a rendered wood floor moved together with the camera renders the same albedo", "[wood]") {
+    // Two scenes: the floor and camera at rest, and both moved by the same rigid motion.
+    // Same frame, same seed, so the same jitter: the albedo must agree to float rounding.
+    const char* text = R"({
+        "settings": {"width": 48, "height": 36, "frames": 1},
+        "camera": {"position": [0, 3, 4], "look_at": [0, 0, 0], "fov": 50, "animation": [{"time": 0 %s}]},
+        "objects": [{"type": "quad", "size": [30, 30],
+                     "material": {"wood": {"ring_frequency": 6, "axis": [1, 0, 0], "center": [0, -0.5, 0]}},
+                     "animation": [{"time": 0 %s}]}]
+    })";
+    auto make = [&](const char* motion) {
+        char buf[2048];
+        std::snprintf(buf, sizeof buf, text, motion, motion);
+        return test::sceneFromJson(buf);
+    };
+    Renderer rest(make("")), moved(make(R"(, "translation": [1.5, 0.2, -0.7], "axis_angle": [0, 1, 0, 35])"));
+    const Frame a = rest.renderFrame(0), b = moved.renderFrame(0);
+    float varied = 0.0f;
+    for (size_t i = 0; i < a.pixelCount(); ++i) {
+        CHECK(glm::length(a.field(Field::Albedo)[i] - b.field(Field::Albedo)[i]) < 2e-3f);
+        CHECK(a.z[i] == Approx(b.z[i]).epsilon(1e-4));
+        varied = std::max(varied, std::abs(a.field(Field::Albedo)[i].r - a.field(Field::Albedo)[0].r));
+    }
+    CHECK(varied > 0.1f);  // the rings are in the picture
+}
