@@ -10,6 +10,8 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_compile_options(-Wall -Wextra)
+# sqrt and friends need not set errno: lets the compiler inline them.
+add_compile_options(-fno-math-errno)
 
 # Debian 12 packages only (tools/setup.sh installs them).
 find_package(embree 3 REQUIRED)

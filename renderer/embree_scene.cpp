@@ -14,10 +14,10 @@ void errorCallback(void*, RTCError code, const char* message) {
     std::abort();
 }
 
-// The occlusion query's context carries out which object blocked the ray.
+// The occlusion query's context carries out which object blocked each ray (by ray id).
 struct OcclusionContext {
     RTCIntersectContext context;  // first member: Embree hands this pointer back to the filter
-    uint32_t occluder;
+    uint32_t* blockers;
 };
 
 void recordOccluder(const RTCFilterFunctionNArguments* args) {
@@ -25,7 +25,7 @@ void recordOccluder(const RTCFilterFunctionNArguments* args) {
     auto* ctx = reinterpret_cast<OcclusionContext*>(args->context);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        ctx->occluder = RTCHitN_instID(args->hit, args->N, i, 0) + 1;
+        ctx->blockers[RTCRayN_id(args->ray, args->N, i)] = RTCHitN_instID(args->hit, args->N, i, 0) + 1;
     }
 }
 
@@ -130,7 +130,7 @@ void EmbreeScene::setTime(float time) {
 
 Hit EmbreeScene::intersect(const Ray& ray, RayStats& stats) const {
     ++stats.intersectRays;
-    if (stats.recordIntersect) stats.recordIntersect->push_back(ray);
+    if (stats.log) stats.log->intersect.push_back(ray);
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
@@ -160,27 +160,35 @@ Hit EmbreeScene::intersect(const Ray& ray, RayStats& stats) const {
     return hit;
 }
 
-uint32_t EmbreeScene::occluder(const Ray& ray, RayStats& stats) const {
-    ++stats.occlusionRays;
-    if (stats.recordOcclusion) stats.recordOcclusion->push_back(ray);
+void EmbreeScene::occluders(std::span<const Ray> rays, std::span<uint32_t> blockers, RayStats& stats) const {
+    const size_t n = rays.size();
+    stats.occlusionRays += n;
+    if (stats.log) {
+        stats.log->occlusion.insert(stats.log->occlusion.end(), rays.begin(), rays.end());
+        stats.log->occlusionBatchEnds.push_back(uint32_t(stats.log->occlusion.size()));
+    }
+    alignas(16) RTCRay r[kMaxOcclusionBatch];
+    for (size_t i = 0; i < n; ++i) {
+        const Ray& ray = rays[i];
+        r[i].org_x = ray.origin.x;
+        r[i].org_y = ray.origin.y;
+        r[i].org_z = ray.origin.z;
+        r[i].tnear = ray.tnear;
+        r[i].dir_x = ray.direction.x;
+        r[i].dir_y = ray.direction.y;
+        r[i].dir_z = ray.direction.z;
+        r[i].time = 0.0f;
+        r[i].tfar = ray.tfar;
+        r[i].mask = 0xffffffffu;
+        r[i].id = unsigned(i);
+        r[i].flags = 0;
+        blockers[i] = 0;
+    }
     OcclusionContext ctx;
     rtcInitIntersectContext(&ctx.context);
-    ctx.occluder = 0;
-    RTCRay r;
-    r.org_x = ray.origin.x;
-    r.org_y = ray.origin.y;
-    r.org_z = ray.origin.z;
-    r.dir_x = ray.direction.x;
-    r.dir_y = ray.direction.y;
-    r.dir_z = ray.direction.z;
-    r.tnear = ray.tnear;
-    r.tfar = ray.tfar;
-    r.time = 0.0f;
-    r.mask = 0xffffffffu;
-    r.id = 0;
-    r.flags = 0;
-    rtcOccluded1(top_.get(), &ctx.context, &r);
-    return ctx.occluder;
+    ctx.context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    ctx.blockers = blockers.data();
+    rtcOccluded1M(top_.get(), &ctx.context, r, unsigned(n), sizeof(RTCRay));
 }
 
 }  // namespace mcnr

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <embree3/rtcore.h>
@@ -52,14 +53,23 @@ struct Hit {
     glm::vec3 normal{0.0f};  // unit world-space geometric normal (not flipped)
 };
 
-// Per-thread counters of the rays cast, and optionally the rays themselves (for the
-// benchmark's ray-cast floor).
+// Every ray cast, in the calls that cast them: the benchmark replays them to measure the
+// ray-cast floor.
+struct RayLog {
+    std::vector<Ray> intersect;
+    std::vector<Ray> occlusion;
+    std::vector<uint32_t> occlusionBatchEnds;  // occlusion[end_{i-1} .. end_i) went in one call
+};
+
+// Per-thread counters of the rays cast, and optionally the log of them.
 struct RayStats {
     uint64_t intersectRays = 0;
     uint64_t occlusionRays = 0;
-    std::vector<Ray>* recordIntersect = nullptr;
-    std::vector<Ray>* recordOcclusion = nullptr;
+    RayLog* log = nullptr;
 };
+
+// The most shadow rays cast in one call.
+inline constexpr int kMaxOcclusionBatch = 64;
 
 class EmbreeScene {
 public:
@@ -72,8 +82,10 @@ public:
     const glm::mat4& worldToObject(uint32_t objectId) const { return worldToObject_[objectId]; }
 
     Hit intersect(const Ray& ray, RayStats& stats) const;
-    // The id of an object blocking the segment, or 0 when it is clear.
-    uint32_t occluder(const Ray& ray, RayStats& stats) const;
+    // For each segment the id of an object blocking it, or 0 when it is clear. Casts them
+    // together (Embree's stream API: they share an origin, so they are coherent).
+    // At most kMaxOcclusionBatch rays.
+    void occluders(std::span<const Ray> rays, std::span<uint32_t> blockers, RayStats& stats) const;
 
     RTCScene topLevel() const { return top_.get(); }
 

@@ -89,34 +89,53 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     f.albedo = reflectanceAt(m, embree_->worldToObject(hit.objectId), p);
     f.emission = m.emission;
 
-    const int samples = scene_.settings.lightSamples;
+    // Sample every light first, then cast the shadow rays together and add up the visible ones.
+    struct ShadowQuery {
+        glm::vec3 weight;  // radiance * Omega / samples
+        float cosine;
+    };
+    ShadowQuery queries[kMaxOcclusionBatch];
+    Ray rays[kMaxOcclusionBatch];
+    uint32_t blockers[kMaxOcclusionBatch];
+    int queued = 0;
     const bool hasSpot = m.specularColor != glm::vec3(0.0f);
+    const CookTorrance brdf(n, v, m.roughness, m.ior);
+    auto flush = [&] {
+        embree_->occluders(std::span(rays, size_t(queued)), std::span(blockers, size_t(queued)), stats);
+        for (int i = 0; i < queued; ++i) {
+            if (blockers[i] != kBackgroundId) {
+                if (occluders) occluders->insert(blockers[i]);
+                else mirrored.insert(blockers[i]);
+                continue;
+            }
+            // E / pi: albedo * shadow is then the Lambertian radiance.
+            f.shadow += queries[i].weight * (queries[i].cosine * float(1.0 / M_PI));
+            if (hasSpot) f.spot += queries[i].weight * m.specularColor * (brdf(rays[i].direction) * queries[i].cosine);
+        }
+        queued = 0;
+    };
+
+    const int samples = scene_.settings.lightSamples;
     for (size_t k = 0; k < ctx.lights.size(); ++k) {
         const WorldSphereLight& light = ctx.lights[k];
-        glm::vec3 shadow(0.0f), spot(0.0f);
+        if (SphereLightCone::belowHorizon(light, p, n)) continue;
+        const SphereLightCone cone(light, p);
+        if (!cone.valid()) continue;
+        if (lightMask) *lightMask |= 1u << std::min<size_t>(k, 31);
+        const glm::vec3 weight = light.radiance * (cone.solidAngle() / float(samples));
         for (int s = 0; s < samples; ++s) {
             // Stratified over the cap's polar angle: still unbiased, less noise.
             glm::vec2 u = sampler.get2D();
             u.x = (float(s) + u.x) / float(samples);
-            LightSample ls;
-            if (!sampleSphereLight(light, p, u, ls)) continue;
+            const LightSample ls = cone.sample(u);
             const float cosine = glm::dot(n, ls.direction);
             if (cosine <= 0.0f) continue;
-            if (lightMask) *lightMask |= 1u << std::min<size_t>(k, 31);
-            Ray shadowRay{origin, ls.direction, 0.0f, ls.distance * (1.0f - 1e-4f)};
-            const uint32_t blocker = embree_->occluder(shadowRay, stats);
-            if (blocker != kBackgroundId) {
-                if (occluders) occluders->insert(blocker);
-                else mirrored.insert(blocker);
-                continue;
-            }
-            shadow += glm::vec3(cosine * ls.solidAngle);
-            if (hasSpot) spot += glm::vec3(cookTorrance(n, ls.direction, v, m.roughness, m.ior) * cosine * ls.solidAngle);
+            rays[queued] = Ray{origin, ls.direction, 0.0f, ls.distance * (1.0f - 1e-4f)};
+            queries[queued] = {weight, cosine};
+            if (++queued == kMaxOcclusionBatch) flush();
         }
-        // E / pi: albedo * shadow is then the Lambertian radiance.
-        f.shadow += light.radiance * shadow * float(1.0 / (M_PI * samples));
-        f.spot += light.radiance * m.specularColor * spot / float(samples);
     }
+    if (queued) flush();
 
     if (m.mirror > 0.0f && depth < scene_.settings.maxMirrorDepth) {
         const glm::vec3 r = glm::reflect(ray.direction, n);
@@ -197,6 +216,13 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
 }
 
 Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& progress, RayRecording* recording) {
+    Frame out;
+    renderFrame(frame, out, stats, progress, recording);
+    return out;
+}
+
+void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileProgress& progress,
+                           RayRecording* recording) {
     const auto start = std::chrono::steady_clock::now();
     const RenderSettings& rs = scene_.settings;
     const float time = scene_.timeOfFrame(frame);
@@ -205,16 +231,15 @@ Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& pr
     Context ctx{frame, camera(frame), {}};
     for (const SphereLight& l : scene_.lights) ctx.lights.push_back(placeLight(l, time));
 
-    Frame out(frame, rs.width, rs.height);
+    if (out.width != rs.width || out.height != rs.height || out.beauty.size() != out.pixelCount())
+        out = Frame(frame, rs.width, rs.height);
+    out.index = frame;
     out.transforms = transforms(frame);
 
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;
-    if (recording) {
-        recording->intersect.assign(size_t(tileCount), {});
-        recording->occlusion.assign(size_t(tileCount), {});
-    }
+    if (recording) recording->tiles.assign(size_t(tileCount), {});
     std::atomic<uint64_t> intersectRays{0}, occlusionRays{0}, nanSamples{0};
     std::atomic<int> tilesDone{0};
     tbb::parallel_for(
@@ -222,10 +247,7 @@ Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& pr
         [&](const tbb::blocked_range<int>& range) {
             for (int tile = range.begin(); tile != range.end(); ++tile) {
                 RayStats rayStats;
-                if (recording) {
-                    rayStats.recordIntersect = &recording->intersect[size_t(tile)];
-                    rayStats.recordOcclusion = &recording->occlusion[size_t(tile)];
-                }
+                if (recording) rayStats.log = &recording->tiles[size_t(tile)];
                 uint64_t nans = 0;
                 renderTile(ctx, tile, out, rayStats, nans);
                 intersectRays += rayStats.intersectRays;
@@ -243,7 +265,6 @@ Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& pr
         stats->nanSamples = nanSamples;
         stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
-    return out;
 }
 
 }  // namespace mcnr

@@ -24,10 +24,9 @@ struct FrameStats {
     uint64_t rays() const { return intersectRays + occlusionRays; }
 };
 
-// Every ray a frame cast, for replaying them through Embree without shading.
+// Every ray a frame cast, per tile, for replaying them through Embree without shading.
 struct RayRecording {
-    std::vector<std::vector<Ray>> intersect;  // one list per tile
-    std::vector<std::vector<Ray>> occlusion;
+    std::vector<RayLog> tiles;
 };
 
 // Called after each tile with (tiles done, tiles in the frame), from any thread.
@@ -44,6 +43,10 @@ public:
 
     Frame renderFrame(int frame, FrameStats* stats = nullptr, const TileProgress& progress = {},
                       RayRecording* recording = nullptr);
+    // The same into an existing frame, reusing its buffers when the size matches (every pixel
+    // of every buffer is overwritten).
+    void renderFrame(int frame, Frame& out, FrameStats* stats = nullptr, const TileProgress& progress = {},
+                     RayRecording* recording = nullptr);
 
     // The matrices eq. 3 needs for a frame (no rendering).
     FrameTransforms transforms(int frame) const;

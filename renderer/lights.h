@@ -3,25 +3,61 @@
 // by L cos(theta) V Omega (pdf = 1 / Omega, Omega = 2 pi (1 - cos theta_max)).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include <glm/glm.hpp>
 
 #include "renderer/scene.h"
 
 namespace mcnr {
 
+// (cos 2 pi u, sin 2 pi u) for u in [0, 1), by odd/even minimax polynomials on a quarter
+// turn: absolute error below 2e-7, no libm call, the same bits on every platform.
+glm::vec2 cosSinTwoPi(float u);
+
 struct LightSample {
     glm::vec3 direction;  // unit, from the shading point towards the light
     float distance;       // to the light's surface along direction
-    float solidAngle;     // Omega, 1 / pdf
 };
 
-// False when the point is inside the light (no cap to sample).
-bool sampleSphereLight(const WorldSphereLight& light, const glm::vec3& point, const glm::vec2& u,
-                       LightSample& sample);
+// The cone of directions from one shading point to one light; built once per point and
+// sampled many times.
+class SphereLightCone {
+public:
+    SphereLightCone(const WorldSphereLight& light, const glm::vec3& point);
+
+    // False when the point is inside the light: there is no cap to sample.
+    bool valid() const { return valid_; }
+    // True when no direction of the cap is above the plane with normal n:
+    // n.w <= -sin(theta_max), i.e. n.(c - p) <= -r. Cheap, so it is tested before building a cone.
+    static bool belowHorizon(const WorldSphereLight& light, const glm::vec3& point, const glm::vec3& n) {
+        return glm::dot(n, light.center - point) <= -light.radius;
+    }
+    float solidAngle() const { return solidAngle_; }
+    // Inline: it runs once per shadow ray, and the caller's loop hides its latency.
+    LightSample sample(const glm::vec2& u) const {
+        const float oneMinusCos = u.x * oneMinusCosMax_;
+        const float cosTheta = 1.0f - oneMinusCos;
+        const float sinTheta = std::sqrt(std::max(0.0f, oneMinusCos * (2.0f - oneMinusCos)));
+        const glm::vec2 cs = cosSinTwoPi(u.y);
+        LightSample s;
+        s.direction = (sinTheta * cs.x) * t1_ + (sinTheta * cs.y) * t2_ + cosTheta * w_;
+        // Nearest intersection with the sphere along the direction.
+        const float b = glm::dot(toCenter_, s.direction);
+        s.distance = b - std::sqrt(std::max(0.0f, b * b - (d2_ - r2_)));
+        return s;
+    }
+
+private:
+    glm::vec3 toCenter_, w_, t1_, t2_;
+    float d2_ = 0, r2_ = 0, oneMinusCosMax_ = 0, solidAngle_ = 0;
+    bool valid_ = false;
+};
 
 // Irradiance at a point with normal n from an unoccluded sphere light, estimated from `count`
 // samples with the estimator above (for tests: the closed form is pi L (r/d)^2 overhead).
 glm::vec3 estimateIrradiance(const WorldSphereLight& light, const glm::vec3& point, const glm::vec3& n,
-                         int count, uint64_t seed);
+                             int count, uint64_t seed);
 
 }  // namespace mcnr

@@ -3,6 +3,14 @@
 #include <cmath>
 
 namespace mcnr {
+namespace {
+// Smith's Lambda for GGX, from cos^2 of the angle to the normal.
+inline float smithLambda(float a2, float c) {
+    if (c <= 0.0f) return 0.0f;
+    const float c2 = c * c;
+    return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c2) / c2) - 1.0f);
+}
+}  // namespace
 
 float fresnelDielectric(float cosThetaI, float ior) {
     cosThetaI = glm::clamp(cosThetaI, 0.0f, 1.0f);
@@ -14,6 +22,14 @@ float fresnelDielectric(float cosThetaI, float ior) {
     return 0.5f * (rs * rs + rp * rp);
 }
 
+float fresnelSchlick(float cosThetaI, float ior) {
+    const float r = (ior - 1.0f) / (ior + 1.0f);
+    const float f0 = r * r;
+    const float m = 1.0f - glm::clamp(cosThetaI, 0.0f, 1.0f);
+    const float m2 = m * m;
+    return f0 + (1.0f - f0) * m2 * m2 * m;
+}
+
 float ggxDistribution(float nh, float roughness) {
     if (nh <= 0.0f) return 0.0f;
     const float alpha = roughness * roughness;
@@ -22,18 +38,28 @@ float ggxDistribution(float nh, float roughness) {
     return a2 / (float(M_PI) * denom * denom);
 }
 
-float cookTorrance(const glm::vec3& n, const glm::vec3& l, const glm::vec3& v, float roughness, float ior) {
-    const float nl = glm::dot(n, l), nv = glm::dot(n, v);
-    if (nl <= 0.0f || nv <= 0.0f) return 0.0f;
-    const glm::vec3 h = glm::normalize(l + v);
-    const float nh = glm::max(glm::dot(n, h), 0.0f);
+CookTorrance::CookTorrance(const glm::vec3& n, const glm::vec3& v, float roughness, float ior)
+    : n_(n), v_(v), nv_(glm::dot(n, v)) {
     const float alpha = roughness * roughness;
-    const float a2 = alpha * alpha;
-    const float D = ggxDistribution(nh, roughness);
-    auto lambda = [a2](float c) { return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c * c) / (c * c)) - 1.0f); };
-    const float G = 1.0f / (1.0f + lambda(nl) + lambda(nv));
-    const float F = fresnelDielectric(glm::dot(v, h), ior);
-    return D * G * F / (4.0f * nl * nv);
+    a2_ = alpha * alpha;
+    lambdaV_ = smithLambda(a2_, nv_);
+    const float r = (ior - 1.0f) / (ior + 1.0f);
+    f0_ = r * r;
+}
+
+float CookTorrance::operator()(const glm::vec3& l) const {
+    const float nl = glm::dot(n_, l);
+    if (nl <= 0.0f || nv_ <= 0.0f) return 0.0f;
+    const glm::vec3 h = glm::normalize(l + v_);
+    const float nh = glm::dot(n_, h);
+    if (nh <= 0.0f) return 0.0f;
+    const float m = 1.0f - glm::clamp(glm::dot(v_, h), 0.0f, 1.0f);
+    const float m2 = m * m;
+    const float F = f0_ + (1.0f - f0_) * m2 * m2 * m;
+    const float denom = nh * nh * (a2_ - 1.0f) + 1.0f;
+    // D G F / (4 nl nv) with D = a2 / (pi denom^2) and G = 1 / (1 + Lambda_l + Lambda_v): one division.
+    return a2_ * F /
+           (float(4.0 * M_PI) * denom * denom * (1.0f + smithLambda(a2_, nl) + lambdaV_) * nl * nv_);
 }
 
 }  // namespace mcnr

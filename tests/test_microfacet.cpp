@@ -13,7 +13,22 @@ TEST_CASE("Fresnel reflectance at normal and grazing incidence", "[microfacet]")
         CHECK(fresnelDielectric(0.0f, n) == Approx(1.0f));
         // Monotone towards grazing.
         CHECK(fresnelDielectric(0.3f, n) > fresnelDielectric(0.8f, n));
+        // Schlick's form (what the renderer evaluates) agrees at both ends and in between.
+        CHECK(fresnelSchlick(1.0f, n) == Approx(r0).epsilon(1e-5));
+        CHECK(fresnelSchlick(0.0f, n) == Approx(1.0f));
+        for (float c = 0.2f; c <= 1.0f; c += 0.1f) CHECK(fresnelSchlick(c, n) == Approx(fresnelDielectric(c, n)).margin(0.02));
     }
+}
+
+TEST_CASE("Cook-Torrance equals D G F over 4 (N.L) (N.V) written out", "[microfacet]") {
+    const glm::vec3 n(0, 0, 1), l = glm::normalize(glm::vec3(0.3f, 0.1f, 0.9f)), v = glm::normalize(glm::vec3(-0.5f, 0.2f, 0.7f));
+    const float roughness = 0.4f, ior = 1.6f, a2 = std::pow(roughness, 4.0f);
+    const glm::vec3 h = glm::normalize(l + v);
+    auto lambda = [&](float c) { return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c * c) / (c * c)) - 1.0f); };
+    const float D = ggxDistribution(glm::dot(n, h), roughness);
+    const float G = 1.0f / (1.0f + lambda(glm::dot(n, l)) + lambda(glm::dot(n, v)));
+    const float F = fresnelSchlick(glm::dot(v, h), ior);
+    CHECK(cookTorrance(n, l, v, roughness, ior) == Approx(D * G * F / (4 * glm::dot(n, l) * glm::dot(n, v))).epsilon(1e-5));
 }
 
 TEST_CASE("the GGX distribution integrates to one over projected solid angle", "[microfacet]") {

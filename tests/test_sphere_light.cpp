@@ -34,15 +34,23 @@ TEST_CASE("light samples lie on the sphere inside the visible cap", "[lights]") 
     const glm::vec3 p(0.2f, -0.5f, 0.4f);
     for (uint32_t i = 0; i < 1000; ++i) {
         Sampler s(1, 0, i, 0);
-        LightSample ls;
-        REQUIRE(sampleSphereLight(light, p, s.get2D(), ls));
+        const SphereLightCone cone(light, p);
+        REQUIRE(cone.valid());
+        const LightSample ls = cone.sample(s.get2D());
         const glm::vec3 q = p + ls.direction * ls.distance;
         CHECK(glm::length(q - light.center) == Approx(0.7f).epsilon(1e-4));
         // The point faces p: the sphere normal there points back towards p.
         CHECK(glm::dot(q - light.center, p - q) >= -1e-4f);
     }
-    LightSample inside;
-    CHECK_FALSE(sampleSphereLight(light, light.center, {0.5f, 0.5f}, inside));
+    CHECK_FALSE(SphereLightCone(light, light.center).valid());
+    // A receiver facing away from the whole cap is culled; one grazing it is not.
+    const WorldSphereLight overhead{{0, 4, 0}, 1.0f, glm::vec3(1)};
+    const glm::vec3 o(0.0f);
+    CHECK(SphereLightCone::belowHorizon(overhead, o, {0, -1, 0}));
+    CHECK_FALSE(SphereLightCone::belowHorizon(overhead, o, {1, 0, 0}));
+    // theta_max = asin(1/4) = 14.5 degrees: tilting the horizon by 11.3 keeps part of the cap, 16.7 does not.
+    CHECK_FALSE(SphereLightCone::belowHorizon(overhead, o, glm::normalize(glm::vec3(1, -0.2f, 0))));
+    CHECK(SphereLightCone::belowHorizon(overhead, o, glm::normalize(glm::vec3(1, -0.3f, 0))));
 }
 
 namespace {
@@ -87,4 +95,14 @@ TEST_CASE("the rendered shadow field is E over pi and a blocker is recorded", "[
         CHECK(g.occluders[4].ids[0] == 2u);
         CHECK(g.lightMask[4] == 1u);  // the light is above the horizon, only blocked
     }
+}
+
+TEST_CASE("the polynomial cos and sin of 2 pi u match libm", "[lights]") {
+    double worst = 0.0;
+    for (int i = 0; i <= 100000; ++i) {
+        const float u = std::min(float(i) / 100000.0f, 0.99999994f);
+        const glm::vec2 cs = cosSinTwoPi(u);
+        worst = std::max({worst, std::abs(cs.x - std::cos(2 * M_PI * u)), std::abs(cs.y - std::sin(2 * M_PI * u))});
+    }
+    CHECK(worst < 1e-6);
 }

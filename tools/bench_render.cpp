@@ -1,1 +1,103 @@
-int main(){}
+// Renderer throughput on paper-wood at 320x243: rays per second for the full render, and the
+// same rays cast through Embree with no shading (the cost floor). Run with repetitions and
+// read the medians; the ratio is printed at the end.
+//   build/mcnr_bench --benchmark_repetitions=5
+#include <cstdio>
+#include <map>
+
+#include <benchmark/benchmark.h>
+#include <tbb/parallel_for.h>
+
+#include "renderer/integrator.h"
+#include "renderer/scene_json.h"
+
+namespace {
+
+using namespace mcnr;
+
+constexpr int kFrame = 15;
+
+Renderer& paperWood() {
+    static Renderer renderer(loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json"));
+    return renderer;
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+    Renderer& renderer = paperWood();
+    uint64_t rays = 0;
+    Frame f;  // reused, as a render loop reuses its frame buffers
+    for (auto _ : state) {
+        FrameStats stats;
+        renderer.renderFrame(kFrame, f, &stats);
+        benchmark::DoNotOptimize(f.beauty.data());
+        rays += stats.rays();
+    }
+    state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+    state.counters["rays_per_frame"] = double(rays) / double(state.iterations());
+}
+
+void BM_RayCastFloor(benchmark::State& state) {
+    Renderer& renderer = paperWood();
+    RayRecording rec;
+    renderer.renderFrame(kFrame, nullptr, {}, &rec);  // leaves the Embree scene at kFrame
+    const EmbreeScene& embree = renderer.embree();
+    uint64_t raysPerFrame = 0;
+    for (const RayLog& t : rec.tiles) raysPerFrame += t.intersect.size() + t.occlusion.size();
+    for (auto _ : state) {
+        // The same rays in the same calls (single rays, then the shadow-ray batches), no shading.
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, rec.tiles.size(), 1),
+            [&](const tbb::blocked_range<size_t>& range) {
+                RayStats stats;
+                uint32_t blockers[kMaxOcclusionBatch];
+                for (size_t t = range.begin(); t != range.end(); ++t) {
+                    const RayLog& log = rec.tiles[t];
+                    uint32_t sink = 0;
+                    for (const Ray& r : log.intersect) sink += embree.intersect(r, stats).objectId;
+                    uint32_t begin = 0;
+                    for (uint32_t end : log.occlusionBatchEnds) {
+                        embree.occluders(std::span(log.occlusion).subspan(begin, end - begin),
+                                         std::span(blockers, end - begin), stats);
+                        sink += blockers[0];
+                        begin = end;
+                    }
+                    benchmark::DoNotOptimize(sink);
+                }
+            },
+            tbb::simple_partitioner());
+    }
+    state.counters["rays_per_s"] =
+        benchmark::Counter(double(raysPerFrame) * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["rays_per_frame"] = double(raysPerFrame);
+}
+
+BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RayCastFloor)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// Prints the results as usual and remembers each benchmark's median (or only) real time.
+class RatioReporter : public benchmark::ConsoleReporter {
+public:
+    void ReportRuns(const std::vector<Run>& runs) override {
+        ConsoleReporter::ReportRuns(runs);
+        for (const Run& r : runs) {
+            const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+            if (median || (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name)))
+                medians_[r.run_name.function_name] = r.GetAdjustedRealTime();
+        }
+    }
+    std::map<std::string, double> medians_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    RatioReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    const auto& m = reporter.medians_;
+    if (m.count("BM_RenderFrame") && m.count("BM_RayCastFloor"))
+        std::printf("\nshading cost on top of the ray-cast floor: render / floor = %.3f (median times %.2f ms / %.2f ms)\n",
+                    m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"), m.at("BM_RayCastFloor"));
+    benchmark::Shutdown();
+    return 0;
+}
