@@ -1,6 +1,6 @@
 // The specular spot: Cook-Torrance D G F / (4 (N.L) (N.V)) with the GGX distribution, the
 // height-correlated Smith masking term and Schlick's Fresnel for the material's index of
-// refraction (within 1% of the exact dielectric reflectance below 80 degrees, at a fraction
+// refraction (within 0.03 of the exact dielectric reflectance below 72 degrees, at a fraction
 // of the cost; it runs once per unoccluded shadow ray).
 #pragma once
 

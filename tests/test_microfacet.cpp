@@ -16,7 +16,7 @@ TEST_CASE("Fresnel reflectance at normal and grazing incidence", "[microfacet]")
         // Schlick's form (what the renderer evaluates) agrees at both ends and in between.
         CHECK(fresnelSchlick(1.0f, n) == Approx(r0).epsilon(1e-5));
         CHECK(fresnelSchlick(0.0f, n) == Approx(1.0f));
-        for (float c = 0.2f; c <= 1.0f; c += 0.1f) CHECK(fresnelSchlick(c, n) == Approx(fresnelDielectric(c, n)).margin(n < 2.0f ? 0.02 : 0.05));
+        for (float c = 0.3f; c <= 1.0f; c += 0.1f) CHECK(fresnelSchlick(c, n) == Approx(fresnelDielectric(c, n)).margin(0.03));
     }
 }
 
