@@ -79,6 +79,7 @@ struct Frame {
     std::vector<uint32_t> lightMask;  // bit k: light k lit the surface (lights >= 32 share bit 31)
 
     FrameTransforms transforms;
+    glm::vec3 ambient{0.0f};  // Ia, to recompose the beauty from the fields
 
     Frame() = default;
     Frame(int index, int width, int height);

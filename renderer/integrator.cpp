@@ -235,6 +235,7 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
         out = Frame(frame, rs.width, rs.height);
     out.index = frame;
     out.transforms = transforms(frame);
+    out.ambient = rs.ambient;
 
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;

@@ -23,6 +23,7 @@ Frame randomFrame(int w, int h) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(-10.0f, 10.0f);
     Frame f(42, w, h);
+    f.ambient = {0.1f, 0.2f, 0.3f};
     for (size_t i = 0; i < f.pixelCount(); ++i) {
         f.beauty[i] = {u(rng), u(rng), u(rng)};
         for (auto& field : f.fields) field[i] = {u(rng), u(rng), u(rng)};
@@ -63,6 +64,7 @@ TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
     writeFrameExr(path, f);
     const Frame g = readFrameExr(path);
     CHECK(g.index == 42);
+    CHECK(g.ambient == f.ambient);
     REQUIRE(g.width == f.width);
     REQUIRE(g.height == f.height);
     CHECK(std::memcmp(g.beauty.data(), f.beauty.data(), f.pixelCount() * sizeof(glm::vec3)) == 0);

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
@@ -63,11 +64,13 @@ void writeAtomically(const std::string& path, const std::function<void(const std
     }
 }
 
-void writeFrameExr(const std::string& path, const Frame& f) {
+void writeFrameExr(const std::string& path, const Frame& f, const std::vector<ExtraChannel>& extra) {
     const size_t n = f.pixelCount();
-    std::vector<uint32_t> data(n * kChannelCount);
+    const size_t total = kChannelCount + extra.size();
+    std::vector<uint32_t> data(n * total);
     for (size_t i = 0; i < n; ++i) {
-        uint32_t* px = &data[i * kChannelCount];
+        uint32_t* px = &data[i * total];
+        for (size_t e = 0; e < extra.size(); ++e) px[kChannelCount + e] = (*extra[e].values)[i];
         for (int c = 0; c < 3; ++c) px[c] = floatBits(f.beauty[i][c]);
         for (int k = 0; k < kFieldCount; ++k)
             for (int c = 0; c < 3; ++c) px[3 + 3 * k + c] = floatBits(f.fields[k][i][c]);
@@ -80,13 +83,15 @@ void writeFrameExr(const std::string& path, const Frame& f) {
         }
         px[kLightsChannel] = f.lightMask[i];
     }
-    OIIO::ImageSpec spec(f.width, f.height, kChannelCount, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageSpec spec(f.width, f.height, int(total), OIIO::TypeDesc::FLOAT);
     spec.channelnames = frameChannelNames();
-    spec.channelformats.assign(kChannelCount, OIIO::TypeDesc::FLOAT);
+    for (const ExtraChannel& e : extra) spec.channelnames.push_back(e.name);
+    spec.channelformats.assign(total, OIIO::TypeDesc::UINT32);
     for (int c = 0; c < kChannelCount; ++c)
-        if (isUintChannel(c)) spec.channelformats[size_t(c)] = OIIO::TypeDesc::UINT32;
+        if (!isUintChannel(c)) spec.channelformats[size_t(c)] = OIIO::TypeDesc::FLOAT;
     spec.attribute("compression", "zip");
     spec.attribute("mcnr:frame", f.index);
+    spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
 
     writeAtomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
@@ -97,16 +102,32 @@ void writeFrameExr(const std::string& path, const Frame& f) {
     });
 }
 
-Frame readFrameExr(const std::string& path) {
+namespace {
+std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path, std::vector<int>& fileChannel) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw std::runtime_error(path + ": cannot read: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
     const std::vector<std::string> names = frameChannelNames();
-    std::vector<int> fileChannel(names.size());
+    fileChannel.resize(names.size());
     for (size_t c = 0; c < names.size(); ++c) {
         fileChannel[c] = spec.channelindex(names[c]);
         if (fileChannel[c] < 0) throw std::runtime_error(path + ": missing channel " + names[c]);
+        if (isUintChannel(int(c)) && spec.channelformat(fileChannel[c]) != OIIO::TypeDesc::UINT32)
+            throw std::runtime_error(path + ": channel " + names[c] + " is not uint32");
     }
+    return in;
+}
+}  // namespace
+
+void checkFrameExr(const std::string& path) {
+    std::vector<int> fileChannel;
+    openFrameExr(path, fileChannel);
+}
+
+Frame readFrameExr(const std::string& path) {
+    std::vector<int> fileChannel;
+    auto in = openFrameExr(path, fileChannel);
+    const OIIO::ImageSpec& spec = in->spec();
     const int nch = spec.nchannels;
     std::vector<float> floats(size_t(spec.width) * spec.height * nch);
     if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, floats.data()))
@@ -117,10 +138,8 @@ Frame readFrameExr(const std::string& path) {
         throw std::runtime_error(path + ": " + in->geterror());
 
     Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
-    for (int c = 0; c < kChannelCount; ++c) {
-        if (isUintChannel(c) && spec.channelformat(fileChannel[size_t(c)]) != OIIO::TypeDesc::UINT32)
-            throw std::runtime_error(path + ": channel " + names[size_t(c)] + " is not uint32");
-    }
+    if (const OIIO::ParamValue* a = spec.find_attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3)))
+        std::memcpy(&f.ambient[0], a->data(), 3 * sizeof(float));
     for (size_t i = 0; i < f.pixelCount(); ++i) {
         auto fl = [&](int c) { return floats[i * nch + size_t(fileChannel[size_t(c)])]; };
         auto ui = [&](int c) { return uints[i * nch + size_t(fileChannel[size_t(c)])]; };
@@ -139,6 +158,51 @@ Frame readFrameExr(const std::string& path) {
     return f;
 }
 
+std::vector<std::string> acceptanceChannelNames() {
+    std::vector<std::string> names;
+    for (const char* field : kFieldNames)
+        for (const char* what : {"accepted", "dropped.id", "dropped.offscreen", "dropped.sv", "dropped.unpredictable"})
+            names.push_back(std::string(field) + "." + what);
+    return names;
+}
+
+void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
+    const std::vector<std::string> names = acceptanceChannelNames();
+    std::vector<ExtraChannel> extra;
+    for (int k = 0; k < kFieldCount; ++k) {
+        const FieldAcceptance& a = d.acceptance[size_t(k)];
+        for (const std::vector<uint8_t>* v : {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.unpredictable})
+            extra.push_back({names[extra.size()], v});
+    }
+    writeFrameExr(path, d.frame, extra);
+}
+
+namespace {
+void writePng(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& pixels) {
+    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
+    writeAtomically(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out) throw std::runtime_error(path + ": cannot create a PNG writer: " + OIIO::geterror());
+        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close())
+            throw std::runtime_error(path + ": " + out->geterror());
+    });
+}
+}  // namespace
+
+void writeAcceptancePng(const std::string& path, const DenoisedFrame& d, int window) {
+    const int w = d.frame.width, h = d.frame.height, gap = 2;
+    const int stripW = kFieldCount * w + (kFieldCount - 1) * gap;
+    std::vector<uint8_t> px(size_t(stripW) * h, 64);
+    for (int k = 0; k < kFieldCount; ++k)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const int accepted = d.acceptance[size_t(k)].accepted[size_t(y) * w + x];
+                px[size_t(y) * stripW + size_t(k * (w + gap) + x)] =
+                    uint8_t(std::lround(255.0 * std::clamp(accepted - 1, 0, window - 1) / std::max(1, window - 1)));
+            }
+    writePng(path, stripW, h, 1, px);
+}
+
 void writeBeautyPng(const std::string& path, const Frame& f) {
     const size_t n = f.pixelCount();
     std::vector<uint8_t> rgb(n * 3);
@@ -150,13 +214,7 @@ void writeBeautyPng(const std::string& path, const Frame& f) {
             rgb[i * 3 + size_t(c)] = uint8_t(std::lround(v * 255.0f));
         }
     }
-    OIIO::ImageSpec spec(f.width, f.height, 3, OIIO::TypeDesc::UINT8);
-    writeAtomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out) throw std::runtime_error(path + ": cannot create a PNG writer: " + OIIO::geterror());
-        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) || !out->close())
-            throw std::runtime_error(path + ": " + out->geterror());
-    });
+    writePng(path, f.width, f.height, 3, rgb);
 }
 
 std::string framePath(const std::string& dir, int frame, const char* extension) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "denoise/denoiser.h"
 #include "denoise/frame.h"
 #include "renderer/scene.h"
 
@@ -17,12 +18,30 @@ namespace mcnr {
 // then the predictability record: occluders.0-3, mirrored.0-3, lights.
 std::vector<std::string> frameChannelNames();
 
-void writeFrameExr(const std::string& path, const Frame& frame);
+// Extra per-pixel integer channels (the denoiser's acceptance counts), written as uint32.
+struct ExtraChannel {
+    std::string name;
+    const std::vector<uint8_t>* values;
+};
+
+void writeFrameExr(const std::string& path, const Frame& frame, const std::vector<ExtraChannel>& extra = {});
 // Reads every channel back (transforms are not in the EXR: see readSequence). Throws
 // std::runtime_error naming the file and the missing channel.
 Frame readFrameExr(const std::string& path);
 
 void writeBeautyPng(const std::string& path, const Frame& frame);
+
+// A denoised frame: the frame's channels plus, per field, <field>.accepted,
+// <field>.dropped.id, <field>.dropped.offscreen, <field>.dropped.sv, <field>.dropped.unpredictable.
+void writeDenoisedExr(const std::string& path, const DenoisedFrame& frame);
+std::vector<std::string> acceptanceChannelNames();
+
+// The accepted counts as a strip of grey panels, one per field (albedo | emission | shadow |
+// reflection | spot); white = all `window` frames averaged, black = none.
+void writeAcceptancePng(const std::string& path, const DenoisedFrame& frame, int window);
+
+// Checks that an EXR has every channel readFrameExr needs, without reading its pixels.
+void checkFrameExr(const std::string& path);
 
 // DIR/frame_NNNN.exr and .png
 std::string framePath(const std::string& dir, int frame, const char* extension);

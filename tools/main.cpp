@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 
 #include "renderer/scene_json.h"
+#include "tools/compare_command.h"
+#include "tools/denoise_command.h"
 #include "tools/render_command.h"
 #include "tools/render_options.h"
 
@@ -12,6 +14,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     int exitCode = 0;
     mcnr::addRenderCommand(app, exitCode);
+    mcnr::addDenoiseCommand(app, exitCode);
+    mcnr::addCompareCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -7,6 +7,7 @@
 #include <tbb/global_control.h>
 
 #include "renderer/integrator.h"
+#include "tools/denoise_command.h"
 #include "tools/frame_io.h"
 #include "tools/progress.h"
 #include "tools/render_options.h"
@@ -17,6 +18,8 @@ namespace {
 struct RenderCommand {
     RenderOptions options;
     std::string outDir;
+    bool denoise = false;
+    DenoiseOptions denoiseOptions;
 };
 
 Sequence sequenceOf(const Renderer& renderer) {
@@ -35,11 +38,26 @@ Sequence sequenceOf(const Renderer& renderer) {
 int run(const RenderCommand& cmd) {
     FrameRange range;
     Scene scene = loadSceneWithOverrides(cmd.options, range);  // throws before anything is written
+    std::unique_ptr<Denoiser> denoiser;
+    try {
+        if (cmd.denoise) denoiser = std::make_unique<Denoiser>(cmd.denoiseOptions);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(e.what());
+    }
+    const std::string denoisedDir = (std::filesystem::path(cmd.outDir) / "denoised").string();
     std::unique_ptr<tbb::global_control> threads;
     if (cmd.options.threads > 0)
         threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                         size_t(cmd.options.threads));
     std::filesystem::create_directories(cmd.outDir);
+    if (denoiser) std::filesystem::create_directories(denoisedDir);
+    auto writeDenoised = [&](const std::vector<DenoisedFrame>& ready) {
+        for (const DenoisedFrame& d : ready) {
+            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d);
+            writeBeautyPng(framePath(denoisedDir, d.frame.index, "png"), d.frame);
+            writeAcceptancePng(framePath(denoisedDir, d.frame.index, "accepted.png"), d, cmd.denoiseOptions.window);
+        }
+    };
 
     Renderer renderer(std::move(scene));
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(), sequenceOf(renderer));
@@ -50,7 +68,7 @@ int run(const RenderCommand& cmd) {
     for (int f = range.first; f <= range.last; ++f) {
         const int done = f - range.first;
         FrameStats stats;
-        const Frame frame = renderer.renderFrame(f, &stats, [&](int tiles, int total) {
+        Frame frame = renderer.renderFrame(f, &stats, [&](int tiles, int total) {
             bar.frameProgress(done, double(tiles) / total);
         });
         bar.addRays(stats.rays());
@@ -58,7 +76,10 @@ int run(const RenderCommand& cmd) {
         seconds += stats.seconds;
         writeFrameExr(framePath(cmd.outDir, f, "exr"), frame);
         writeBeautyPng(framePath(cmd.outDir, f, "png"), frame);
+        // In process: the frame goes to the denoiser's window with no file in between.
+        if (denoiser) writeDenoised(denoiser->push(std::move(frame)));
     }
+    if (denoiser) writeDenoised(denoiser->finish());
     bar.done();
     if (!cmd.options.quiet)
         std::fprintf(stderr, "rendered %d frames in %.2f s: %.3g rays, %.2f Mrays/s\n", range.count(), seconds,
@@ -73,6 +94,8 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     CLI::App* sub = app.add_subcommand("render", "Render a scene's frames with their illumination fields");
     cmd->options.addTo(*sub);
     sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
+    sub->add_flag("--denoise", cmd->denoise, "Denoise in process into DIR/denoised/");
+    addDenoiseOptions(*sub, cmd->denoiseOptions);
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

@@ -1,0 +1,67 @@
+// Motion prediction between two frames of a window (paper eq. 3) and the rigid-body classes
+// the rbm-predictability tests need (ALGORITHM.md §2-3).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "denoise/frame.h"
+
+namespace mcnr {
+
+// The camera of one frame, enough to turn a pixel and its depth back into a world point.
+// Assumes the symmetric perspective projection the renderer writes.
+struct CameraUnprojection {
+    glm::mat4 cameraToWorld{1.0f};
+    glm::vec2 tanHalf{1.0f};  // 1 / projection[0][0], 1 / projection[1][1]
+    int width = 0, height = 0;
+
+    explicit CameraUnprojection(const FrameTransforms& t);
+    // World direction through continuous pixel (px, py), scaled so its camera-space z is -1:
+    // the world point at camera depth Z is eye + Z * direction.
+    glm::vec3 direction(float px, float py) const;
+    glm::vec3 eye() const { return glm::vec3(cameraToWorld[3]); }
+};
+
+// Everything about predicting frame j from the current frame i that does not depend on the
+// pixel: per object id the map from frame i's world to frame j's screen, and which objects,
+// lights and the eye move together between the two frames.
+struct PairMotion {
+    // world (frame i) -> homogeneous screen (frame j): viewport * P_j * V_j * model_o^j * (model_o^i)^-1
+    std::vector<glm::mat4> worldToScreen;  // by object id; id 0 (background) has no motion
+    // Entities with the same world motion from i to j share a class number.
+    std::vector<int> objectClass;  // by object id
+    std::vector<int> lightClass;
+    int eyeClass = 0;
+    std::vector<uint32_t> lightBitsInClass;  // by class: bits of Frame::lightMask all in it
+
+    PairMotion(const FrameTransforms& current, const FrameTransforms& predictor);
+
+    bool hasId(uint32_t id) const { return id < objectClass.size(); }
+    // Every light whose bit is set moves with object `id`.
+    bool lightsMoveWith(uint32_t id, uint32_t lightMask) const {
+        return (lightMask & ~lightBitsInClass[size_t(objectClass[id])]) == 0;
+    }
+    bool allLightsMoveWith(uint32_t id) const { return lightClass.empty() || lightsMoveWith(id, allLightBits); }
+    bool eyeMovesWith(uint32_t id) const { return objectClass[id] == eyeClass; }
+    // Every id of the set moves with object `id` (an overflowed set never does).
+    bool setMovesWith(uint32_t id, const IdSet& set) const {
+        const int c = objectClass[id];
+        for (uint32_t other : set.ids) {
+            if (other == kBackgroundId) break;
+            if (other == IdSet::kOverflow || !hasId(other) || objectClass[other] != c) return false;
+        }
+        return true;
+    }
+
+    uint32_t allLightBits = 0;
+};
+
+// The position in frame j of the surface point seen at pixel centre `pixel` with depth
+// `depth` on object `id` in frame i (eq. 3). False when it is behind the eye in frame j.
+bool predictPosition(const FrameTransforms& current, const FrameTransforms& predictor, uint32_t id,
+                     const glm::vec2& pixel, float depth, glm::vec2& predicted);
+
+}  // namespace mcnr

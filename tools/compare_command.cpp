@@ -1,0 +1,54 @@
+#include "compare_command.h"
+
+#include <cstdio>
+#include <memory>
+
+#include "tools/frame_io.h"
+#include "tools/metrics.h"
+#include "tools/render_options.h"
+
+namespace mcnr {
+namespace {
+
+struct CompareCommand {
+    std::string image, reference, maskFrom;
+};
+
+int run(const CompareCommand& cmd) {
+    Frame a, b;
+    try {
+        a = readFrameExr(cmd.image);
+        b = readFrameExr(cmd.reference);
+    } catch (const std::exception& e) {
+        throw InputError(e.what());
+    }
+    if (a.width != b.width || a.height != b.height)
+        throw InputError(cmd.image + ": expected the size of " + cmd.reference + " (" + std::to_string(b.width) + "x" +
+                         std::to_string(b.height) + "), found " + std::to_string(a.width) + "x" + std::to_string(a.height));
+    std::vector<uint8_t> mask = predictableMaskFromExr(cmd.maskFrom.empty() ? cmd.image : cmd.maskFrom);
+    if (!cmd.maskFrom.empty() && mask.empty())
+        throw InputError(cmd.maskFrom + ": expected the denoiser's acceptance channels, found none");
+    size_t predictable = 0;
+    for (uint8_t m : mask) predictable += m;
+    std::printf("%-16s %-12s %10s %10s\n", "region", "channel", "snr_db", "psnr_db");
+    for (const Comparison& c : compareFrames(a, b, mask.empty() ? nullptr : &mask))
+        std::printf("%-16s %-12s %10.3f %10.3f\n", regionName(c.region), c.channel.c_str(), c.sums.snrDb(),
+                    c.sums.psnrDb());
+    if (!mask.empty())
+        std::printf("predictable pixels: %zu of %zu (%.1f%%)\n", predictable, mask.size(), 100.0 * predictable / mask.size());
+    return 0;
+}
+
+}  // namespace
+
+void addCompareCommand(CLI::App& app, int& exitCode) {
+    auto cmd = std::make_shared<CompareCommand>();
+    CLI::App* sub = app.add_subcommand("compare", "SNR and PSNR of an image against a reference");
+    sub->add_option("image", cmd->image, "The frame to measure (EXR)")->required();
+    sub->add_option("reference", cmd->reference, "The reference frame (EXR)")->required();
+    sub->add_option("--mask-from", cmd->maskFrom,
+                    "A denoised EXR whose acceptance channels say which pixels are predictable (default: the image)");
+    sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
+}
+
+}  // namespace mcnr

@@ -1,0 +1,87 @@
+#include "metrics.h"
+
+#include <cmath>
+#include <limits>
+
+#include <OpenImageIO/imageio.h>
+
+namespace mcnr {
+
+const char* regionName(Region r) {
+    switch (r) {
+        case Region::All: return "all";
+        case Region::Predictable: return "predictable";
+        default: return "not_predictable";
+    }
+}
+
+double ErrorSums::snrDb() const {
+    if (error == 0.0) return std::numeric_limits<double>::infinity();
+    return 10.0 * std::log10(signal / error);
+}
+
+double ErrorSums::psnrDb() const {
+    if (error == 0.0) return std::numeric_limits<double>::infinity();
+    return 10.0 * std::log10(peak * peak / (error / double(values)));
+}
+
+ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vector<uint8_t>* mask) {
+    ErrorSums s;
+    for (size_t i = 0; i < reference.size(); ++i) {
+        if (mask && !(*mask)[i]) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double r = reference[i][c], e = double(image[i][c]) - r;
+            s.signal += r * r;
+            s.error += e * e;
+            s.peak = std::max(s.peak, r);
+            ++s.values;
+        }
+    }
+    return s;
+}
+
+std::vector<uint8_t> predictableMask(const DenoisedFrame& d) {
+    const size_t n = d.frame.pixelCount();
+    std::vector<uint8_t> mask(n, 1);
+    for (const FieldAcceptance& a : d.acceptance)
+        for (size_t i = 0; i < n; ++i)
+            if (a.idMismatch[i] || a.offscreen[i] || a.singular[i] || a.unpredictable[i]) mask[i] = 0;
+    return mask;
+}
+
+std::vector<uint8_t> predictableMaskFromExr(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return {};
+    const OIIO::ImageSpec& spec = in->spec();
+    std::vector<int> dropChannels;
+    for (int c = 0; c < spec.nchannels; ++c)
+        if (spec.channelnames[size_t(c)].find(".dropped.") != std::string::npos) dropChannels.push_back(c);
+    if (dropChannels.empty()) return {};
+    std::vector<uint32_t> px(size_t(spec.width) * spec.height * spec.nchannels);
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT32, px.data())) return {};
+    std::vector<uint8_t> mask(size_t(spec.width) * spec.height, 1);
+    for (size_t i = 0; i < mask.size(); ++i)
+        for (int c : dropChannels)
+            if (px[i * spec.nchannels + size_t(c)] != 0) mask[i] = 0;
+    return mask;
+}
+
+std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference, const std::vector<uint8_t>* predictable) {
+    std::vector<Comparison> out;
+    std::vector<uint8_t> notPredictable;
+    if (predictable) {
+        notPredictable.resize(predictable->size());
+        for (size_t i = 0; i < predictable->size(); ++i) notPredictable[i] = !(*predictable)[i];
+    }
+    for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
+        if (region != Region::All && !predictable) continue;
+        const std::vector<uint8_t>* mask =
+            region == Region::All ? nullptr : region == Region::Predictable ? predictable : &notPredictable;
+        out.push_back({region, "beauty", errorSums(image.beauty, reference.beauty, mask)});
+        for (int k = 0; k < kFieldCount; ++k)
+            out.push_back({region, kFieldNames[k], errorSums(image.fields[k], reference.fields[k], mask)});
+    }
+    return out;
+}
+
+}  // namespace mcnr

@@ -1,0 +1,43 @@
+// Image quality against a reference (ALGORITHM.md §7): SNR in dB = 10 log10(sum R^2 / sum
+// (X - R)^2) over a region, and PSNR with the reference's peak, per field and for the beauty.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "denoise/denoiser.h"
+#include "denoise/frame.h"
+
+namespace mcnr {
+
+// Which pixels a figure is over.
+enum class Region { All, Predictable, NotPredictable };
+const char* regionName(Region r);
+
+struct ErrorSums {
+    double signal = 0.0;  // sum R^2
+    double error = 0.0;   // sum (X - R)^2
+    double peak = 0.0;    // max R
+    size_t values = 0;    // channel values summed
+    double snrDb() const;
+    double psnrDb() const;
+};
+
+// Sums over the pixels where mask is set (all pixels with no mask), over R, G, B of `image`.
+ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vector<uint8_t>* mask = nullptr);
+
+// A pixel is predictable when every field was averaged over every frame of its window: no
+// predictor dropped for any reason. Window ends count as full (the window is cut short).
+std::vector<uint8_t> predictableMask(const DenoisedFrame& d);
+// The same, from the acceptance channels of a denoised EXR (empty when it has none).
+std::vector<uint8_t> predictableMaskFromExr(const std::string& path);
+
+struct Comparison {
+    Region region;
+    std::string channel;  // "beauty" or a field name
+    ErrorSums sums;
+};
+std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference, const std::vector<uint8_t>* predictable);
+
+}  // namespace mcnr
