@@ -138,7 +138,9 @@ Frame readFrameExr(const std::string& path) {
         throw std::runtime_error(path + ": " + in->geterror());
 
     Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
-    if (const OIIO::ParamValue* a = spec.find_attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3)))
+    // OpenEXR stores the three floats as a v3f, whatever array type they were written with.
+    const OIIO::ParamValue* a = spec.find_attribute("mcnr:ambient");
+    if (a && a->type().basetype == OIIO::TypeDesc::FLOAT && a->type().basevalues() == 3)
         std::memcpy(&f.ambient[0], a->data(), 3 * sizeof(float));
     for (size_t i = 0; i < f.pixelCount(); ++i) {
         auto fl = [&](int c) { return floats[i * nch + size_t(fileChannel[size_t(c)])]; };
