@@ -7,26 +7,16 @@
 
 #include <tbb/parallel_for.h>
 
-#include "denoise/kernel.h"
 #include "denoise/motion.h"
 
 namespace mcnr {
 namespace {
-
-// The filtered fields of one pixel, packed so a kernel tap reads one cache line:
-// albedo, emission, shadow (spatially filtered), reflection, spot.
-constexpr int kPackedFloats = 3 * kFieldCount;
-using Packed = std::array<float, kPackedFloats>;
-
-// Pixels with a non-finite field take this id, so no kernel ever uses them.
-constexpr uint32_t kUnusableId = 0xfffffffeu;
 
 glm::vec3 compose(const std::array<glm::vec3, kFieldCount>& f, const glm::vec3& ambient) {
     return f[int(Field::Albedo)] * (ambient + f[int(Field::Shadow)]) + f[int(Field::Emission)] +
            f[int(Field::Reflection)] + f[int(Field::Spot)];
 }
 
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 }  // namespace
 
@@ -69,22 +59,7 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
         throw std::invalid_argument("denoiser: frame " + std::to_string(frame.index) +
                                     " has no transforms for its size");
 
-    Held held;
-    filterShadow(frame, options_.shadow, held.filteredShadow);
-    const size_t n = frame.pixelCount();
-    held.packed.resize(n);
-    held.tapId.resize(n);
-    for (size_t p = 0; p < n; ++p) {
-        bool usable = true;
-        for (int k = 0; k < kFieldCount; ++k) {
-            const glm::vec3 v = k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
-            usable &= finite(v);
-            for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
-        }
-        held.tapId[p] = usable ? frame.id[p] : kUnusableId;
-    }
-    held.frame = std::move(frame);
-    window_.push_back(std::move(held));
+    window_.push_back(prepareFrame(std::move(frame), options_.shadow));
 
     std::vector<DenoisedFrame> out;
     emitReady(out, false);
@@ -110,14 +85,14 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
 }
 
 DenoisedFrame Denoiser::denoise(size_t current) const {
-    const Held& cur = window_[current];
+    const PreparedFrame& cur = window_[current];
     const Frame& f = cur.frame;
     const int w = f.width, h = f.height;
     const size_t n = f.pixelCount();
     const int half = options_.window / 2;
 
     // The predictor frames of the window, cut short at the ends of what is held.
-    std::vector<const Held*> predictors;
+    std::vector<const PreparedFrame*> predictors;
     std::vector<PairMotion> motions;
     const size_t first = current >= size_t(half) ? current - size_t(half) : 0;
     const size_t last = std::min(window_.size() - 1, current + size_t(half));
@@ -127,9 +102,6 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
         motions.emplace_back(f.transforms, window_[j].frame.transforms);
     }
     const CameraUnprojection camera(f.transforms);
-    const glm::vec3 eye = camera.eye();
-    const float minSigma = 1.0f / options_.svThreshold;
-    const float a = options_.kernelA;
 
     DenoisedFrame out;
     out.frame = f;
@@ -145,36 +117,8 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * w + x;
             const uint32_t id = f.id[p];
-            const float depth = f.z[p];
 
-            // The surface point at the pixel centre and at its two pixel-length neighbours
-            // (s1, s2 of eq. 6) on the surface's tangent plane, in frame i's world. The
-            // background is a direction (w = 0): only the camera's rotation moves it.
-            const glm::vec3 d = camera.direction(x + 0.5f, y + 0.5f);
-            const glm::vec3 d1 = camera.direction(x + 1.5f, y + 0.5f);
-            const glm::vec3 d2 = camera.direction(x + 0.5f, y + 1.5f);
-            glm::vec4 X(0.0f), X1(0.0f), X2(0.0f);
-            bool predictable = id < f.transforms.model.size() && cur.tapId[p] != kUnusableId;
-            if (id == kBackgroundId) {
-                X = glm::vec4(d, 0.0f);
-                X1 = glm::vec4(d1, 0.0f);
-                X2 = glm::vec4(d2, 0.0f);
-            } else if (std::isfinite(depth) && depth > 0.0f) {
-                const glm::vec3 P = eye + depth * d;
-                const glm::vec3 N = f.normal[p];
-                auto onPlane = [&](const glm::vec3& dir) {
-                    const float denom = glm::dot(N, dir);
-                    const float t = denom != 0.0f ? glm::dot(N, P - eye) / denom : -1.0f;
-                    // Near grazing the plane is a poor model: keep the centre's depth.
-                    return glm::vec4(eye + ((t > 0.0f && t < 4.0f * depth) ? t : depth) * dir, 1.0f);
-                };
-                X = glm::vec4(P, 1.0f);
-                X1 = onPlane(d1);
-                X2 = onPlane(d2);
-            } else {
-                predictable = false;
-            }
-
+            const PixelPoint point = pixelPoint(cur, camera, x, y);
             std::array<glm::vec3, kFieldCount> current;
             for (int k = 0; k < kFieldCount; ++k) current[k] = f.fields[k][p];
             std::array<glm::vec3, kFieldCount> sum;
@@ -186,76 +130,14 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
             int offscreen = 0, idMismatch = 0, singular = 0;
 
             for (size_t j = 0; j < predictors.size(); ++j) {
-                if (!predictable) {
-                    ++offscreen;
+                const Prediction pr = predict(point, id, motions[j], *predictors[j], options_);
+                if (pr.status != PredictStatus::Accepted) {
+                    offscreen += pr.status == PredictStatus::Offscreen;
+                    idMismatch += pr.status == PredictStatus::IdMismatch;
+                    singular += pr.status == PredictStatus::Singular;
                     continue;
                 }
                 const PairMotion& m = motions[j];
-                const Held& pred = *predictors[j];
-                const glm::mat4& S = m.worldToScreen[id];
-                const glm::vec4 s = S * X, s1 = S * X1, s2 = S * X2;
-                if (!(s.w > 0.0f) || !(s1.w > 0.0f) || !(s2.w > 0.0f)) {
-                    ++offscreen;
-                    continue;
-                }
-                const glm::vec2 pj = glm::vec2(s) / s.w;
-                if (!(pj.x >= 0.0f && pj.x < float(w) && pj.y >= 0.0f && pj.y < float(h))) {
-                    ++offscreen;
-                    continue;
-                }
-                // J maps the current frame's pixel vectors to the predictor's (eq. 6, 7).
-                const glm::mat2 J(glm::vec2(s1) / s1.w - pj, glm::vec2(s2) / s2.w - pj);
-                const Svd2 dec = svd(J);
-                if (!(dec.sigma.y >= minSigma)) {  // M = J^-1 has a singular value above the threshold
-                    ++singular;
-                    continue;
-                }
-                // The warped kernel: J with each axis clamped to at least one pixel (and at most
-                // maxFootprint), so the kernel never falls between pixel centres.
-                const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options_.maxFootprint));
-                const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
-                const glm::mat2 Kinv = dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
-                const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
-                const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
-                const int x0 = int(std::ceil(pj.x - ex - 0.5f)), x1 = int(std::floor(pj.x + ex - 0.5f));
-                const int y0 = int(std::ceil(pj.y - ey - 0.5f)), y1 = int(std::floor(pj.y + ey - 0.5f));
-
-                Packed acc{};
-                float weightSum = 0.0f;
-                bool outside = false, mismatch = false, occludersMove = true, mirroredMove = true;
-                for (int cy = y0; cy <= y1 && !outside && !mismatch; ++cy) {
-                    for (int cx = x0; cx <= x1; ++cx) {
-                        const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
-                        if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
-                        if (cx < 0 || cx >= w || cy < 0 || cy >= h) {
-                            outside = true;
-                            break;
-                        }
-                        const size_t q = size_t(cy) * w + cx;
-                        if (pred.tapId[q] != id) {  // the transformation-number test (delta of eq. 5)
-                            mismatch = true;
-                            break;
-                        }
-                        const float weight = keysCubic(uv.x, a) * keysCubic(uv.y, a);
-                        const Packed& v = pred.packed[q];
-                        for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
-                        weightSum += weight;
-                        occludersMove = occludersMove && m.setMovesWith(id, pred.frame.occluders[q]);
-                        mirroredMove = mirroredMove && m.setMovesWith(id, pred.frame.mirrored[q]);
-                    }
-                }
-                if (outside) {
-                    ++offscreen;
-                    continue;
-                }
-                if (mismatch) {
-                    ++idMismatch;
-                    continue;
-                }
-                if (!(weightSum > 1e-3f)) {
-                    ++singular;
-                    continue;
-                }
 
                 // rbm-predictability of each field between frames i and j (ALGORITHM.md §2).
                 const uint32_t lights = f.lightMask[p];
@@ -264,13 +146,12 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
                 std::array<bool, kFieldCount> ok;
                 ok[int(Field::Albedo)] = true;  // reflectance is evaluated in object space
                 ok[int(Field::Emission)] = true;
-                ok[int(Field::Shadow)] = lightsMove && occludersMove && m.setMovesWith(id, f.occluders[p]);
+                ok[int(Field::Shadow)] = lightsMove && pr.occludersMove && m.setMovesWith(id, f.occluders[p]);
                 ok[int(Field::Spot)] = lightsMove && eyeMoves;
                 ok[int(Field::Reflection)] =
-                    eyeMoves && m.allLightsMoveWith(id) && mirroredMove && m.setMovesWith(id, f.mirrored[p]);
-                const float inv = 1.0f / weightSum;
+                    eyeMoves && m.allLightsMoveWith(id) && pr.mirroredMove && m.setMovesWith(id, f.mirrored[p]);
                 for (int k = 0; k < kFieldCount; ++k) {
-                    const glm::vec3 v(acc[3 * k] * inv, acc[3 * k + 1] * inv, acc[3 * k + 2] * inv);
+                    const glm::vec3 v(pr.values[3 * k], pr.values[3 * k + 1], pr.values[3 * k + 2]);
                     // A field absent here and in the prediction averages to zero either way.
                     const bool absent = current[k] == glm::vec3(0.0f) && v == glm::vec3(0.0f);
                     if (ok[k] || absent) {

@@ -13,19 +13,10 @@
 #include <vector>
 
 #include "denoise/frame.h"
-#include "denoise/shadow_filter.h"
+#include "denoise/options.h"
+#include "denoise/predict.h"
 
 namespace mcnr {
-
-struct DenoiseOptions {
-    int window = 9;             // n, odd: the current frame and n/2 on either side
-    float kernelA = -0.75f;     // a of the Keys cubic (eq. 4)
-    float svThreshold = 1.3f;   // drop a predictor whose M = J^-1 has a singular value above this
-    ShadowFilterOptions shadow;  // ratio 2.0, 3x3
-    float maxFootprint = 4.0f;  // the warped kernel spans at most this many predictor pixels per current pixel
-
-    void validate() const;  // throws std::invalid_argument naming the option
-};
 
 // Why a predictor sample was not averaged, per pixel and field.
 struct FieldAcceptance {
@@ -57,20 +48,11 @@ public:
     size_t framesHeld() const { return window_.size(); }
 
 private:
-    // A frame in the window, with what its predictors read prepared once: the fields packed
-    // per pixel (albedo, emission, filtered shadow, reflection, spot) so a kernel tap reads one
-    // cache line, and the id each tap is tested against (unusable pixels never match).
-    struct Held {
-        Frame frame;
-        Image3 filteredShadow;
-        std::vector<std::array<float, 3 * kFieldCount>> packed;
-        std::vector<uint32_t> tapId;
-    };
     DenoisedFrame denoise(size_t current) const;
     void emitReady(std::vector<DenoisedFrame>& out, bool ending);
 
     DenoiseOptions options_;
-    std::deque<Held> window_;
+    std::deque<PreparedFrame> window_;
     int nextToEmit_ = 0;
 };
 

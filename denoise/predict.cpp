@@ -1,0 +1,137 @@
+#include "predict.h"
+
+#include <cmath>
+
+#include "denoise/kernel.h"
+
+namespace mcnr {
+namespace {
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
+    PreparedFrame held;
+    filterShadow(frame, shadow, held.filteredShadow);
+    const size_t n = frame.pixelCount();
+    held.packed.resize(n);
+    held.tapId.resize(n);
+    for (size_t p = 0; p < n; ++p) {
+        bool usable = true;
+        for (int k = 0; k < kFieldCount; ++k) {
+            const glm::vec3 v = k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
+            usable &= finite(v);
+            for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
+        }
+        held.tapId[p] = usable ? frame.id[p] : kUnusableId;
+    }
+    held.frame = std::move(frame);
+    return held;
+}
+
+PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera, int x, int y) {
+    const Frame& f = cur.frame;
+    const size_t p = size_t(y) * f.width + x;
+    const uint32_t id = f.id[p];
+    const float depth = f.z[p];
+    PixelPoint pt;
+    if (id >= f.transforms.model.size() || cur.tapId[p] == kUnusableId) return pt;
+    const glm::vec3 d = camera.direction(x + 0.5f, y + 0.5f);
+    const glm::vec3 d1 = camera.direction(x + 1.5f, y + 0.5f);
+    const glm::vec3 d2 = camera.direction(x + 0.5f, y + 1.5f);
+    if (id == kBackgroundId) {
+        pt = {true, glm::vec4(d, 0.0f), glm::vec4(d1, 0.0f), glm::vec4(d2, 0.0f)};
+    } else if (std::isfinite(depth) && depth > 0.0f) {
+        const glm::vec3 eye = camera.eye();
+        const glm::vec3 P = eye + depth * d;
+        const glm::vec3 N = f.normal[p];
+        auto onPlane = [&](const glm::vec3& dir) {
+            const float denom = glm::dot(N, dir);
+            const float t = denom != 0.0f ? glm::dot(N, P - eye) / denom : -1.0f;
+            // Near grazing the plane is a poor model: keep the centre's depth.
+            return glm::vec4(eye + ((t > 0.0f && t < 4.0f * depth) ? t : depth) * dir, 1.0f);
+        };
+        pt = {true, glm::vec4(P, 1.0f), onPlane(d1), onPlane(d2)};
+    }
+    return pt;
+}
+
+Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, const PreparedFrame& pred,
+                   const DenoiseOptions& options) {
+    Prediction r;
+    if (!point.valid || !m.hasId(id)) return r;  // Offscreen: nothing to place
+    const int w = pred.frame.width, h = pred.frame.height;
+    const glm::mat4& S = m.worldToScreen[id];
+    const glm::vec4 s = S * point.X, s1 = S * point.X1, s2 = S * point.X2;
+    if (!(s.w > 0.0f) || !(s1.w > 0.0f) || !(s2.w > 0.0f)) return r;  // behind the eye
+    const glm::vec2 pj = glm::vec2(s) / s.w;
+    if (!(pj.x >= 0.0f && pj.x < float(w) && pj.y >= 0.0f && pj.y < float(h))) return r;
+
+    // J maps the current frame's pixel vectors to the predictor's (eq. 6, 7).
+    const glm::mat2 J(glm::vec2(s1) / s1.w - pj, glm::vec2(s2) / s2.w - pj);
+    const Svd2 dec = svd(J);
+    // M = J^-1 has a singular value above the threshold: the predictor holds only low
+    // frequencies here and would blur the result.
+    if (!(dec.sigma.y >= 1.0f / options.svThreshold)) {
+        r.status = PredictStatus::Singular;
+        return r;
+    }
+    // The warped kernel: J with each axis clamped to at least one pixel (and at most
+    // maxFootprint), so the kernel never falls between pixel centres.
+    const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
+    const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
+    const glm::mat2 Kinv = dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
+    // Every predictor pixel centre inside the parallelogram pj + u k1 + v k2, |u|, |v| < 2.
+    const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
+    const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
+    const int x0 = int(std::ceil(pj.x - ex - 0.5f)), x1 = int(std::floor(pj.x + ex - 0.5f));
+    const int y0 = int(std::ceil(pj.y - ey - 0.5f)), y1 = int(std::floor(pj.y + ey - 0.5f));
+
+    PackedFields acc{};
+    float weightSum = 0.0f;
+    for (int cy = y0; cy <= y1; ++cy) {
+        for (int cx = x0; cx <= x1; ++cx) {
+            const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
+            if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
+            if (cx < 0 || cx >= w || cy < 0 || cy >= h) return r;  // Offscreen: part of the kernel is
+            const size_t q = size_t(cy) * w + cx;
+            if (pred.tapId[q] != id) {  // the transformation-number test (delta of eq. 5)
+                r.status = PredictStatus::IdMismatch;
+                return r;
+            }
+            const float weight = keysCubic(uv.x, options.kernelA) * keysCubic(uv.y, options.kernelA);
+            const PackedFields& v = pred.packed[q];
+            for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
+            weightSum += weight;
+            r.occludersMove = r.occludersMove && m.setMovesWith(id, pred.frame.occluders[q]);
+            r.mirroredMove = r.mirroredMove && m.setMovesWith(id, pred.frame.mirrored[q]);
+        }
+    }
+    if (!(weightSum > 1e-3f)) {
+        r.status = PredictStatus::Singular;
+        return r;
+    }
+    const float inv = 1.0f / weightSum;
+    for (int c = 0; c < kPackedFloats; ++c) r.values[c] = acc[c] * inv;
+    r.status = PredictStatus::Accepted;
+    return r;
+}
+
+PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor, const DenoiseOptions& options) {
+    const Frame& f = current.frame;
+    const PairMotion motion(f.transforms, predictor.frame.transforms);
+    const CameraUnprojection camera(f.transforms);
+    PredictedFrame out;
+    out.status.resize(f.pixelCount());
+    for (Image3& field : out.fields) field.assign(f.pixelCount(), glm::vec3(0.0f));
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            const size_t p = size_t(y) * f.width + x;
+            const Prediction pr = predict(pixelPoint(current, camera, x, y), f.id[p], motion, predictor, options);
+            out.status[p] = pr.status;
+            for (int k = 0; k < kFieldCount; ++k)
+                out.fields[k][p] = glm::vec3(pr.values[3 * k], pr.values[3 * k + 1], pr.values[3 * k + 2]);
+        }
+    return out;
+}
+
+}  // namespace mcnr

@@ -1,0 +1,61 @@
+// One predictor sample (paper §3): where a current pixel's surface point lands in another
+// frame of the window (eq. 3), the warped Keys kernel there (eq. 5-7) with the
+// transformation-number test over every tap, and the singular-value test (eq. 8-14).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "denoise/frame.h"
+#include "denoise/motion.h"
+#include "denoise/options.h"
+
+namespace mcnr {
+
+// The fields of one pixel packed so a kernel tap reads one cache line: albedo, emission,
+// shadow (spatially filtered), reflection, spot.
+inline constexpr int kPackedFloats = 3 * kFieldCount;
+using PackedFields = std::array<float, kPackedFloats>;
+
+// Pixels with a non-finite field carry this tap id, so no kernel ever uses them.
+inline constexpr uint32_t kUnusableId = 0xfffffffeu;
+
+// A frame as the window holds it: what its predictors read is prepared once.
+struct PreparedFrame {
+    Frame frame;
+    Image3 filteredShadow;
+    std::vector<PackedFields> packed;
+    std::vector<uint32_t> tapId;  // the id each tap is tested against
+};
+PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
+
+// The surface point at a pixel centre and at its two pixel-length neighbours (s1, s2 of
+// eq. 6) on the surface's tangent plane, in the current frame's world. The background is a
+// direction (w = 0): only the camera's rotation moves it.
+struct PixelPoint {
+    bool valid = false;
+    glm::vec4 X{0.0f}, X1{0.0f}, X2{0.0f};
+};
+PixelPoint pixelPoint(const PreparedFrame& current, const CameraUnprojection& camera, int x, int y);
+
+enum class PredictStatus : uint8_t { Accepted, Offscreen, Singular, IdMismatch };
+
+struct Prediction {
+    PredictStatus status = PredictStatus::Offscreen;
+    PackedFields values{};
+    bool occludersMove = true;  // every tap's shadow occluders move with the object
+    bool mirroredMove = true;   // every tap's mirrored objects move with the object
+};
+
+Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& motion, const PreparedFrame& predictor,
+                   const DenoiseOptions& options);
+
+// Every pixel of `current` predicted from `predictor` (for tests and inspection).
+struct PredictedFrame {
+    std::vector<PredictStatus> status;
+    std::array<Image3, kFieldCount> fields;
+};
+PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor, const DenoiseOptions& options);
+
+}  // namespace mcnr
