@@ -92,7 +92,8 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
         for (int cx = x0; cx <= x1; ++cx) {
             const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
             if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
-            if (cx < 0 || cx >= w || cy < 0 || cy >= h) return r;  // Offscreen: part of the kernel is
+            // At the image border the kernel is cut off and renormalised by its remaining weight.
+            if (cx < 0 || cx >= w || cy < 0 || cy >= h) continue;
             const size_t q = size_t(cy) * w + cx;
             if (pred.tapId[q] != id) {  // the transformation-number test (delta of eq. 5)
                 r.status = PredictStatus::IdMismatch;

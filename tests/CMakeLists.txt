@@ -5,8 +5,11 @@ add_executable(mcnr_tests
     test_animation.cpp
     test_camera.cpp
     test_composition.cpp
+    test_denoise_files.cpp
+    test_denoiser.cpp
     test_determinism.cpp
     test_exr.cpp
+    test_kernel.cpp
     test_microfacet.cpp
     test_sampler.cpp
     test_scene_json.cpp

@@ -1,0 +1,104 @@
+// The denoiser on real renders: in process and from the files `mcnr render` writes.
+#include <cstring>
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "denoise/denoiser.h"
+#include "renderer/integrator.h"
+#include "test_helpers.h"
+#include "tools/frame_io.h"
+
+using namespace mcnr;
+
+TEST_CASE("denoising from files gives the pixels of denoising in process", "[denoiser][files]") {
+    Scene scene = test::smallPaperScene("paper-wood.json", 48, 36);
+    scene.settings.frameCount = 6;
+    Renderer renderer(scene);
+    const auto dir = std::filesystem::temp_directory_path() / "mcnr_test_denoise_files";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+
+    DenoiseOptions options;
+    options.window = 5;
+    Denoiser inProcess(options);
+    std::vector<DenoisedFrame> a, b;
+    Sequence seq;
+    seq.scene = scene.path;
+    seq.width = 48;
+    seq.height = 36;
+    seq.framesPerSecond = scene.settings.framesPerSecond;
+    for (const Object& o : scene.objects) seq.objectNames.push_back(o.name);
+    for (const SphereLight& l : scene.lights) seq.lightNames.push_back(l.name);
+    for (int f = 0; f < 6; ++f) seq.frames.push_back(renderer.transforms(f));
+    writeSequence((dir / "sequence.json").string(), seq);
+    for (int f = 0; f < 6; ++f) {
+        Frame frame = renderer.renderFrame(f);
+        writeFrameExr(framePath(dir.string(), f, "exr"), frame);
+        for (DenoisedFrame& d : inProcess.push(std::move(frame))) a.push_back(std::move(d));
+    }
+    for (DenoisedFrame& d : inProcess.finish()) a.push_back(std::move(d));
+
+    const Sequence read = readSequence((dir / "sequence.json").string());
+    Denoiser fromFiles(options);
+    for (int f = 0; f < 6; ++f) {
+        Frame frame = readFrameExr(framePath(dir.string(), f, "exr"));
+        frame.transforms = read.frames[size_t(f)];
+        for (DenoisedFrame& d : fromFiles.push(std::move(frame))) b.push_back(std::move(d));
+    }
+    for (DenoisedFrame& d : fromFiles.finish()) b.push_back(std::move(d));
+
+    REQUIRE(a.size() == 6);
+    REQUIRE(b.size() == 6);
+    for (size_t i = 0; i < 6; ++i) {
+        const size_t bytes = a[i].frame.pixelCount() * sizeof(glm::vec3);
+        CHECK(std::memcmp(a[i].frame.beauty.data(), b[i].frame.beauty.data(), bytes) == 0);
+        for (int k = 0; k < kFieldCount; ++k) {
+            CHECK(std::memcmp(a[i].frame.fields[k].data(), b[i].frame.fields[k].data(), bytes) == 0);
+            CHECK(a[i].acceptance[size_t(k)].accepted == b[i].acceptance[size_t(k)].accepted);
+        }
+    }
+    // And the denoiser did something on this scene: the floor's albedo was averaged.
+    int averaged = 0;
+    for (uint8_t n : a[2].acceptance[int(Field::Albedo)].accepted) averaged += n >= 4;
+    CHECK(averaged > int(a[2].frame.pixelCount()) / 3);
+}
+
+TEST_CASE("the rolling ball's shadow is not predictable and the static floor's is", "[denoiser][files]") {
+    Scene scene = test::smallPaperScene("paper-gray.json", 80, 61);
+    Renderer renderer(scene);
+    DenoiseOptions options;
+    options.window = 5;
+    Denoiser d(options);
+    std::vector<DenoisedFrame> out;
+    for (int f = 10; f < 15; ++f)
+        for (DenoisedFrame& r : d.push(renderer.renderFrame(f))) out.push_back(std::move(r));
+    for (DenoisedFrame& r : d.finish()) out.push_back(std::move(r));
+    const DenoisedFrame& mid = out[2];
+    REQUIRE(mid.frame.index == 12);
+    uint32_t ballId = 0, floorId = 0;
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        if (scene.objects[i].name == "red_ball") ballId = uint32_t(i + 1);
+        if (scene.objects[i].name == "floor") floorId = uint32_t(i + 1);
+    }
+    int ballShadowed = 0, ballShadowUnpredictable = 0, clearFloor = 0, clearFloorPredictable = 0;
+    for (size_t p = 0; p < mid.frame.pixelCount(); ++p) {
+        if (mid.frame.id[p] != floorId) continue;
+        const IdSet& occ = mid.frame.occluders[p];
+        const bool byBall = std::find(occ.ids.begin(), occ.ids.end(), ballId) != occ.ids.end();
+        const FieldAcceptance& a = mid.acceptance[int(Field::Shadow)];
+        if (byBall) {
+            ++ballShadowed;
+            ballShadowUnpredictable += a.accepted[p] == 1;  // nothing averaged, for one reason or another
+        } else if (occ.empty() && a.offscreen[p] + a.idMismatch[p] + a.singular[p] == 0) {
+            ++clearFloor;
+            clearFloorPredictable += a.unpredictable[p] == 0;
+        }
+    }
+    CHECK(ballShadowed > 20);
+    CHECK(ballShadowUnpredictable == ballShadowed);
+    CHECK(clearFloor > 200);
+    // Unoccluded floor pixels can still be unpredictable where the ball's shadow reaches them
+    // in another frame of the window; most are predictable.
+    CHECK(clearFloorPredictable > clearFloor * 6 / 10);
+}

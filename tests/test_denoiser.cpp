@@ -1,0 +1,353 @@
+#include <cmath>
+#include <cstring>
+
+#include <catch2/catch.hpp>
+
+#include "denoise/denoiser.h"
+#include "denoise/predict.h"
+#include "synthetic.h"
+
+using namespace mcnr;
+using test::SyntheticCamera;
+using test::SyntheticObject;
+
+namespace {
+
+std::vector<DenoisedFrame> denoiseAll(std::vector<Frame> frames, const DenoiseOptions& options) {
+    Denoiser d(options);
+    std::vector<DenoisedFrame> out;
+    for (Frame& f : frames)
+        for (DenoisedFrame& r : d.push(std::move(f))) out.push_back(std::move(r));
+    for (DenoisedFrame& r : d.finish()) out.push_back(std::move(r));
+    return out;
+}
+
+// A textured plane facing the camera, filling the view.
+SyntheticObject wall(std::function<glm::vec3(glm::vec2)> albedo) {
+    SyntheticObject o;
+    o.albedo = std::move(albedo);
+    o.shadow = glm::vec3(0.8f);
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("on a static scene nine frames lower the noise variance at least 8-fold", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 9; ++i)
+        frames.push_back(test::syntheticFrame(i, 80, 60, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })},
+                                              {0.05f, 3}));
+    const Frame noisy = frames[4];
+    const auto out = denoiseAll(std::move(frames), DenoiseOptions{});
+    REQUIRE(out.size() == 9);
+    const DenoisedFrame& mid = out[4];
+    std::vector<double> before, after;
+    for (size_t p = 0; p < noisy.pixelCount(); ++p) {
+        REQUIRE(mid.acceptance[int(Field::Albedo)].accepted[p] == 9);
+        before.push_back(noisy.field(Field::Albedo)[p].x);
+        after.push_back(mid.frame.field(Field::Albedo)[p].x);
+    }
+    const double ratio = test::variance(before) / test::variance(after);
+    INFO("variance ratio " << ratio);
+    CHECK(ratio >= 8.0);
+    CHECK(ratio <= 11.0);  // the mean of 9 independent samples: 9-fold, no more
+}
+
+TEST_CASE("Figure 2: a dark disc moving over a bright background leaves no dark halo", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 5; ++i) {
+        SyntheticObject background = wall([](glm::vec2) { return glm::vec3(1.0f); });
+        SyntheticObject disc;
+        disc.radius = 0.35f;
+        disc.albedo = [](glm::vec2) { return glm::vec3(0.05f); };
+        disc.model = glm::translate(glm::mat4(1.0f), glm::vec3(0.5f - 0.12f * i, 0.4f - 0.12f * i, 0.5f));
+        frames.push_back(test::syntheticFrame(i, 64, 48, {}, {background, disc}));
+    }
+    const Frame current = frames[2];
+    const auto out = denoiseAll(std::move(frames), DenoiseOptions{});
+    const DenoisedFrame& mid = out[2];
+    int idDrops = 0, background = 0;
+    for (size_t p = 0; p < current.pixelCount(); ++p) {
+        if (current.id[p] != 1) continue;
+        ++background;
+        idDrops += mid.acceptance[int(Field::Albedo)].idMismatch[p] > 0;
+        INFO("pixel " << p);
+        REQUIRE(mid.frame.field(Field::Albedo)[p].x == Approx(1.0f).margin(1e-4));
+    }
+    // The id test did the work: background pixels near the disc dropped predictors in which
+    // the disc was inside the kernel.
+    CHECK(idDrops > 40);
+    CHECK(idDrops < background / 2);
+}
+
+TEST_CASE("reprojection of a rigidly moving textured plane matches the other frame", "[denoiser]") {
+    auto texture = [](glm::vec2 q) { return glm::vec3(0.5f + 0.4f * std::sin(3.0f * q.x) * std::cos(2.0f * q.y)); };
+    auto frameAt = [&](int i) {
+        SyntheticObject board = wall(texture);
+        board.model = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.15f * i, -0.1f * i, -0.2f * i)),
+                                  0.08f * i, glm::normalize(glm::vec3(0.3f, 1.0f, 0.2f)));
+        SyntheticCamera cam;
+        cam.eye = glm::vec3(0.1f * i, 0.05f * i, 5.0f);
+        return test::syntheticFrame(i, 64, 48, cam, {board});
+    };
+    const Frame fi = frameAt(0), fj = frameAt(2);
+    const DenoiseOptions options;
+    const PreparedFrame current = prepareFrame(fi, options.shadow), predictor = prepareFrame(fj, options.shadow);
+    const PredictedFrame predicted = predictFrame(current, predictor, options);
+    double error = 0.0;
+    int accepted = 0;
+    for (size_t p = 0; p < fi.pixelCount(); ++p) {
+        if (predicted.status[p] != PredictStatus::Accepted) continue;
+        ++accepted;
+        error += std::abs(predicted.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
+                 fi.field(Field::Albedo)[p].x;
+    }
+    error /= accepted;
+    INFO("mean relative error " << error << " over " << accepted << " pixels");
+    CHECK(accepted > int(fi.pixelCount()) * 6 / 10);
+    CHECK(error < 0.01);
+
+    // The same prediction as if the board had not moved is far off: the test sees motion.
+    Frame still = fj;
+    still.transforms.model[1] = fi.transforms.model[1];
+    const PredictedFrame wrong = predictFrame(current, prepareFrame(still, options.shadow), options);
+    double wrongError = 0.0;
+    int wrongCount = 0;
+    for (size_t p = 0; p < fi.pixelCount(); ++p) {
+        if (wrong.status[p] != PredictStatus::Accepted) continue;
+        ++wrongCount;
+        wrongError += std::abs(wrong.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
+                      fi.field(Field::Albedo)[p].x;
+    }
+    CHECK(wrongError / std::max(1, wrongCount) > 5 * error);
+}
+
+namespace {
+// Gradient energy of a field over the interior: a sharpness measure.
+double sharpness(const Frame& f, const Image3& field) {
+    double e = 0.0;
+    for (int y = 4; y < f.height - 4; ++y)
+        for (int x = 4; x < f.width - 4; ++x) {
+            const size_t p = size_t(y) * f.width + x;
+            const float gx = field[p + 1].x - field[p - 1].x, gy = field[p + f.width].x - field[p - f.width].x;
+            e += gx * gx + gy * gy;
+        }
+    return e;
+}
+}  // namespace
+
+TEST_CASE("zooming in: the singular-value test drops the shrunken predictors and keeps the output sharp",
+          "[denoiser]") {
+    // The camera moves towards a finely textured wall, 15% closer each frame.
+    auto texture = [](glm::vec2 q) { return glm::vec3(0.5f + 0.4f * std::sin(25.0f * q.x) * std::sin(21.0f * q.y)); };
+    std::vector<Frame> frames;
+    for (int i = 0; i < 9; ++i) {
+        SyntheticCamera cam;
+        cam.eye = glm::vec3(0.0f, 0.0f, 6.0f * std::pow(0.87f, float(i)));
+        frames.push_back(test::syntheticFrame(i, 64, 48, cam, {wall(texture)}));
+    }
+    const Frame input = frames[4];
+    const double inputSharpness = sharpness(input, input.field(Field::Albedo));
+
+    const auto out = denoiseAll(frames, DenoiseOptions{});
+    const DenoisedFrame& mid = out[4];
+    const double outputSharpness = sharpness(mid.frame, mid.frame.field(Field::Albedo));
+    // Frames 0-2 show the wall at 0.66x, 0.57x, 0.76x... of its size now: M has a singular
+    // value above 1.3 there, so they are dropped; frame 3 (0.87x) and the magnified frames stay.
+    const size_t centre = size_t(24) * 64 + 32;
+    CHECK(mid.acceptance[int(Field::Albedo)].singular[centre] == 3);
+    CHECK(mid.acceptance[int(Field::Albedo)].accepted[centre] == 6);
+
+    DenoiseOptions permissive;
+    permissive.svThreshold = 100.0f;
+    const auto blurred = denoiseAll(frames, permissive);
+    const double blurredSharpness = sharpness(blurred[4].frame, blurred[4].frame.field(Field::Albedo));
+    INFO("sharpness input " << inputSharpness << ", output " << outputSharpness << ", without the test "
+                            << blurredSharpness);
+    CHECK(outputSharpness >= 0.9 * inputSharpness);
+    CHECK(blurredSharpness < 0.97 * outputSharpness);
+}
+
+TEST_CASE("the shadow filter keeps a hard shadow edge sharp and averages either side", "[denoiser]") {
+    // Left half in shadow (0.2), right half lit (1.0), with noise well inside the ratio of 2.
+    Frame f = test::syntheticFrame(0, 40, 30, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    std::mt19937 rng(5);
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            const float truth = x < 20 ? 0.2f : 1.0f;
+            f.field(Field::Shadow)[size_t(y) * f.width + x] = glm::vec3(truth * (1.0f + 0.08f * g(rng)));
+        }
+    Image3 filtered;
+    filterShadow(f, ShadowFilterOptions{}, filtered);
+    std::vector<double> leftBefore, leftAfter, rightAfter, rightBefore;
+    double edgeLeft = 0, edgeRight = 0;
+    for (int y = 1; y < f.height - 1; ++y) {
+        const size_t row = size_t(y) * f.width;
+        edgeLeft += filtered[row + 19].x;
+        edgeRight += filtered[row + 20].x;
+        for (int x = 1; x < 18; ++x) {
+            leftBefore.push_back(f.field(Field::Shadow)[row + x].x);
+            leftAfter.push_back(filtered[row + x].x);
+        }
+        for (int x = 22; x < 39; ++x) {
+            rightBefore.push_back(f.field(Field::Shadow)[row + x].x);
+            rightAfter.push_back(filtered[row + x].x);
+        }
+    }
+    // The columns on either side of the edge keep their own level: no blur across it.
+    CHECK(edgeLeft / (f.height - 2) == Approx(0.2).epsilon(0.03));
+    CHECK(edgeRight / (f.height - 2) == Approx(1.0).epsilon(0.03));
+    // Either side is averaged over 3x3: variance down several-fold.
+    CHECK(test::variance(leftBefore) / test::variance(leftAfter) > 5.0);
+    CHECK(test::variance(rightBefore) / test::variance(rightAfter) > 5.0);
+
+    // A plain 3x3 box filter would blur the edge; the ratio test is what keeps it.
+    ShadowFilterOptions loose;
+    loose.ratio = 100.0f;
+    Image3 boxed;
+    filterShadow(f, loose, boxed);
+    double boxedEdge = 0;
+    for (int y = 1; y < f.height - 1; ++y) boxedEdge += boxed[size_t(y) * f.width + 19].x;
+    CHECK(boxedEdge / (f.height - 2) > 0.4);
+}
+
+TEST_CASE("window ends: the first and last frames come out of a cut-short window", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 5; ++i)
+        frames.push_back(test::syntheticFrame(i, 24, 16, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })},
+                                              {0.05f, 9}));
+    DenoiseOptions options;  // n = 9: the window is longer than the sequence
+    const auto out = denoiseAll(frames, options);
+    REQUIRE(out.size() == 5);
+    for (int i = 0; i < 5; ++i) CHECK(out[size_t(i)].frame.index == i);
+    for (size_t p = 0; p < frames[0].pixelCount(); ++p) {
+        // Every frame of the short sequence was averaged, and nothing else: no frame outside it.
+        for (int i : {0, 4}) {
+            const FieldAcceptance& a = out[size_t(i)].acceptance[int(Field::Albedo)];
+            REQUIRE(a.accepted[p] == 5);
+            REQUIRE(a.offscreen[p] + a.idMismatch[p] + a.singular[p] + a.unpredictable[p] == 0);
+        }
+    }
+}
+
+TEST_CASE("frames stream out as soon as their window is full, holding O(n) frames", "[denoiser]") {
+    DenoiseOptions options;
+    options.window = 5;
+    Denoiser d(options);
+    std::vector<int> emitted;
+    for (int i = 10; i < 30; ++i) {  // a sequence need not start at 0
+        for (const DenoisedFrame& r : d.push(test::syntheticFrame(i, 8, 6, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })})))
+            emitted.push_back(r.frame.index);
+        CHECK(d.framesHeld() <= 5);
+        // Frame i - 2 is out once frame i is in.
+        CHECK(emitted.size() == size_t(std::max(0, i - 10 - 1)));
+    }
+    for (const DenoisedFrame& r : d.finish()) emitted.push_back(r.frame.index);
+    REQUIRE(emitted.size() == 20);
+    for (int i = 0; i < 20; ++i) CHECK(emitted[size_t(i)] == 10 + i);
+    CHECK(d.framesHeld() == 0);
+}
+
+TEST_CASE("a highlight under a moving eye passes through unfiltered", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 5; ++i) {
+        SyntheticObject o = wall([](glm::vec2) { return glm::vec3(0.5f); });
+        o.spot = glm::vec3(0.3f);
+        SyntheticCamera cam;
+        cam.eye = glm::vec3(0.05f * i, 0.0f, 5.0f);
+        frames.push_back(test::syntheticFrame(i, 32, 24, cam, {o}, {0.05f, 4}));
+    }
+    const Frame input = frames[2];
+    const auto out = denoiseAll(frames, DenoiseOptions{});
+    const DenoisedFrame& mid = out[2];
+    int albedoChanged = 0;
+    for (size_t p = 0; p < input.pixelCount(); ++p) {
+        REQUIRE(mid.frame.field(Field::Spot)[p] == input.field(Field::Spot)[p]);
+        CHECK(mid.acceptance[int(Field::Spot)].accepted[p] == 1);
+        albedoChanged += mid.frame.field(Field::Albedo)[p] != input.field(Field::Albedo)[p];
+    }
+    // The interior's spot was dropped as unpredictable from all four other frames, while the
+    // albedo, which moves with the wall, was averaged.
+    CHECK(mid.acceptance[int(Field::Spot)].unpredictable[12 * 32 + 16] == 4);
+    CHECK(albedoChanged > int(input.pixelCount()) * 8 / 10);
+}
+
+TEST_CASE("a moving occluder makes the shadow unpredictable, a rigid one does not", "[denoiser]") {
+    for (bool moving : {false, true}) {
+        std::vector<Frame> frames;
+        for (int i = 0; i < 3; ++i) {
+            SyntheticObject floor = wall([](glm::vec2) { return glm::vec3(0.5f); });
+            SyntheticObject blocker;  // off screen: it only casts the recorded shadow
+            blocker.model = glm::translate(glm::mat4(1.0f), glm::vec3(100.0f + (moving ? float(i) : 0.0f), 0, 0));
+            blocker.radius = 0.1f;
+            Frame f = test::syntheticFrame(i, 16, 12, {}, {floor, blocker}, {0.05f, 2});
+            for (IdSet& s : f.occluders) s.insert(2);
+            frames.push_back(std::move(f));
+        }
+        const auto out = denoiseAll(frames, DenoiseOptions{});
+        const size_t p = 6 * 16 + 8;
+        INFO("moving " << moving);
+        CHECK(out[1].acceptance[int(Field::Shadow)].accepted[p] == (moving ? 1 : 3));
+        CHECK(out[1].acceptance[int(Field::Albedo)].accepted[p] == 3);
+        if (moving) CHECK(out[1].frame.field(Field::Shadow)[p] == frames[1].field(Field::Shadow)[p]);
+    }
+}
+
+TEST_CASE("NaN in a predictor does not spread; NaN in the current pixel stays there", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 3; ++i)
+        frames.push_back(test::syntheticFrame(i, 16, 12, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })},
+                                              {0.05f, 6}));
+    const size_t hole = 5 * 16 + 7;
+    frames[0].field(Field::Albedo)[hole] = glm::vec3(std::nanf(""));
+    frames[1].field(Field::Spot)[hole + 3] = glm::vec3(std::numeric_limits<float>::infinity());
+    const auto out = denoiseAll(frames, DenoiseOptions{});
+    for (size_t p = 0; p < frames[1].pixelCount(); ++p) {
+        if (p == hole + 3) continue;
+        for (int k = 0; k < kFieldCount; ++k) REQUIRE(std::isfinite(out[1].frame.fields[k][p].x));
+        REQUIRE(std::isfinite(out[1].frame.beauty[p].x));
+    }
+    // Around the NaN of frame 0, frame 1's pixels could not use frame 0.
+    CHECK(out[1].acceptance[int(Field::Albedo)].accepted[hole] == 2);
+    CHECK(std::isinf(out[1].frame.field(Field::Spot)[hole + 3].x));
+}
+
+TEST_CASE("edge sizes: one pixel, one frame, a window of one", "[denoiser]") {
+    const Frame tiny = test::syntheticFrame(0, 1, 1, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    const auto one = denoiseAll({tiny}, DenoiseOptions{});
+    REQUIRE(one.size() == 1);
+    CHECK(one[0].frame.field(Field::Albedo)[0] == tiny.field(Field::Albedo)[0]);
+    DenoiseOptions single;
+    single.window = 1;
+    std::vector<Frame> frames;
+    for (int i = 0; i < 3; ++i)
+        frames.push_back(test::syntheticFrame(i, 5, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.1f, 1}));
+    const auto out = denoiseAll(frames, single);
+    REQUIRE(out.size() == 3);
+    CHECK(out[1].frame.field(Field::Albedo) == frames[1].field(Field::Albedo));
+}
+
+TEST_CASE("bad options and out-of-order frames are refused", "[denoiser]") {
+    DenoiseOptions o;
+    o.window = 4;
+    CHECK_THROWS_WITH(Denoiser(o), Catch::Contains("--window"));
+    o = {};
+    o.svThreshold = 0.5f;
+    CHECK_THROWS_WITH(Denoiser(o), Catch::Contains("--sv-threshold"));
+    o = {};
+    o.kernelA = 0.5f;
+    CHECK_THROWS_AS(Denoiser(o), std::invalid_argument);
+    o = {};
+    o.shadow.ratio = 1.0f;
+    CHECK_THROWS_AS(Denoiser(o), std::invalid_argument);
+
+    Denoiser d(DenoiseOptions{});
+    auto wallFrame = [](int i, int w) { return test::syntheticFrame(i, w, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}); };
+    d.push(wallFrame(3, 6));
+    CHECK_THROWS_WITH(d.push(wallFrame(5, 6)), Catch::Contains("expected frame 4, found frame 5"));
+    CHECK_THROWS_WITH(d.push(wallFrame(4, 7)), Catch::Contains("7x4"));
+    d.reset();
+    CHECK(d.framesHeld() == 0);
+    CHECK_NOTHROW(d.push(wallFrame(0, 7)));
+}
