@@ -15,7 +15,10 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
     const size_t n = frame.pixelCount();
     held.packed.resize(n);
     held.tapId.resize(n);
+    held.setFlags.resize(n);
     for (size_t p = 0; p < n; ++p) {
+        held.setFlags[p] = uint8_t((frame.occluders[p].empty() ? 0 : kHasOccluders) |
+                                   (frame.mirrored[p].empty() ? 0 : kHasMirrored));
         bool usable = true;
         for (int k = 0; k < kFieldCount; ++k) {
             const glm::vec3 v = k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
@@ -68,44 +71,78 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
 
     // J maps the current frame's pixel vectors to the predictor's (eq. 6, 7).
     const glm::mat2 J(glm::vec2(s1) / s1.w - pj, glm::vec2(s2) / s2.w - pj);
-    const Svd2 dec = svd(J);
+    const glm::vec2 sigma = singularValues(J);
     // M = J^-1 has a singular value above the threshold: the predictor holds only low
     // frequencies here and would blur the result.
-    if (!(dec.sigma.y >= 1.0f / options.svThreshold)) {
+    if (!(sigma.y >= 1.0f / options.svThreshold)) {
         r.status = PredictStatus::Singular;
         return r;
     }
-    // The warped kernel: J with each axis clamped to at least one pixel (and at most
-    // maxFootprint), so the kernel never falls between pixel centres.
-    const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
-    const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
-    const glm::mat2 Kinv = dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
-    // Every predictor pixel centre inside the parallelogram pj + u k1 + v k2, |u|, |v| < 2.
-    const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
-    const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
-    const int x0 = int(std::ceil(pj.x - ex - 0.5f)), x1 = int(std::floor(pj.x + ex - 0.5f));
-    const int y0 = int(std::ceil(pj.y - ey - 0.5f)), y1 = int(std::floor(pj.y + ey - 0.5f));
 
     PackedFields acc{};
     float weightSum = 0.0f;
-    for (int cy = y0; cy <= y1; ++cy) {
-        for (int cx = x0; cx <= x1; ++cx) {
-            const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
-            if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
-            // At the image border the kernel is cut off and renormalised by its remaining weight.
-            if (cx < 0 || cx >= w || cy < 0 || cy >= h) continue;
-            const size_t q = size_t(cy) * w + cx;
-            if (pred.tapId[q] != id) {  // the transformation-number test (delta of eq. 5)
-                r.status = PredictStatus::IdMismatch;
-                return r;
-            }
-            const float weight = keysCubic(uv.x, options.kernelA) * keysCubic(uv.y, options.kernelA);
-            const PackedFields& v = pred.packed[q];
-            for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
-            weightSum += weight;
-            r.occludersMove = r.occludersMove && m.setMovesWith(id, pred.frame.occluders[q]);
-            r.mirroredMove = r.mirroredMove && m.setMovesWith(id, pred.frame.mirrored[q]);
+    bool mismatch = false;
+    auto tap = [&](int cx, int cy, float weight) {
+        const size_t q = size_t(cy) * w + cx;
+        if (pred.tapId[q] != id) {  // the transformation-number test (delta of eq. 5)
+            mismatch = true;
+            return;
         }
+        const PackedFields& v = pred.packed[q];
+        for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
+        weightSum += weight;
+        if (const uint8_t flags = pred.setFlags[q]) {
+            if (flags & kHasOccluders) r.occludersMove = r.occludersMove && m.setMovesWith(id, pred.frame.occluders[q]);
+            if (flags & kHasMirrored) r.mirroredMove = r.mirroredMove && m.setMovesWith(id, pred.frame.mirrored[q]);
+        }
+    };
+
+    // The warped kernel is J with each axis clamped to at least one pixel (and at most
+    // maxFootprint), so the kernel never falls between pixel centres. Where neither axis is
+    // magnified by more than kUnwarped and J does not rotate, that is the identity: the plain
+    // separable 4x4 of eq. 5, the common case, taken without the general loop.
+    constexpr float kUnwarped = 1.02f;
+    const float a = options.kernelA;
+    const float trace = J[0][0] + J[1][1], skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
+    const bool rotates = std::fabs(skew) > 0.01f * std::fabs(trace) || trace <= 0.0f || glm::determinant(J) <= 0.0f;
+    if (sigma.x <= kUnwarped && !rotates) {
+        const int bx = int(std::floor(pj.x - 0.5f)) - 1, by = int(std::floor(pj.y - 0.5f)) - 1;
+        float wx[4], wy[4];
+        for (int i = 0; i < 4; ++i) {
+            wx[i] = keysCubic(pj.x - (float(bx + i) + 0.5f), a);
+            wy[i] = keysCubic(pj.y - (float(by + i) + 0.5f), a);
+        }
+        for (int j = 0; j < 4 && !mismatch; ++j) {
+            const int cy = by + j;
+            // At the image border the kernel is cut off and renormalised by its remaining weight.
+            if (cy < 0 || cy >= h) continue;
+            for (int i = 0; i < 4 && !mismatch; ++i) {
+                const int cx = bx + i;
+                if (cx >= 0 && cx < w) tap(cx, cy, wx[i] * wy[j]);
+            }
+        }
+    } else {
+        r.warped = true;
+        const Svd2 dec = svd(J);
+        const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
+        const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
+        const glm::mat2 Kinv = dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
+        // Every predictor pixel centre inside the parallelogram pj + u k1 + v k2, |u|, |v| < 2,
+        // mapped back and weighted by H(u) H(v).
+        const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
+        const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
+        const int x0 = std::max(0, int(std::ceil(pj.x - ex - 0.5f))), x1 = std::min(w - 1, int(std::floor(pj.x + ex - 0.5f)));
+        const int y0 = std::max(0, int(std::ceil(pj.y - ey - 0.5f))), y1 = std::min(h - 1, int(std::floor(pj.y + ey - 0.5f)));
+        for (int cy = y0; cy <= y1 && !mismatch; ++cy)
+            for (int cx = x0; cx <= x1 && !mismatch; ++cx) {
+                const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
+                if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
+                tap(cx, cy, keysCubic(uv.x, a) * keysCubic(uv.y, a));
+            }
+    }
+    if (mismatch) {
+        r.status = PredictStatus::IdMismatch;
+        return r;
     }
     if (!(weightSum > 1e-3f)) {
         r.status = PredictStatus::Singular;

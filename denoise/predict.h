@@ -14,9 +14,16 @@
 namespace mcnr {
 
 // The fields of one pixel packed so a kernel tap reads one cache line: albedo, emission,
-// shadow (spatially filtered), reflection, spot.
-inline constexpr int kPackedFloats = 3 * kFieldCount;
-using PackedFields = std::array<float, kPackedFloats>;
+// shadow (spatially filtered), reflection, spot, and a zero so the 16 floats vectorise.
+inline constexpr int kPackedFloats = 3 * kFieldCount + 1;
+struct alignas(64) PackedFields {
+    std::array<float, kPackedFloats> v{};
+    float operator[](int i) const { return v[size_t(i)]; }
+    float& operator[](int i) { return v[size_t(i)]; }
+};
+
+// Per-pixel flags of a prepared frame: whether its id sets hold anything to test.
+inline constexpr uint8_t kHasOccluders = 1, kHasMirrored = 2;
 
 // Pixels with a non-finite field carry this tap id, so no kernel ever uses them.
 inline constexpr uint32_t kUnusableId = 0xfffffffeu;
@@ -27,6 +34,7 @@ struct PreparedFrame {
     Image3 filteredShadow;
     std::vector<PackedFields> packed;
     std::vector<uint32_t> tapId;  // the id each tap is tested against
+    std::vector<uint8_t> setFlags;  // kHasOccluders | kHasMirrored
 };
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 
@@ -44,6 +52,7 @@ enum class PredictStatus : uint8_t { Accepted, Offscreen, Singular, IdMismatch }
 struct Prediction {
     PredictStatus status = PredictStatus::Offscreen;
     PackedFields values{};
+    bool warped = false;        // the kernel was warped (not the plain separable 4x4)
     bool occludersMove = true;  // every tap's shadow occluders move with the object
     bool mirroredMove = true;   // every tap's mirrored objects move with the object
 };

@@ -13,3 +13,8 @@ target_link_libraries(mcnr PRIVATE mcnr_tools)
 add_executable(mcnr_bench bench_render.cpp)
 target_link_libraries(mcnr_bench PRIVATE mcnr_tools benchmark::benchmark)
 target_compile_definitions(mcnr_bench PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Denoiser milliseconds per frame (Google Benchmark).
+add_executable(mcnr_bench_denoise bench_denoise.cpp)
+target_link_libraries(mcnr_bench_denoise PRIVATE mcnr_renderer benchmark::benchmark)
+target_compile_definitions(mcnr_bench_denoise PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
