@@ -14,7 +14,6 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
     filterShadow(frame, shadow, held.filteredShadow);
     const size_t n = frame.pixelCount();
     held.packed.resize(n);
-    held.tapId.resize(n);
     held.setFlags.resize(n);
     for (size_t p = 0; p < n; ++p) {
         held.setFlags[p] = uint8_t((frame.occluders[p].empty() ? 0 : kHasOccluders) |
@@ -25,7 +24,7 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
             usable &= finite(v);
             for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
         }
-        held.tapId[p] = usable ? frame.id[p] : kUnusableId;
+        held.packed[p].tapId = usable ? frame.id[p] : kUnusableId;
     }
     held.frame = std::move(frame);
     return held;
@@ -37,7 +36,7 @@ PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera
     const uint32_t id = f.id[p];
     const float depth = f.z[p];
     PixelPoint pt;
-    if (id >= f.transforms.model.size() || cur.tapId[p] == kUnusableId) return pt;
+    if (id >= f.transforms.model.size() || cur.packed[p].tapId == kUnusableId) return pt;
     const glm::vec3 d = camera.direction(x + 0.5f, y + 0.5f);
     const glm::vec3 d1 = camera.direction(x + 1.5f, y + 0.5f);
     const glm::vec3 d2 = camera.direction(x + 0.5f, y + 1.5f);
@@ -84,11 +83,11 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
     bool mismatch = false;
     auto tap = [&](int cx, int cy, float weight) {
         const size_t q = size_t(cy) * w + cx;
-        if (pred.tapId[q] != id) {  // the transformation-number test (delta of eq. 5)
+        const PackedFields& v = pred.packed[q];
+        if (v.tapId != id) {  // the transformation-number test (delta of eq. 5)
             mismatch = true;
             return;
         }
-        const PackedFields& v = pred.packed[q];
         for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
         weightSum += weight;
         if (const uint8_t flags = pred.setFlags[q]) {
@@ -99,12 +98,15 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
 
     // The warped kernel is J with each axis clamped to at least one pixel (and at most
     // maxFootprint), so the kernel never falls between pixel centres. Where neither axis is
-    // magnified by more than kUnwarped and J does not rotate, that is the identity: the plain
-    // separable 4x4 of eq. 5, the common case, taken without the general loop.
-    constexpr float kUnwarped = 1.02f;
+    // magnified by more than 10% and J turns by less than 3 degrees, that is within a tenth
+    // of a pixel of the identity at the kernel's outer taps: the plain separable 4x4 of
+    // eq. 5 is used, the common case between nearby frames, without the general loop.
+    constexpr float kUnwarpedMagnification = 1.1f, kUnwarpedTurn = 0.05f;  // sin(3 degrees)
     const float a = options.kernelA;
     const float trace = J[0][0] + J[1][1], skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
-    const bool rotates = std::fabs(skew) > 0.01f * std::fabs(trace) || trace <= 0.0f || glm::determinant(J) <= 0.0f;
+    const bool rotates = !(trace > 0.0f) || std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew) ||
+                         glm::determinant(J) <= 0.0f;
+    const float kUnwarped = kUnwarpedMagnification;
     if (sigma.x <= kUnwarped && !rotates) {
         const int bx = int(std::floor(pj.x - 0.5f)) - 1, by = int(std::floor(pj.y - 0.5f)) - 1;
         float wx[4], wy[4];

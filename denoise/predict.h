@@ -14,10 +14,11 @@
 namespace mcnr {
 
 // The fields of one pixel packed so a kernel tap reads one cache line: albedo, emission,
-// shadow (spatially filtered), reflection, spot, and a zero so the 16 floats vectorise.
-inline constexpr int kPackedFloats = 3 * kFieldCount + 1;
+// shadow (spatially filtered), reflection, spot, and the id the tap is tested against.
+inline constexpr int kPackedFloats = 3 * kFieldCount;
 struct alignas(64) PackedFields {
     std::array<float, kPackedFloats> v{};
+    uint32_t tapId = 0;  // the pixel's id, or kUnusableId
     float operator[](int i) const { return v[size_t(i)]; }
     float& operator[](int i) { return v[size_t(i)]; }
 };
@@ -33,7 +34,6 @@ struct PreparedFrame {
     Frame frame;
     Image3 filteredShadow;
     std::vector<PackedFields> packed;
-    std::vector<uint32_t> tapId;  // the id each tap is tested against
     std::vector<uint8_t> setFlags;  // kHasOccluders | kHasMirrored
 };
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);

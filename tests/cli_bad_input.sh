@@ -38,10 +38,39 @@ expect_bad size "/settings/width: expected a positive integer, found a number 0"
 expect_bad frames "expected a range within 0-29" "$src/scenes/paper-gray.json" --frames 25-40
 expect_bad option "--spp" "$src/scenes/paper-gray.json" --spp zero
 
+# The denoiser's input: a folder without frames or sequence.json, and bad options.
+expect_denoise_bad() {  # expect_denoise_bad NAME PATTERN ARGS...
+    local name=$1 pattern=$2
+    shift 2
+    local out="$tmp/dn_$name"
+    "$mcnr" denoise "$@" -o "$out" --quiet 2>"$tmp/err" >/dev/null
+    local status=$?
+    if [[ $status -ne 2 ]]; then echo "FAIL $name: exit status $status, expected 2"; fail=1; fi
+    if [[ $(wc -l <"$tmp/err") -ne 1 ]]; then echo "FAIL $name: not one line on stderr"; cat "$tmp/err"; fail=1; fi
+    if ! grep -q -- "$pattern" "$tmp/err"; then echo "FAIL $name: stderr lacks '$pattern':"; cat "$tmp/err"; fail=1; fi
+    if [[ -e $out ]]; then echo "FAIL $name: $out was written"; fail=1; fi
+    [[ $fail -eq 0 ]] && echo "ok $name: $(cat "$tmp/err")"
+}
+mkdir -p "$tmp/empty"
+expect_denoise_bad no_sequence "sequence.json: cannot open" "$tmp/empty"
+expect_bad render_window "--window: expected an odd number" "$src/scenes/paper-gray.json" --denoise --window 4
+
 # And a good run writes what it should.
 "$mcnr" render "$src/scenes/paper-gray.json" --frames 2-2 --spp 1 -o "$tmp/good" --quiet || { echo "FAIL good run"; fail=1; }
 for f in frame_0002.exr frame_0002.png sequence.json; do
     [[ -f $tmp/good/$f ]] || { echo "FAIL good run: no $f"; fail=1; }
 done
 ls "$tmp/good" | grep -q tmp && { echo "FAIL good run: temporary files left"; fail=1; }
+
+# Denoising that folder: a frame missing in the middle is refused, whole folders work.
+cp -r "$tmp/good" "$tmp/gap"
+"$mcnr" render "$src/scenes/paper-gray.json" --frames 0-0 -o "$tmp/gap" --quiet || { echo "FAIL render 0"; fail=1; }
+expect_denoise_bad gap "expected consecutive frames, found frame 0 then 2" "$tmp/gap"
+"$mcnr" render "$src/scenes/paper-gray.json" --frames 0-4 --denoise --window 3 -o "$tmp/seq" --quiet || { echo "FAIL render --denoise"; fail=1; }
+"$mcnr" denoise "$tmp/seq" -o "$tmp/seq_dn" --window 3 --quiet || { echo "FAIL denoise"; fail=1; }
+for f in frame_0000.exr frame_0004.exr frame_0004.png frame_0004.accepted.png; do
+    [[ -f $tmp/seq/denoised/$f && -f $tmp/seq_dn/$f ]] || { echo "FAIL denoise: no $f"; fail=1; }
+done
+"$mcnr" compare "$tmp/seq_dn/frame_0002.exr" "$tmp/seq/frame_0002.exr" | grep -q "^predictable *beauty" \
+    || { echo "FAIL compare"; fail=1; }
 exit $fail

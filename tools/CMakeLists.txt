@@ -17,4 +17,5 @@ target_compile_definitions(mcnr_bench PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DI
 # Denoiser milliseconds per frame (Google Benchmark).
 add_executable(mcnr_bench_denoise bench_denoise.cpp)
 target_link_libraries(mcnr_bench_denoise PRIVATE mcnr_renderer benchmark::benchmark)
+target_include_directories(mcnr_bench_denoise PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_definitions(mcnr_bench_denoise PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -10,6 +10,7 @@
 #include "denoise/denoiser.h"
 #include "renderer/integrator.h"
 #include "renderer/scene_json.h"
+#include "tools/memory.h"
 
 namespace {
 
@@ -71,4 +72,10 @@ BENCHMARK(BM_DenoiseFrame)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+    mcnr::keepFreedMemory();
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -10,6 +10,7 @@
 
 #include "renderer/integrator.h"
 #include "renderer/scene_json.h"
+#include "tools/memory.h"
 
 namespace {
 
@@ -91,6 +92,7 @@ public:
 }  // namespace
 
 int main(int argc, char** argv) {
+    keepFreedMemory();
     benchmark::Initialize(&argc, argv);
     RatioReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);

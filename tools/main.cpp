@@ -6,10 +6,12 @@
 #include "renderer/scene_json.h"
 #include "tools/compare_command.h"
 #include "tools/denoise_command.h"
+#include "tools/memory.h"
 #include "tools/render_command.h"
 #include "tools/render_options.h"
 
 int main(int argc, char** argv) {
+    mcnr::keepFreedMemory();
     CLI::App app{"mcnr: motion-compensated noise reduction for ray-traced animation"};
     app.require_subcommand(1);
     int exitCode = 0;
