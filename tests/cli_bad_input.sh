@@ -8,11 +8,11 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
 
-expect_bad() {  # expect_bad NAME PATTERN ARGS...
-    local name=$1 pattern=$2
-    shift 2
+expect_bad_in() {  # expect_bad_in SUBCOMMAND NAME PATTERN ARGS...
+    local command=$1 name=$2 pattern=$3
+    shift 3
     local out="$tmp/out_$name"
-    "$mcnr" render "$@" -o "$out" --quiet 2>"$tmp/err" >/dev/null
+    "$mcnr" "$command" "$@" -o "$out" --quiet 2>"$tmp/err" >/dev/null
     local status=$?
     local lines
     lines=$(wc -l <"$tmp/err")
@@ -22,6 +22,8 @@ expect_bad() {  # expect_bad NAME PATTERN ARGS...
     if [[ -e $out ]]; then echo "FAIL $name: $out was written"; fail=1; fi
     [[ $fail -eq 0 ]] && echo "ok $name: $(cat "$tmp/err")"
 }
+expect_bad() { expect_bad_in render "$@"; }
+expect_denoise_bad() { expect_bad_in denoise "$@"; }
 
 printf '{"settings": {"width": 4,}' >"$tmp/malformed.json"
 printf '{"settings": {"width": 4, "colour": 1}}' >"$tmp/unknown.json"
@@ -39,18 +41,6 @@ expect_bad frames "expected a range within 0-29" "$src/scenes/paper-gray.json" -
 expect_bad option "--spp" "$src/scenes/paper-gray.json" --spp zero
 
 # The denoiser's input: a folder without frames or sequence.json, and bad options.
-expect_denoise_bad() {  # expect_denoise_bad NAME PATTERN ARGS...
-    local name=$1 pattern=$2
-    shift 2
-    local out="$tmp/dn_$name"
-    "$mcnr" denoise "$@" -o "$out" --quiet 2>"$tmp/err" >/dev/null
-    local status=$?
-    if [[ $status -ne 2 ]]; then echo "FAIL $name: exit status $status, expected 2"; fail=1; fi
-    if [[ $(wc -l <"$tmp/err") -ne 1 ]]; then echo "FAIL $name: not one line on stderr"; cat "$tmp/err"; fail=1; fi
-    if ! grep -q -- "$pattern" "$tmp/err"; then echo "FAIL $name: stderr lacks '$pattern':"; cat "$tmp/err"; fail=1; fi
-    if [[ -e $out ]]; then echo "FAIL $name: $out was written"; fail=1; fi
-    [[ $fail -eq 0 ]] && echo "ok $name: $(cat "$tmp/err")"
-}
 mkdir -p "$tmp/empty"
 expect_denoise_bad no_sequence "sequence.json: cannot open" "$tmp/empty"
 expect_bad render_window "--window: expected an odd number" "$src/scenes/paper-gray.json" --denoise --window 4

@@ -23,15 +23,7 @@ TEST_CASE("denoising from files gives the pixels of denoising in process", "[den
     options.window = 5;
     Denoiser inProcess(options);
     std::vector<DenoisedFrame> a, b;
-    Sequence seq;
-    seq.scene = scene.path;
-    seq.width = 48;
-    seq.height = 36;
-    seq.framesPerSecond = scene.settings.framesPerSecond;
-    for (const Object& o : scene.objects) seq.objectNames.push_back(o.name);
-    for (const SphereLight& l : scene.lights) seq.lightNames.push_back(l.name);
-    for (int f = 0; f < 6; ++f) seq.frames.push_back(renderer.transforms(f));
-    writeSequence((dir / "sequence.json").string(), seq);
+    writeSequence((dir / "sequence.json").string(), sequenceOf(renderer));
     for (int f = 0; f < 6; ++f) {
         Frame frame = renderer.renderFrame(f);
         writeFrameExr(framePath(dir.string(), f, "exr"), frame);

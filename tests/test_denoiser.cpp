@@ -93,16 +93,20 @@ TEST_CASE("reprojection of a rigidly moving textured plane matches the other fra
     const Frame fi = frameAt(0), fj = frameAt(2);
     const DenoiseOptions options;
     const PreparedFrame current = prepareFrame(fi, options.shadow), predictor = prepareFrame(fj, options.shadow);
-    const PredictedFrame predicted = predictFrame(current, predictor, options);
-    double error = 0.0;
+    // Mean relative error of the predicted albedo against frame i's own, where accepted.
+    auto meanError = [&](const PredictedFrame& predicted, int& accepted) {
+        double sum = 0.0;
+        accepted = 0;
+        for (size_t p = 0; p < fi.pixelCount(); ++p) {
+            if (predicted.status[p] != PredictStatus::Accepted) continue;
+            ++accepted;
+            sum += std::abs(predicted.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
+                   fi.field(Field::Albedo)[p].x;
+        }
+        return sum / std::max(1, accepted);
+    };
     int accepted = 0;
-    for (size_t p = 0; p < fi.pixelCount(); ++p) {
-        if (predicted.status[p] != PredictStatus::Accepted) continue;
-        ++accepted;
-        error += std::abs(predicted.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
-                 fi.field(Field::Albedo)[p].x;
-    }
-    error /= accepted;
+    const double error = meanError(predictFrame(current, predictor, options), accepted);
     INFO("mean relative error " << error << " over " << accepted << " pixels");
     CHECK(accepted > int(fi.pixelCount()) * 6 / 10);
     CHECK(error < 0.01);
@@ -110,16 +114,9 @@ TEST_CASE("reprojection of a rigidly moving textured plane matches the other fra
     // The same prediction as if the board had not moved is far off: the test sees motion.
     Frame still = fj;
     still.transforms.model[1] = fi.transforms.model[1];
-    const PredictedFrame wrong = predictFrame(current, prepareFrame(still, options.shadow), options);
-    double wrongError = 0.0;
     int wrongCount = 0;
-    for (size_t p = 0; p < fi.pixelCount(); ++p) {
-        if (wrong.status[p] != PredictStatus::Accepted) continue;
-        ++wrongCount;
-        wrongError += std::abs(wrong.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
-                      fi.field(Field::Albedo)[p].x;
-    }
-    CHECK(wrongError / std::max(1, wrongCount) > 5 * error);
+    const double wrongError = meanError(predictFrame(current, prepareFrame(still, options.shadow), options), wrongCount);
+    CHECK(wrongError > 5 * error);
 }
 
 namespace {

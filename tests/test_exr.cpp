@@ -91,14 +91,8 @@ TEST_CASE("a rendered frame round-trips through EXR and sequence.json", "[exr]")
     CHECK(std::memcmp(g.field(Field::Shadow).data(), f.field(Field::Shadow).data(), f.pixelCount() * 12) == 0);
     CHECK(g.id == f.id);
 
-    Sequence s;
-    s.scene = scene.path;
-    s.width = 40;
-    s.height = 30;
-    s.framesPerSecond = scene.settings.framesPerSecond;
-    for (const Object& o : scene.objects) s.objectNames.push_back(o.name);
-    for (const SphereLight& l : scene.lights) s.lightNames.push_back(l.name);
-    for (int i = 0; i < scene.settings.frameCount; ++i) s.frames.push_back(renderer.transforms(i));
+    const Sequence s = sequenceOf(renderer);
+    CHECK(s.width == 40);
     writeSequence((dir / "sequence.json").string(), s);
     const Sequence r = readSequence((dir / "sequence.json").string());
     CHECK(r.objectNames == s.objectNames);

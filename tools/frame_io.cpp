@@ -243,6 +243,19 @@ glm::mat4 matrixFrom(const json& a, const std::string& where) {
 }
 }  // namespace
 
+Sequence sequenceOf(const Renderer& renderer) {
+    const Scene& scene = renderer.scene();
+    Sequence s;
+    s.scene = scene.path;
+    s.width = scene.settings.width;
+    s.height = scene.settings.height;
+    s.framesPerSecond = scene.settings.framesPerSecond;
+    for (const Object& o : scene.objects) s.objectNames.push_back(o.name);
+    for (const SphereLight& l : scene.lights) s.lightNames.push_back(l.name);
+    for (int f = 0; f < scene.settings.frameCount; ++f) s.frames.push_back(renderer.transforms(f));
+    return s;
+}
+
 void writeSequence(const std::string& path, const Sequence& s) {
     json j;
     j["scene"] = s.scene;

@@ -10,6 +10,7 @@
 
 #include "denoise/denoiser.h"
 #include "denoise/frame.h"
+#include "renderer/integrator.h"
 #include "renderer/scene.h"
 
 namespace mcnr {
@@ -54,6 +55,9 @@ struct Sequence {
     std::vector<std::string> lightNames;
     std::vector<FrameTransforms> frames;   // every frame of the scene, rendered or not
 };
+
+// Every frame's transforms and the names, as a renderer of the scene sees them.
+Sequence sequenceOf(const Renderer& renderer);
 
 void writeSequence(const std::string& path, const Sequence& sequence);
 Sequence readSequence(const std::string& path);

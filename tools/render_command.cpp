@@ -22,19 +22,6 @@ struct RenderCommand {
     DenoiseOptions denoiseOptions;
 };
 
-Sequence sequenceOf(const Renderer& renderer) {
-    const Scene& scene = renderer.scene();
-    Sequence s;
-    s.scene = scene.path;
-    s.width = scene.settings.width;
-    s.height = scene.settings.height;
-    s.framesPerSecond = scene.settings.framesPerSecond;
-    for (const Object& o : scene.objects) s.objectNames.push_back(o.name);
-    for (const SphereLight& l : scene.lights) s.lightNames.push_back(l.name);
-    for (int f = 0; f < scene.settings.frameCount; ++f) s.frames.push_back(renderer.transforms(f));
-    return s;
-}
-
 int run(const RenderCommand& cmd) {
     FrameRange range;
     Scene scene = loadSceneWithOverrides(cmd.options, range);  // throws before anything is written
