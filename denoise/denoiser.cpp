@@ -39,22 +39,26 @@ Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) { options_
 void Denoiser::reset() {
     window_.clear();
     nextToEmit_ = 0;
+    started_ = false;
 }
 
 std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
-    if (!window_.empty()) {
-        const Frame& last = window_.back().frame;
-        if (frame.index != last.index + 1)
-            throw std::invalid_argument("denoiser: expected frame " + std::to_string(last.index + 1) + ", found frame " +
+    // The sequence so far, even when the window has emptied (a window of one frame).
+    if (started_) {
+        if (frame.index != lastIndex_ + 1)
+            throw std::invalid_argument("denoiser: expected frame " + std::to_string(lastIndex_ + 1) + ", found frame " +
                                         std::to_string(frame.index));
-        if (frame.width != last.width || frame.height != last.height)
+        if (frame.width != width_ || frame.height != height_)
             throw std::invalid_argument("denoiser: frame " + std::to_string(frame.index) + " is " +
                                         std::to_string(frame.width) + "x" + std::to_string(frame.height) +
-                                        ", the sequence is " + std::to_string(last.width) + "x" +
-                                        std::to_string(last.height));
+                                        ", the sequence is " + std::to_string(width_) + "x" + std::to_string(height_));
     } else {
+        started_ = true;
         nextToEmit_ = frame.index;
+        width_ = frame.width;
+        height_ = frame.height;
     }
+    lastIndex_ = frame.index;
     if (frame.transforms.width != frame.width || frame.transforms.height != frame.height)
         throw std::invalid_argument("denoiser: frame " + std::to_string(frame.index) +
                                     " has no transforms for its size");
@@ -69,7 +73,7 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
 std::vector<DenoisedFrame> Denoiser::finish() {
     std::vector<DenoisedFrame> out;
     emitReady(out, true);
-    window_.clear();
+    reset();
     return out;
 }
 
@@ -140,7 +144,8 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
                 const PairMotion& m = motions[j];
 
                 // rbm-predictability of each field between frames i and j (ALGORITHM.md §2).
-                const uint32_t lights = f.lightMask[p];
+                // The lights that lit the point in either frame must move with it.
+                const uint32_t lights = f.lightMask[p] | pr.tapLights;
                 const bool lightsMove = m.lightsMoveWith(id, lights);
                 const bool eyeMoves = m.eyeMovesWith(id);
                 std::array<bool, kFieldCount> ok;

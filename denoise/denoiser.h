@@ -39,7 +39,8 @@ public:
     // Frames must come in order, each index one more than the last. Returns the frames that
     // are now complete: frame i once frame i + n/2 is in.
     std::vector<DenoisedFrame> push(Frame frame);
-    // The sequence has ended: the remaining frames, with their windows cut short.
+    // The sequence has ended: the remaining frames, with their windows cut short. The
+    // denoiser is then reset for a new sequence.
     std::vector<DenoisedFrame> finish();
     // Forget every frame, to start a new sequence.
     void reset();
@@ -54,6 +55,8 @@ private:
     DenoiseOptions options_;
     std::deque<PreparedFrame> window_;
     int nextToEmit_ = 0;
+    bool started_ = false;  // a frame has come since the last reset
+    int lastIndex_ = 0, width_ = 0, height_ = 0;
 };
 
 }  // namespace mcnr

@@ -82,6 +82,10 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
     float weightSum = 0.0f;
     bool mismatch = false;
     auto tap = [&](int cx, int cy, float weight) {
+        // A tap of (nearly) zero weight contributes nothing to eq. 5, so its id does not matter
+        // either: at a pixel centre only the centre tap of the 4x4 counts. 1e-4 allows for
+        // float rounding of the predicted position; such a tap would add at most 0.01%.
+        if (std::fabs(weight) < 1e-4f) return;
         const size_t q = size_t(cy) * w + cx;
         const PackedFields& v = pred.packed[q];
         if (v.tapId != id) {  // the transformation-number test (delta of eq. 5)
@@ -90,6 +94,7 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
         }
         for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
         weightSum += weight;
+        r.tapLights |= pred.frame.lightMask[q];
         if (const uint8_t flags = pred.setFlags[q]) {
             if (flags & kHasOccluders) r.occludersMove = r.occludersMove && m.setMovesWith(id, pred.frame.occluders[q]);
             if (flags & kHasMirrored) r.mirroredMove = r.mirroredMove && m.setMovesWith(id, pred.frame.mirrored[q]);

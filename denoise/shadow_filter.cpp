@@ -19,14 +19,15 @@ void filterShadow(const Frame& frame, const ShadowFilterOptions& o, Image3& out)
                 out[p] = centre;
                 continue;
             }
-            glm::vec3 sum(0.0f);
-            int count = 0;
+            // The centre always counts, whatever its sign.
+            glm::vec3 sum = centre;
+            int count = 1;
             for (int dy = -o.radius; dy <= o.radius; ++dy) {
                 const int yy = y + dy;
                 if (yy < 0 || yy >= h) continue;
                 for (int dx = -o.radius; dx <= o.radius; ++dx) {
                     const int xx = x + dx;
-                    if (xx < 0 || xx >= w) continue;
+                    if (xx < 0 || xx >= w || (dx == 0 && dy == 0)) continue;
                     const size_t q = size_t(yy) * w + xx;
                     if (frame.id[q] != frame.id[p]) continue;
                     const glm::vec3 n = shadow[q];
@@ -39,7 +40,7 @@ void filterShadow(const Frame& frame, const ShadowFilterOptions& o, Image3& out)
                     ++count;
                 }
             }
-            out[p] = sum / float(count);  // count >= 1: the centre always qualifies
+            out[p] = sum / float(count);
         }
     });
 }

@@ -13,7 +13,8 @@ struct ShadowFilterOptions {
 };
 
 // Filters frame.field(Field::Shadow) into `out` (sized to the frame). Intensity is the sum of
-// the channels; two zero intensities are within any ratio, zero and non-zero are not.
+// the channels; two zero intensities are within any ratio, zero and non-zero are not, and a
+// negative intensity is within no ratio (such a pixel keeps its own value).
 void filterShadow(const Frame& frame, const ShadowFilterOptions& options, Image3& out);
 
 }  // namespace mcnr

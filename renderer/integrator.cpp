@@ -154,7 +154,7 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     return f;
 }
 
-void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, uint64_t& nans) const {
+void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const {
     const RenderSettings& rs = scene_.settings;
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
@@ -175,12 +175,14 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 out.normal[pixel] = glm::dot(hit.normal, centre.direction) > 0.0f ? -hit.normal : hit.normal;
             } else {
                 out.z[pixel] = std::numeric_limits<float>::infinity();
+                out.normal[pixel] = glm::vec3(0.0f);
             }
 
             FieldSample sum;
             glm::vec3 beautySum(0.0f);
             IdSet occluders, mirrored;
             uint32_t lightMask = 0;
+            int valid = 0;
             for (int s = 0; s < spp; ++s) {
                 Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, uint32_t(s));
                 const glm::vec2 jitter = sampler.get2D();
@@ -189,11 +191,10 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 const glm::vec3 b = f.beauty(rs.ambient);
                 const bool finite = std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z);
                 if (!finite) {
-                    if (nans++ == 0)
-                        std::fprintf(stderr, "mcnr: non-finite sample at pixel (%d, %d), sample %d of frame %d; dropped\n",
-                                     x, y, s, ctx.frame);
+                    if (nans.count++ == 0) nans.first = {x, y, s};
                     continue;
                 }
+                ++valid;
                 sum.albedo += f.albedo;
                 sum.emission += f.emission;
                 sum.shadow += f.shadow;
@@ -201,7 +202,8 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 sum.spot += f.spot;
                 beautySum += b;
             }
-            const float inv = 1.0f / float(spp);
+            // The mean of the finite samples; a pixel with none is black.
+            const float inv = 1.0f / float(std::max(valid, 1));
             out.beauty[pixel] = beautySum * inv;
             out.field(Field::Albedo)[pixel] = sum.albedo * inv;
             out.field(Field::Emission)[pixel] = sum.emission * inv;
@@ -241,25 +243,34 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
     const int tilesY = (rs.height + kTileSize - 1) / kTileSize;
     const int tileCount = tilesX * tilesY;
     if (recording) recording->tiles.assign(size_t(tileCount), {});
-    std::atomic<uint64_t> intersectRays{0}, occlusionRays{0}, nanSamples{0};
+    std::atomic<uint64_t> intersectRays{0}, occlusionRays{0};
     std::atomic<int> tilesDone{0};
+    std::vector<NanReport> nanReports(static_cast<size_t>(tileCount));
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tileCount, 1),
         [&](const tbb::blocked_range<int>& range) {
             for (int tile = range.begin(); tile != range.end(); ++tile) {
                 RayStats rayStats;
                 if (recording) rayStats.log = &recording->tiles[size_t(tile)];
-                uint64_t nans = 0;
-                renderTile(ctx, tile, out, rayStats, nans);
+                renderTile(ctx, tile, out, rayStats, nanReports[size_t(tile)]);
                 intersectRays += rayStats.intersectRays;
                 occlusionRays += rayStats.occlusionRays;
-                nanSamples += nans;
                 const int done = ++tilesDone;
                 if (progress) progress(done, tileCount);
             }
         },
         tbb::simple_partitioner());
 
+    // Non-finite samples were dropped; say so once per frame, naming the first (pbrt style).
+    uint64_t nanSamples = 0;
+    const NanReport* first = nullptr;
+    for (const NanReport& r : nanReports) {
+        nanSamples += r.count;
+        if (r.count && !first) first = &r;
+    }
+    if (first)
+        std::fprintf(stderr, "mcnr: frame %d: %llu non-finite samples dropped, the first at pixel (%d, %d) sample %d\n",
+                     frame, (unsigned long long)nanSamples, first->first.x, first->first.y, first->first.sample);
     if (stats) {
         stats->intersectRays = intersectRays;
         stats->occlusionRays = occlusionRays;

@@ -57,13 +57,19 @@ public:
 
     struct FieldSample;
     struct Context;
+    struct NanReport {
+        uint64_t count = 0;
+        struct {
+            int x = 0, y = 0, sample = 0;
+        } first;
+    };
 
 private:
     FieldSample shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler, int depth,
                       IdSet* occluders, IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
     FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth, IdSet* occluders,
                       IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
-    void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, uint64_t& nans) const;
+    void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const;
 
     Scene scene_;
     std::unique_ptr<EmbreeDevice> device_;

@@ -39,6 +39,7 @@ expect_bad radius "/objects/0/radius: expected a positive number" "$tmp/radius.j
 expect_bad size "/settings/width: expected a positive integer, found a number 0" "$tmp/size.json"
 expect_bad frames "expected a range within 0-29" "$src/scenes/paper-gray.json" --frames 25-40
 expect_bad option "--spp" "$src/scenes/paper-gray.json" --spp zero
+expect_bad huge_frame "expected frame numbers that fit an int" "$src/scenes/paper-gray.json" --frames 99999999999
 
 # The denoiser's input: a folder without frames or sequence.json, and bad options.
 mkdir -p "$tmp/empty"

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <catch2/catch.hpp>
+#include <tbb/global_control.h>
 
 #include "denoise/denoiser.h"
 #include "renderer/integrator.h"
@@ -73,7 +74,7 @@ TEST_CASE("the rolling ball's shadow is not predictable and the static floor's i
         if (scene.objects[i].name == "red_ball") ballId = uint32_t(i + 1);
         if (scene.objects[i].name == "floor") floorId = uint32_t(i + 1);
     }
-    int ballShadowed = 0, ballShadowUnpredictable = 0, clearFloor = 0, clearFloorPredictable = 0;
+    int ballShadowed = 0, ballShadowUnpredictable = 0, ballShadowFlagged = 0, clearFloor = 0, clearFloorPredictable = 0;
     for (size_t p = 0; p < mid.frame.pixelCount(); ++p) {
         if (mid.frame.id[p] != floorId) continue;
         const IdSet& occ = mid.frame.occluders[p];
@@ -81,7 +82,8 @@ TEST_CASE("the rolling ball's shadow is not predictable and the static floor's i
         const FieldAcceptance& a = mid.acceptance[int(Field::Shadow)];
         if (byBall) {
             ++ballShadowed;
-            ballShadowUnpredictable += a.accepted[p] == 1;  // nothing averaged, for one reason or another
+            ballShadowUnpredictable += a.accepted[p] == 1;  // nothing averaged
+            ballShadowFlagged += a.unpredictable[p] > 0;    // and the predictability rule said so
         } else if (occ.empty() && a.offscreen[p] + a.idMismatch[p] + a.singular[p] == 0) {
             ++clearFloor;
             clearFloorPredictable += a.unpredictable[p] == 0;
@@ -89,8 +91,33 @@ TEST_CASE("the rolling ball's shadow is not predictable and the static floor's i
     }
     CHECK(ballShadowed > 20);
     CHECK(ballShadowUnpredictable == ballShadowed);
+    CHECK(ballShadowFlagged > ballShadowed * 8 / 10);
     CHECK(clearFloor > 200);
     // Unoccluded floor pixels can still be unpredictable where the ball's shadow reaches them
     // in another frame of the window; most are predictable.
     CHECK(clearFloorPredictable > clearFloor * 6 / 10);
+}
+
+TEST_CASE("denoised pixels do not depend on the thread count", "[denoiser][files][determinism]") {
+    Scene scene = test::smallPaperScene("paper-wood.json", 40, 30);
+    Renderer renderer(scene);
+    std::vector<Frame> frames;
+    for (int f = 0; f < 5; ++f) frames.push_back(renderer.renderFrame(f));
+    auto run = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+        DenoiseOptions options;
+        options.window = 5;
+        Denoiser d(options);
+        std::vector<DenoisedFrame> out;
+        for (const Frame& f : frames)
+            for (DenoisedFrame& r : d.push(f)) out.push_back(std::move(r));
+        for (DenoisedFrame& r : d.finish()) out.push_back(std::move(r));
+        return out;
+    };
+    const auto one = run(1), two = run(2);
+    REQUIRE(one.size() == two.size());
+    for (size_t i = 0; i < one.size(); ++i)
+        for (int k = 0; k < kFieldCount; ++k)
+            CHECK(std::memcmp(one[i].frame.fields[k].data(), two[i].frame.fields[k].data(),
+                              one[i].frame.pixelCount() * sizeof(glm::vec3)) == 0);
 }

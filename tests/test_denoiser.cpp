@@ -348,3 +348,66 @@ TEST_CASE("bad options and out-of-order frames are refused", "[denoiser]") {
     CHECK(d.framesHeld() == 0);
     CHECK_NOTHROW(d.push(wallFrame(0, 7)));
 }
+
+TEST_CASE("a light that lights the point only in the predictor frame must not move", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 3; ++i) {
+        SyntheticObject o = wall([](glm::vec2) { return glm::vec3(0.5f); });
+        o.shadow = glm::vec3(i == 1 ? 0.0f : 1.0f);  // lit in frames 0 and 2 only
+        Frame f = test::syntheticFrame(i, 12, 8, {}, {o});
+        f.transforms.light = {glm::translate(glm::mat4(1.0f), glm::vec3(float(i), 5.0f, 0.0f))};  // the light moves
+        std::fill(f.lightMask.begin(), f.lightMask.end(), i == 1 ? 0u : 1u);
+        frames.push_back(std::move(f));
+    }
+    const auto out = denoiseAll(frames, DenoiseOptions{});
+    const size_t p = 4 * 12 + 6;
+    CHECK(out[1].frame.field(Field::Shadow)[p] == glm::vec3(0.0f));
+    CHECK(out[1].acceptance[int(Field::Shadow)].unpredictable[p] == 2);
+}
+
+TEST_CASE("silhouettes of a static scene are averaged: zero-weight taps do not test ids", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 5; ++i) {
+        SyntheticObject disc;
+        disc.radius = 0.6f;
+        disc.model = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 0.5f));
+        frames.push_back(test::syntheticFrame(i, 48, 36, {}, {wall([](glm::vec2) { return glm::vec3(0.9f); }), disc},
+                                              {0.05f, 8}));
+    }
+    const auto out = denoiseAll(frames, DenoiseOptions{});
+    const Frame& f = frames[2];
+    int edgePixels = 0, averaged = 0;
+    for (int y = 1; y < f.height - 1; ++y)
+        for (int x = 1; x < f.width - 1; ++x) {
+            const size_t p = size_t(y) * f.width + x;
+            const bool edge = f.id[p - 1] != f.id[p] || f.id[p + 1] != f.id[p] || f.id[p - f.width] != f.id[p] ||
+                              f.id[p + f.width] != f.id[p];
+            if (!edge) continue;
+            ++edgePixels;
+            averaged += out[2].acceptance[int(Field::Albedo)].accepted[p] == 5;
+        }
+    CHECK(edgePixels > 30);
+    CHECK(averaged == edgePixels);
+}
+
+TEST_CASE("the shadow filter keeps a negative pixel as it is and its neighbours finite", "[denoiser]") {
+    Frame f = test::syntheticFrame(0, 5, 5, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    f.field(Field::Shadow)[12] = glm::vec3(-0.01f);
+    Image3 out;
+    filterShadow(f, ShadowFilterOptions{}, out);
+    CHECK(out[12] == glm::vec3(-0.01f));
+    for (const glm::vec3& v : out) CHECK(std::isfinite(v.x));
+    CHECK(out[11].x == Approx(f.field(Field::Shadow)[11].x));  // the negative pixel is not averaged in
+}
+
+TEST_CASE("frame order is checked even when a window of one has emptied", "[denoiser]") {
+    DenoiseOptions single;
+    single.window = 1;
+    Denoiser d(single);
+    auto wallFrame = [](int i) { return test::syntheticFrame(i, 4, 3, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}); };
+    CHECK(d.push(wallFrame(3)).size() == 1);
+    CHECK(d.framesHeld() == 0);
+    CHECK_THROWS_WITH(d.push(wallFrame(1)), Catch::Contains("expected frame 4, found frame 1"));
+    d.finish();  // a new sequence may start anywhere
+    CHECK_NOTHROW(d.push(wallFrame(1)));
+}

@@ -49,7 +49,8 @@ TEST_CASE("EXR channel names are the documented ones", "[exr]") {
     std::set<std::string> names(in->spec().channelnames.begin(), in->spec().channelnames.end());
     for (const char* expected : {"R", "G", "B", "albedo.R", "albedo.G", "albedo.B", "emission.R", "emission.G",
                                  "emission.B", "shadow.R", "shadow.G", "shadow.B", "reflection.R", "reflection.G",
-                                 "reflection.B", "spot.R", "spot.G", "spot.B", "id", "Z", "N.X", "N.Y", "N.Z"}) {
+                                 "reflection.B", "spot.R", "spot.G", "spot.B", "id", "Z", "N.X", "N.Y", "N.Z",
+                                 "occluders.0", "occluders.3", "mirrored.0", "mirrored.3", "lights"}) {
         INFO(expected);
         CHECK(names.count(expected) == 1);
     }
@@ -72,6 +73,7 @@ TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
         CHECK(std::memcmp(g.fields[k].data(), f.fields[k].data(), f.pixelCount() * sizeof(glm::vec3)) == 0);
     CHECK(g.id == f.id);
     CHECK(std::memcmp(g.z.data(), f.z.data(), f.pixelCount() * sizeof(float)) == 0);
+    CHECK(std::memcmp(g.normal.data(), f.normal.data(), f.pixelCount() * sizeof(glm::vec3)) == 0);
     CHECK(g.occluders == f.occluders);
     CHECK(g.mirrored == f.mirrored);
     CHECK(g.lightMask == f.lightMask);

@@ -1,5 +1,6 @@
 #include "denoise_command.h"
 
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -29,7 +30,13 @@ std::vector<std::pair<int, std::string>> listFrames(const std::string& dir) {
     for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
         std::smatch m;
         const std::string name = e.path().filename().string();
-        if (std::regex_match(name, m, pattern)) frames.emplace_back(std::stoi(m[1]), e.path().string());
+        if (!std::regex_match(name, m, pattern)) continue;
+        int index = 0;
+        const std::string digits = m[1];
+        const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+        if (err != std::errc() || end != digits.data() + digits.size())
+            throw InputError(e.path().string() + ": expected a frame number that fits an int");
+        frames.emplace_back(index, e.path().string());
     }
     if (ec) throw InputError(dir + ": cannot read the folder: " + ec.message());
     std::sort(frames.begin(), frames.end());
@@ -60,11 +67,15 @@ int run(const DenoiseCommand& cmd) {
         if (index >= int(seq.frames.size()))
             throw InputError(path + ": frame " + std::to_string(index) + " is not in " + seqPath + " (" +
                              std::to_string(seq.frames.size()) + " frames)");
+        glm::ivec2 size;
         try {
-            checkFrameExr(path);
+            size = checkFrameExr(path);
         } catch (const std::exception& e) {
             throw InputError(e.what());
         }
+        if (size.x != seq.width || size.y != seq.height)
+            throw InputError(path + ": expected " + std::to_string(seq.width) + "x" + std::to_string(seq.height) +
+                             " as in " + seqPath + ", found " + std::to_string(size.x) + "x" + std::to_string(size.y));
     }
     std::unique_ptr<tbb::global_control> threads;
     if (cmd.threads > 0)
@@ -83,10 +94,14 @@ int run(const DenoiseCommand& cmd) {
         }
     };
     for (const auto& [index, path] : frames) {
-        Frame f = readFrameExr(path);
-        if (f.width != seq.width || f.height != seq.height)
-            throw InputError(path + ": expected " + std::to_string(seq.width) + "x" + std::to_string(seq.height) +
-                             " as in " + seqPath + ", found " + std::to_string(f.width) + "x" + std::to_string(f.height));
+        // Headers were checked above; a file whose pixels cannot be decoded is still bad input.
+        // The frames denoised before it are complete files.
+        Frame f;
+        try {
+            f = readFrameExr(path);
+        } catch (const std::exception& e) {
+            throw InputError(e.what());
+        }
         f.index = index;
         f.transforms = seq.frames[size_t(index)];
         write(denoiser.push(std::move(f)));

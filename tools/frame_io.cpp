@@ -119,23 +119,23 @@ std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path, std::vec
 }
 }  // namespace
 
-void checkFrameExr(const std::string& path) {
+glm::ivec2 checkFrameExr(const std::string& path) {
     std::vector<int> fileChannel;
-    openFrameExr(path, fileChannel);
+    const auto in = openFrameExr(path, fileChannel);
+    return {in->spec().width, in->spec().height};
 }
 
 Frame readFrameExr(const std::string& path) {
     std::vector<int> fileChannel;
     auto in = openFrameExr(path, fileChannel);
     const OIIO::ImageSpec& spec = in->spec();
-    const int nch = spec.nchannels;
-    std::vector<float> floats(size_t(spec.width) * spec.height * nch);
-    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, floats.data()))
+    // One read in each channel's own format: ids stay exact, and no float is cast to an int.
+    const size_t pixelBytes = spec.pixel_bytes(true);
+    std::vector<unsigned char> native(pixelBytes * size_t(spec.width) * size_t(spec.height));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, native.data()))
         throw std::runtime_error(path + ": " + in->geterror());
-    // Integer channels are read again in their own type so ids above 2^24 survive.
-    std::vector<uint32_t> uints(floats.size());
-    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT32, uints.data()))
-        throw std::runtime_error(path + ": " + in->geterror());
+    std::vector<size_t> offset(size_t(spec.nchannels));
+    for (int c = 1; c < spec.nchannels; ++c) offset[size_t(c)] = offset[size_t(c - 1)] + spec.channelformat(c - 1).size();
 
     Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
     // OpenEXR stores the three floats as a v3f, whatever array type they were written with.
@@ -143,8 +143,18 @@ Frame readFrameExr(const std::string& path) {
     if (a && a->type().basetype == OIIO::TypeDesc::FLOAT && a->type().basevalues() == 3)
         std::memcpy(&f.ambient[0], a->data(), 3 * sizeof(float));
     for (size_t i = 0; i < f.pixelCount(); ++i) {
-        auto fl = [&](int c) { return floats[i * nch + size_t(fileChannel[size_t(c)])]; };
-        auto ui = [&](int c) { return uints[i * nch + size_t(fileChannel[size_t(c)])]; };
+        const unsigned char* px = native.data() + i * pixelBytes;
+        auto fl = [&](int c) {
+            const int fc = fileChannel[size_t(c)];
+            float v;
+            OIIO::convert_pixel_values(spec.channelformat(fc), px + offset[size_t(fc)], OIIO::TypeDesc::FLOAT, &v, 1);
+            return v;
+        };
+        auto ui = [&](int c) {
+            uint32_t v;
+            std::memcpy(&v, px + offset[size_t(fileChannel[size_t(c)])], sizeof v);
+            return v;
+        };
         for (int c = 0; c < 3; ++c) f.beauty[i][c] = fl(c);
         for (int k = 0; k < kFieldCount; ++k)
             for (int c = 0; c < 3; ++c) f.fields[k][i][c] = fl(3 + 3 * k + c);
@@ -289,6 +299,7 @@ void writeSequence(const std::string& path, const Sequence& s) {
     writeAtomically(path, [&](const std::string& tmp) {
         std::ofstream out(tmp);
         out << j.dump(1) << "\n";
+        out.close();  // flush before checking, so a full disk is caught here
         if (!out) throw std::runtime_error(path + ": cannot write");
     });
 }

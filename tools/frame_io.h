@@ -41,8 +41,9 @@ std::vector<std::string> acceptanceChannelNames();
 // reflection | spot); white = all `window` frames averaged, black = none.
 void writeAcceptancePng(const std::string& path, const DenoisedFrame& frame, int window);
 
-// Checks that an EXR has every channel readFrameExr needs, without reading its pixels.
-void checkFrameExr(const std::string& path);
+// Checks that an EXR has every channel readFrameExr needs, without reading its pixels, and
+// returns its size.
+glm::ivec2 checkFrameExr(const std::string& path);
 
 // DIR/frame_NNNN.exr and .png
 std::string framePath(const std::string& dir, int frame, const char* extension);

@@ -1,5 +1,6 @@
 #include "render_options.h"
 
+#include <charconv>
 #include <filesystem>
 #include <regex>
 
@@ -44,8 +45,15 @@ Scene loadSceneWithOverrides(const RenderOptions& o, FrameRange& range) {
         static const std::regex pattern(R"(^(\d+)(?:-(\d+))?$)");
         if (!std::regex_match(o.frames, m, pattern))
             throw InputError("--frames: expected A-B or A (frame numbers), found \"" + o.frames + "\"");
-        range.first = std::stoi(m[1]);
-        range.last = m[2].matched ? std::stoi(m[2]) : range.first;
+        auto number = [&](const std::string& digits) {
+            int v = 0;
+            const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+            if (err != std::errc() || end != digits.data() + digits.size())
+                throw InputError("--frames: expected frame numbers that fit an int, found \"" + o.frames + "\"");
+            return v;
+        };
+        range.first = number(m[1]);
+        range.last = m[2].matched ? number(m[2]) : range.first;
         if (range.first > range.last || range.last >= s.frameCount)
             throw InputError("--frames: expected a range within 0-" + std::to_string(s.frameCount - 1) + " of " +
                              scene.path + ", found " + o.frames);
