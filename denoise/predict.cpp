@@ -1,6 +1,7 @@
 #include "predict.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "denoise/kernel.h"
 
@@ -78,7 +79,11 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
         return r;
     }
 
-    PackedFields acc{};
+    // The weighted sum of the taps' 15 floats: three 4-wide vectors and three scalars (GCC
+    // vector extensions; the auto-vectoriser does not see through the tap loop).
+    using Float4 = float __attribute__((vector_size(16)));
+    Float4 acc0{}, acc1{}, acc2{};
+    float acc12 = 0.0f, acc13 = 0.0f, acc14 = 0.0f;
     float weightSum = 0.0f;
     bool mismatch = false;
     auto tap = [&](int cx, int cy, float weight) {
@@ -92,7 +97,16 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
             mismatch = true;
             return;
         }
-        for (int c = 0; c < kPackedFloats; ++c) acc[c] += weight * v[c];
+        Float4 x0, x1, x2;
+        std::memcpy(&x0, &v.v[0], sizeof x0);
+        std::memcpy(&x1, &v.v[4], sizeof x1);
+        std::memcpy(&x2, &v.v[8], sizeof x2);
+        acc0 += weight * x0;
+        acc1 += weight * x1;
+        acc2 += weight * x2;
+        acc12 += weight * v.v[12];
+        acc13 += weight * v.v[13];
+        acc14 += weight * v.v[14];
         weightSum += weight;
         r.tapLights |= pred.frame.lightMask[q];
         if (const uint8_t flags = pred.setFlags[q]) {
@@ -156,7 +170,14 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
         return r;
     }
     const float inv = 1.0f / weightSum;
-    for (int c = 0; c < kPackedFloats; ++c) r.values[c] = acc[c] * inv;
+    for (int c = 0; c < 4; ++c) {
+        r.values[c] = acc0[c] * inv;
+        r.values[4 + c] = acc1[c] * inv;
+        r.values[8 + c] = acc2[c] * inv;
+    }
+    r.values[12] = acc12 * inv;
+    r.values[13] = acc13 * inv;
+    r.values[14] = acc14 * inv;
     r.status = PredictStatus::Accepted;
     return r;
 }

@@ -16,6 +16,7 @@ namespace mcnr {
 // The fields of one pixel packed so a kernel tap reads one cache line: albedo, emission,
 // shadow (spatially filtered), reflection, spot, and the id the tap is tested against.
 inline constexpr int kPackedFloats = 3 * kFieldCount;
+static_assert(kPackedFloats == 15, "predict() sums the packed floats as 3 x 4 + 3");
 struct alignas(64) PackedFields {
     std::array<float, kPackedFloats> v{};
     uint32_t tapId = 0;  // the pixel's id, or kUnusableId
