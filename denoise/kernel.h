@@ -39,10 +39,14 @@ inline glm::vec2 singularValues(const glm::mat2& a) {
 inline Svd2 svd(const glm::mat2& a) {
     Svd2 r;
     const glm::mat2 b = glm::transpose(a) * a;
-    // The eigenvectors of A^T A are V's columns; its rotation angle is half the angle of
-    // (b11 - b22, 2 b12).
-    const float theta = 0.5f * std::atan2(2.0f * b[1][0], b[0][0] - b[1][1]);
-    const float c = std::cos(theta), s = std::sin(theta);
+    // The eigenvectors of A^T A are V's columns; its rotation angle theta is half the angle of
+    // (b11 - b22, 2 b12), taken by the half-angle formulas (no trigonometry: this runs per
+    // pixel and predictor). theta is in (-pi/2, pi/2], so cos(theta) >= 0.
+    const float X = b[0][0] - b[1][1], Y = 2.0f * b[1][0];
+    const float r2 = std::sqrt(X * X + Y * Y);
+    const float cos2 = r2 > 0.0f ? X / r2 : 1.0f;
+    const float c = std::sqrt(std::max(0.0f, 0.5f * (1.0f + cos2)));
+    const float s = std::copysign(std::sqrt(std::max(0.0f, 0.5f * (1.0f - cos2))), Y);
     r.v = glm::mat2(c, s, -s, c);  // columns (c, s) and (-s, c)
     const glm::mat2 av = a * r.v;  // = U diag(sigma)
     r.sigma = {glm::length(av[0]), glm::length(av[1])};
