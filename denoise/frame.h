@@ -77,6 +77,7 @@ struct Frame {
     std::vector<IdSet> occluders;  // objects that blocked any of the pixel's shadow rays
     std::vector<IdSet> mirrored;   // objects seen along the pixel's mirror reflection path
     std::vector<uint32_t> lightMask;  // bit k: light k lit the surface (lights >= 32 share bit 31)
+    std::vector<uint32_t> sampleCount;  // camera samples taken per pixel; empty unless adaptive
 
     FrameTransforms transforms;
     glm::vec3 ambient{0.0f};  // Ia, to recompose the beauty from the fields

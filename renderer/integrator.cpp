@@ -183,7 +183,19 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
             IdSet occluders, mirrored;
             uint32_t lightMask = 0;
             int valid = 0;
-            for (int s = 0; s < spp; ++s) {
+            double lumSum = 0.0, lumSum2 = 0.0;  // for the adaptive stopping rule
+            auto more = [&](int s) {
+                if (!rs.adaptive) return s < spp;
+                const AdaptiveSampling& a = *rs.adaptive;
+                if (s < a.minSpp) return true;
+                if (s >= a.maxSpp) return false;
+                if (valid < 2) return true;
+                const double mean = lumSum / valid;
+                const double variance = std::max(0.0, (lumSum2 - valid * mean * mean) / (valid - 1));
+                return std::sqrt(variance / valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
+            };
+            int s = 0;
+            for (; more(s); ++s) {
                 Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, uint32_t(s));
                 const glm::vec2 jitter = sampler.get2D();
                 const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
@@ -195,6 +207,9 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                     continue;
                 }
                 ++valid;
+                const double lum = (double(b.x) + b.y + b.z) / 3.0;
+                lumSum += lum;
+                lumSum2 += lum * lum;
                 sum.albedo += f.albedo;
                 sum.emission += f.emission;
                 sum.shadow += f.shadow;
@@ -213,6 +228,7 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
             out.occluders[pixel] = occluders;
             out.mirrored[pixel] = mirrored;
             out.lightMask[pixel] = lightMask;
+            if (rs.adaptive) out.sampleCount[pixel] = uint32_t(s);
         }
     }
 }
@@ -237,6 +253,8 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
         out = Frame(frame, rs.width, rs.height);
     out.index = frame;
     out.transforms = transforms(frame);
+    if (rs.adaptive) out.sampleCount.assign(out.pixelCount(), 0u);
+    else out.sampleCount.clear();
     out.ambient = rs.ambient;
 
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -12,6 +13,14 @@
 #include "renderer/animation.h"
 
 namespace mcnr {
+
+// Adaptive sampling for references: each pixel takes camera samples until the standard error
+// of its beauty's mean (luminance) is below relError of the mean, within [minSpp, maxSpp].
+struct AdaptiveSampling {
+    float relError = 0.01f;
+    int minSpp = 16;
+    int maxSpp = 4096;
+};
 
 struct RenderSettings {
     int width = 320;
@@ -24,6 +33,7 @@ struct RenderSettings {
     uint64_t seed = 0;
     glm::vec3 ambient{0.0f};     // Ia
     glm::vec3 background{0.0f};  // radiance of rays that leave the scene
+    std::optional<AdaptiveSampling> adaptive;  // set: samplesPerPixel is ignored
 };
 
 struct Camera {

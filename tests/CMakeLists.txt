@@ -11,6 +11,7 @@ add_executable(mcnr_tests
     test_exr.cpp
     test_kernel.cpp
     test_microfacet.cpp
+    test_reference.cpp
     test_sampler.cpp
     test_scene_json.cpp
     test_sphere_light.cpp

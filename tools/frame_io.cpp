@@ -64,13 +64,14 @@ void writeAtomically(const std::string& path, const std::function<void(const std
     }
 }
 
-void writeFrameExr(const std::string& path, const Frame& f, const std::vector<ExtraChannel>& extra) {
+void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraChannel> extra) {
     const size_t n = f.pixelCount();
+    if (!f.sampleCount.empty()) extra.push_back({"spp", f.sampleCount});
     const size_t total = kChannelCount + extra.size();
     std::vector<uint32_t> data(n * total);
     for (size_t i = 0; i < n; ++i) {
         uint32_t* px = &data[i * total];
-        for (size_t e = 0; e < extra.size(); ++e) px[kChannelCount + e] = (*extra[e].values)[i];
+        for (size_t e = 0; e < extra.size(); ++e) px[kChannelCount + e] = extra[e].values[i];
         for (int c = 0; c < 3; ++c) px[c] = floatBits(f.beauty[i][c]);
         for (int k = 0; k < kFieldCount; ++k)
             for (int c = 0; c < 3; ++c) px[3 + 3 * k + c] = floatBits(f.fields[k][i][c]);
@@ -167,6 +168,13 @@ Frame readFrameExr(const std::string& path) {
         }
         f.lightMask[i] = ui(kLightsChannel);
     }
+    // A reference's sample counts.
+    const int sppChannel = spec.channelindex("spp");
+    if (sppChannel >= 0 && spec.channelformat(sppChannel) == OIIO::TypeDesc::UINT32) {
+        f.sampleCount.resize(f.pixelCount());
+        for (size_t i = 0; i < f.pixelCount(); ++i)
+            std::memcpy(&f.sampleCount[i], native.data() + i * pixelBytes + offset[size_t(sppChannel)], sizeof(uint32_t));
+    }
     return f;
 }
 
@@ -184,7 +192,7 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
     for (int k = 0; k < kFieldCount; ++k) {
         const FieldAcceptance& a = d.acceptance[size_t(k)];
         for (const std::vector<uint8_t>* v : {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.unpredictable})
-            extra.push_back({names[extra.size()], v});
+            extra.push_back({names[extra.size()], std::vector<uint32_t>(v->begin(), v->end())});
     }
     writeFrameExr(path, d.frame, extra);
 }

@@ -22,10 +22,11 @@ std::vector<std::string> frameChannelNames();
 // Extra per-pixel integer channels (the denoiser's acceptance counts), written as uint32.
 struct ExtraChannel {
     std::string name;
-    const std::vector<uint8_t>* values;
+    std::vector<uint32_t> values;
 };
 
-void writeFrameExr(const std::string& path, const Frame& frame, const std::vector<ExtraChannel>& extra = {});
+// A frame with sample counts (a reference) also gets an `spp` channel.
+void writeFrameExr(const std::string& path, const Frame& frame, std::vector<ExtraChannel> extra = {});
 // Reads every channel back (transforms are not in the EXR: see readSequence). Throws
 // std::runtime_error naming the file and the missing channel.
 Frame readFrameExr(const std::string& path);

@@ -7,6 +7,7 @@
 #include "tools/compare_command.h"
 #include "tools/denoise_command.h"
 #include "tools/memory.h"
+#include "tools/reference_command.h"
 #include "tools/render_command.h"
 #include "tools/render_options.h"
 
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
     mcnr::addRenderCommand(app, exitCode);
     mcnr::addDenoiseCommand(app, exitCode);
     mcnr::addCompareCommand(app, exitCode);
+    mcnr::addReferenceCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -2,7 +2,9 @@
 
 #include <charconv>
 #include <filesystem>
+#include <algorithm>
 #include <regex>
+#include <sstream>
 
 #include "renderer/scene_json.h"
 
@@ -59,6 +61,38 @@ Scene loadSceneWithOverrides(const RenderOptions& o, FrameRange& range) {
                              scene.path + ", found " + o.frames);
     }
     return scene;
+}
+
+}  // namespace mcnr
+
+namespace mcnr {
+
+std::vector<int> parseFrameList(const std::string& list, int frameCount, const std::string& scenePath) {
+    std::vector<int> frames;
+    std::stringstream ss(list);
+    std::string item;
+    static const std::regex pattern(R"(^(\d+)(?:-(\d+))?$)");
+    auto number = [&](const std::string& digits) {
+        int v = 0;
+        const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+        if (err != std::errc() || end != digits.data() + digits.size())
+            throw InputError("--frames: expected frame numbers that fit an int, found \"" + list + "\"");
+        return v;
+    };
+    while (std::getline(ss, item, ',')) {
+        std::smatch m;
+        if (!std::regex_match(item, m, pattern))
+            throw InputError("--frames: expected a list like 3,15,27 or 0-4, found \"" + list + "\"");
+        const int first = number(m[1]), last = m[2].matched ? number(m[2]) : first;
+        if (first > last || last >= frameCount)
+            throw InputError("--frames: expected frames within 0-" + std::to_string(frameCount - 1) + " of " + scenePath +
+                             ", found " + item);
+        for (int f = first; f <= last; ++f) frames.push_back(f);
+    }
+    if (frames.empty()) throw InputError("--frames: expected at least one frame");
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    return frames;
 }
 
 }  // namespace mcnr

@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -40,5 +41,8 @@ std::string defaultScenePath();
 // Loads the scene, applies the overrides and checks the frame range; throws InputError or
 // SceneError before anything is written.
 Scene loadSceneWithOverrides(const RenderOptions& options, FrameRange& range);
+
+// "3,15,27" or "0-4,10": sorted, without repeats, each within [0, frameCount).
+std::vector<int> parseFrameList(const std::string& list, int frameCount, const std::string& scenePath);
 
 }  // namespace mcnr
