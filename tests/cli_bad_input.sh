@@ -44,6 +44,8 @@ expect_bad huge_frame "expected frame numbers that fit an int" "$src/scenes/pape
 # The denoiser's input: a folder without frames or sequence.json, and bad options.
 mkdir -p "$tmp/empty"
 expect_denoise_bad no_sequence "sequence.json: cannot open" "$tmp/empty"
+expect_bad_in reference reference_frames "expected frames within 0-29" "$src/scenes/paper-gray.json" --frames 3,40
+expect_bad_in reference reference_spp "expected 2 <= min <= max" "$src/scenes/paper-gray.json" --frames 3 --min-spp 64 --max-spp 8
 expect_bad render_window "--window: expected an odd number" "$src/scenes/paper-gray.json" --denoise --window 4
 
 # And a good run writes what it should.
