@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
 #include "denoise/motion.h"
@@ -117,8 +118,12 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
         acc.unpredictable.assign(n, 0);
     }
 
-    tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
+    // 16x16 blocks: the kernels of a block's pixels read about 20x20 pixels of each of the n - 1
+    // predictor frames, which stay in cache together (a whole row of them would not).
+    constexpr int kBlock = 16;
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock), [&](const tbb::blocked_range2d<int>& block) {
+      for (int y = block.rows().begin(); y != block.rows().end(); ++y)
+        for (int x = block.cols().begin(); x != block.cols().end(); ++x) {
             const size_t p = size_t(y) * w + x;
             const uint32_t id = f.id[p];
 
