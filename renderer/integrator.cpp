@@ -154,6 +154,42 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     return f;
 }
 
+void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
+    // The mean of the finite samples; a pixel with none is black.
+    const float inv = 1.0f / float(std::max(valid, 1));
+    out.beauty[pixel] = beauty * inv;
+    out.field(Field::Albedo)[pixel] = sum.albedo * inv;
+    out.field(Field::Emission)[pixel] = sum.emission * inv;
+    out.field(Field::Shadow)[pixel] = sum.shadow * inv;
+    out.field(Field::Reflection)[pixel] = sum.reflection * inv;
+    out.field(Field::Spot)[pixel] = sum.spot * inv;
+}
+
+void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamples& acc, RayStats& stats,
+                         NanReport& nans) const {
+    const RenderSettings& rs = scene_.settings;
+    const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+    Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, s);
+    const glm::vec2 jitter = sampler.get2D();
+    const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
+    const FieldSample f = trace(ctx, ray, sampler, 0, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
+    const glm::vec3 b = f.beauty(rs.ambient);
+    if (!(std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z))) {
+        if (nans.count++ == 0) nans.first = {x, y, int(s)};
+        return;
+    }
+    ++acc.valid;
+    const double lum = (double(b.x) + b.y + b.z) / 3.0;
+    acc.lumSum += lum;
+    acc.lumSum2 += lum * lum;
+    acc.sum.albedo += f.albedo;
+    acc.sum.emission += f.emission;
+    acc.sum.shadow += f.shadow;
+    acc.sum.reflection += f.reflection;
+    acc.sum.spot += f.spot;
+    acc.beauty += b;
+}
+
 void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const {
     const RenderSettings& rs = scene_.settings;
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
@@ -178,59 +214,69 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 out.normal[pixel] = glm::vec3(0.0f);
             }
 
-            FieldSample sum;
-            glm::vec3 beautySum(0.0f);
-            IdSet occluders, mirrored;
-            uint32_t lightMask = 0;
-            int valid = 0;
-            double lumSum = 0.0, lumSum2 = 0.0;  // for the adaptive stopping rule
+            PixelSamples acc;
             auto more = [&](int s) {
                 if (!rs.adaptive) return s < spp;
                 const AdaptiveSampling& a = *rs.adaptive;
                 if (s < a.minSpp) return true;
                 if (s >= a.maxSpp) return false;
-                if (valid < 2) return true;
-                const double mean = lumSum / valid;
-                const double variance = std::max(0.0, (lumSum2 - valid * mean * mean) / (valid - 1));
-                return std::sqrt(variance / valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
+                if (acc.valid < 2) return true;
+                const double mean = acc.lumSum / acc.valid;
+                const double variance = std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
+                return std::sqrt(variance / acc.valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
             };
             int s = 0;
-            for (; more(s); ++s) {
-                Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, uint32_t(s));
-                const glm::vec2 jitter = sampler.get2D();
-                const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
-                const FieldSample f = trace(ctx, ray, sampler, 0, &occluders, mirrored, &lightMask, stats);
-                const glm::vec3 b = f.beauty(rs.ambient);
-                const bool finite = std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z);
-                if (!finite) {
-                    if (nans.count++ == 0) nans.first = {x, y, s};
-                    continue;
-                }
-                ++valid;
-                const double lum = (double(b.x) + b.y + b.z) / 3.0;
-                lumSum += lum;
-                lumSum2 += lum * lum;
-                sum.albedo += f.albedo;
-                sum.emission += f.emission;
-                sum.shadow += f.shadow;
-                sum.reflection += f.reflection;
-                sum.spot += f.spot;
-                beautySum += b;
-            }
-            // The mean of the finite samples; a pixel with none is black.
-            const float inv = 1.0f / float(std::max(valid, 1));
-            out.beauty[pixel] = beautySum * inv;
-            out.field(Field::Albedo)[pixel] = sum.albedo * inv;
-            out.field(Field::Emission)[pixel] = sum.emission * inv;
-            out.field(Field::Shadow)[pixel] = sum.shadow * inv;
-            out.field(Field::Reflection)[pixel] = sum.reflection * inv;
-            out.field(Field::Spot)[pixel] = sum.spot * inv;
-            out.occluders[pixel] = occluders;
-            out.mirrored[pixel] = mirrored;
-            out.lightMask[pixel] = lightMask;
+            for (; more(s); ++s) addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
+            acc.writeMean(out, pixel);
+            out.occluders[pixel] = acc.occluders;
+            out.mirrored[pixel] = acc.mirrored;
+            out.lightMask[pixel] = acc.lightMask;
             if (rs.adaptive) out.sampleCount[pixel] = uint32_t(s);
         }
     }
+}
+
+Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
+                            FrameStats* stats) {
+    const auto start = std::chrono::steady_clock::now();
+    const RenderSettings& rs = scene_.settings;
+    const float time = scene_.timeOfFrame(frame);
+    embree_->setTime(time);
+    Context ctx{frame, camera(frame), {}};
+    for (const SphereLight& l : scene_.lights) ctx.lights.push_back(placeLight(l, time));
+
+    Frame out(frame, rs.width, rs.height);
+    out.transforms = transforms(frame);
+    out.ambient = rs.ambient;
+    out.sampleCount.assign(out.pixelCount(), 0u);
+    std::atomic<uint64_t> intersectRays{0}, occlusionRays{0}, nanSamples{0};
+    tbb::parallel_for(tbb::blocked_range<int>(0, rs.height), [&](const tbb::blocked_range<int>& rows) {
+        RayStats rayStats;
+        NanReport nans;
+        for (int y = rows.begin(); y != rows.end(); ++y)
+            for (int x = 0; x < rs.width; ++x) {
+                const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+                const uint32_t n = extraSamples[pixel];
+                if (n == 0) continue;
+                PixelSamples acc;
+                for (uint32_t s = firstSample; s < firstSample + n; ++s) addSample(ctx, x, y, s, acc, rayStats, nans);
+                acc.writeMean(out, pixel);
+                out.sampleCount[pixel] = uint32_t(acc.valid);
+                out.occluders[pixel] = acc.occluders;
+                out.mirrored[pixel] = acc.mirrored;
+                out.lightMask[pixel] = acc.lightMask;
+            }
+        intersectRays += rayStats.intersectRays;
+        occlusionRays += rayStats.occlusionRays;
+        nanSamples += nans.count;
+    });
+    if (stats) {
+        stats->intersectRays = intersectRays;
+        stats->occlusionRays = occlusionRays;
+        stats->nanSamples = nanSamples;
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    return out;
 }
 
 Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& progress, RayRecording* recording) {

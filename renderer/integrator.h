@@ -48,6 +48,13 @@ public:
     void renderFrame(int frame, Frame& out, FrameStats* stats = nullptr, const TileProgress& progress = {},
                      RayRecording* recording = nullptr);
 
+    // More camera samples for chosen pixels of a frame: extraSamples[p] samples with indices
+    // firstSample, firstSample + 1, ... (pass the base spp so they are independent of the
+    // base render's). Returns the mean of those samples per field where any were taken, and
+    // their number in sampleCount; id, Z and N are not filled.
+    Frame supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
+                      FrameStats* stats = nullptr);
+
     // The matrices eq. 3 needs for a frame (no rendering).
     FrameTransforms transforms(int frame) const;
     CameraFrame camera(int frame) const;
@@ -57,6 +64,18 @@ public:
 
     struct FieldSample;
     struct Context;
+    // The running sums of one pixel's camera samples.
+    struct PixelSamples {
+        void writeMean(Frame& out, size_t pixel) const;
+        struct Sums {
+            glm::vec3 albedo{0.0f}, emission{0.0f}, shadow{0.0f}, reflection{0.0f}, spot{0.0f};
+        } sum;
+        glm::vec3 beauty{0.0f};
+        IdSet occluders, mirrored;
+        uint32_t lightMask = 0;
+        int valid = 0;
+        double lumSum = 0.0, lumSum2 = 0.0;  // beauty luminance, for adaptive sampling
+    };
     struct NanReport {
         uint64_t count = 0;
         struct {
@@ -70,6 +89,8 @@ private:
     FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth, IdSet* occluders,
                       IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
     void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const;
+    void addSample(const Context& ctx, int x, int y, uint32_t sample, PixelSamples& acc, RayStats& stats,
+                   NanReport& nans) const;
 
     Scene scene_;
     std::unique_ptr<EmbreeDevice> device_;
