@@ -1,4 +1,4 @@
 # The paper's algorithm as a library; it knows nothing of Embree, OpenImageIO or the renderer.
-add_library(mcnr_denoise denoiser.cpp frame.cpp motion.cpp predict.cpp shadow_filter.cpp)
+add_library(mcnr_denoise denoiser.cpp frame.cpp motion.cpp predict.cpp shadow_filter.cpp supersample.cpp)
 target_include_directories(mcnr_denoise PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mcnr_denoise PUBLIC glm::glm TBB::tbb)

@@ -14,6 +14,7 @@ add_executable(mcnr_tests
     test_reference.cpp
     test_sampler.cpp
     test_scene_json.cpp
+    test_supersample.cpp
     test_sphere_light.cpp
     test_wood.cpp)
 target_link_libraries(mcnr_tests PRIVATE mcnr_tools Catch2::Catch2)
