@@ -66,4 +66,11 @@ for f in frame_0000.exr frame_0004.exr frame_0004.png frame_0004.accepted.png; d
 done
 "$mcnr" compare "$tmp/seq_dn/frame_0002.exr" "$tmp/seq/frame_0002.exr" | grep -q "^predictable *beauty" \
     || { echo "FAIL compare"; fail=1; }
+# The one command on a short sequence: every stage's folder and the metrics.
+"$mcnr" run "$src/scenes/paper-gray.json" --frames 0-4 --window 3 -o "$tmp/run" --quiet || { echo "FAIL run"; fail=1; }
+for f in noisy/frame_0004.exr denoised/frame_0002.exr final/frame_0002.png reference/frame_0002.exr metrics.csv; do
+    [[ -f $tmp/run/$f ]] || { echo "FAIL run: no $f"; fail=1; }
+done
+[[ $(grep -c ',all,' "$tmp/run/metrics.csv") -eq 3 ]] || { echo "FAIL run: metrics.csv rows"; cat "$tmp/run/metrics.csv"; fail=1; }
+expect_bad_in run run_reference "expected frames within --frames 0-4" "$src/scenes/paper-gray.json" --frames 0-4 --reference-frames 9
 exit $fail

@@ -9,6 +9,7 @@
 #include "tools/memory.h"
 #include "tools/reference_command.h"
 #include "tools/render_command.h"
+#include "tools/run_command.h"
 #include "tools/render_options.h"
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
     mcnr::addDenoiseCommand(app, exitCode);
     mcnr::addCompareCommand(app, exitCode);
     mcnr::addReferenceCommand(app, exitCode);
+    mcnr::addRunCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
