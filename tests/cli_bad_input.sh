@@ -72,5 +72,14 @@ for f in noisy/frame_0004.exr denoised/frame_0002.exr final/frame_0002.png refer
     [[ -f $tmp/run/$f ]] || { echo "FAIL run: no $f"; fail=1; }
 done
 [[ $(grep -c ',all,' "$tmp/run/metrics.csv") -eq 3 ]] || { echo "FAIL run: metrics.csv rows"; cat "$tmp/run/metrics.csv"; fail=1; }
+# report.html names its images, and every one of them exists; it loads nothing from outside.
+[[ -f $tmp/run/report.html ]] || { echo "FAIL run: no report.html"; fail=1; }
+images=$(grep -o 'src="[^"]*"' "$tmp/run/report.html" | sed 's/^src="//; s/"$//')
+[[ $(echo "$images" | grep -c png) -eq 3 ]] || { echo "FAIL run: report.html names $(echo "$images" | wc -l) images"; fail=1; }
+for img in $images; do [[ -f $tmp/run/$img ]] || { echo "FAIL run: report.html names missing $img"; fail=1; }; done
+if grep -o 'https\?://[^"]*' "$tmp/run/report.html" | grep -qv '^http://www.w3.org/2000/svg$'; then
+    echo "FAIL run: report.html refers to the network"; fail=1
+fi
+grep -q '<svg' "$tmp/run/report.html" || { echo "FAIL run: no SNR plot"; fail=1; }
 expect_bad_in run run_reference "expected frames within --frames 0-4" "$src/scenes/paper-gray.json" --frames 0-4 --reference-frames 9
 exit $fail

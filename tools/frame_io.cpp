@@ -197,7 +197,6 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
     writeFrameExr(path, d.frame, extra);
 }
 
-namespace {
 void writePng(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& pixels) {
     OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
     writeAtomically(path, [&](const std::string& tmp) {
@@ -207,7 +206,6 @@ void writePng(const std::string& path, int w, int h, int channels, const std::ve
             throw std::runtime_error(path + ": " + out->geterror());
     });
 }
-}  // namespace
 
 void writeAcceptancePng(const std::string& path, const DenoisedFrame& d, int window) {
     const int w = d.frame.width, h = d.frame.height, gap = 2;

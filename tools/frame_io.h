@@ -32,6 +32,8 @@ void writeFrameExr(const std::string& path, const Frame& frame, std::vector<Extr
 Frame readFrameExr(const std::string& path);
 
 void writeBeautyPng(const std::string& path, const Frame& frame);
+// An 8-bit PNG of `channels` interleaved channels, written atomically.
+void writePng(const std::string& path, int width, int height, int channels, const std::vector<uint8_t>& pixels);
 
 // A denoised frame: the frame's channels plus, per field, <field>.accepted,
 // <field>.dropped.id, <field>.dropped.offscreen, <field>.dropped.sv, <field>.dropped.unpredictable.

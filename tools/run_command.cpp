@@ -17,6 +17,7 @@
 #include "tools/metrics.h"
 #include "tools/progress.h"
 #include "tools/render_options.h"
+#include "tools/report.h"
 
 namespace mcnr {
 namespace {
@@ -38,6 +39,7 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 struct FrameRecord {
     Frame noisy, denoised, final;
     std::vector<uint8_t> predictable;
+    std::vector<uint32_t> extraSamples;
     uint64_t baseRays = 0, extraRays = 0;
     double seconds = 0.0;
 };
@@ -102,6 +104,7 @@ int run(const RunCommand& cmd) {
                 kept[i].final = final;
                 kept[i].predictable = predictableMask(d);
                 kept[i].extraRays = stats.rays();
+                kept[i].extraSamples = extra;
             }
         }
     };
@@ -135,13 +138,16 @@ int run(const RunCommand& cmd) {
     double referenceSeconds = 0;
     const std::string csvPath = (dir / "metrics.csv").string();
     std::string csv = "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds\n";
+    std::vector<Frame> references;
+    std::vector<ReportFrame> report;
     if (!referenceFrames.empty()) {
         Scene refScene = scene;
         refScene.settings.adaptive = cmd.reference;
         Renderer refRenderer(refScene);
         for (int f : referenceFrames) {
             const auto tr = std::chrono::steady_clock::now();
-            const Frame ref = refRenderer.renderFrame(f);
+            references.push_back(refRenderer.renderFrame(f));
+            const Frame& ref = references.back();
             referenceSeconds += secondsSince(tr);
             writeFrameExr(framePath((dir / "reference").string(), f, "exr"), ref);
             writeBeautyPng(framePath((dir / "reference").string(), f, "png"), ref);
@@ -159,8 +165,11 @@ int run(const RunCommand& cmd) {
                               noisy.snrDb(), den.snrDb(), fin.snrDb(), fin.psnrDb(),
                               (unsigned long long)(r.baseRays + r.extraRays), r.seconds);
                 csv += line;
+                if (region == Region::All)
+                    report.push_back({f, &r.noisy, &r.final, nullptr, r.extraSamples, noisy.snrDb(), den.snrDb(), fin.snrDb()});
             }
         }
+        for (size_t k = 0; k < report.size(); ++k) report[k].reference = &references[k];
     }
     writeAtomically(csvPath, [&](const std::string& tmp) {
         std::ofstream out(tmp);
@@ -168,12 +177,15 @@ int run(const RunCommand& cmd) {
         out.close();
         if (!out) throw std::runtime_error(csvPath + ": cannot write");
     });
+    char stages[256], rays[256];
+    std::snprintf(stages, sizeof stages, "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s",
+                  renderSeconds, denoiseSeconds, supersampleSeconds, referenceSeconds);
+    std::snprintf(rays, sizeof rays, "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
+                  100.0 * double(supersampledPixels) / double(std::max<uint64_t>(pixels, 1)), double(totalBase),
+                  double(totalExtra), double(totalBase + totalExtra) / double(std::max<uint64_t>(totalBase, 1)));
+    writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, rays});
     if (!cmd.options.quiet) {
-        std::fprintf(stderr, "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s\n", renderSeconds,
-                     denoiseSeconds, supersampleSeconds, referenceSeconds);
-        std::fprintf(stderr, "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render\n",
-                     100.0 * double(supersampledPixels) / double(std::max<uint64_t>(pixels, 1)), double(totalBase),
-                     double(totalExtra), double(totalBase + totalExtra) / double(std::max<uint64_t>(totalBase, 1)));
+        std::fprintf(stderr, "%s\n%s\n", stages, rays);
         std::fputs(csv.c_str(), stderr);
     }
     return 0;
