@@ -10,6 +10,7 @@ add_executable(mcnr_tests
     test_determinism.cpp
     test_exr.cpp
     test_kernel.cpp
+    test_metrics.cpp
     test_microfacet.cpp
     test_reference.cpp
     test_sampler.cpp
