@@ -236,14 +236,19 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
     }
 }
 
-Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
-                            FrameStats* stats) {
-    const auto start = std::chrono::steady_clock::now();
-    const RenderSettings& rs = scene_.settings;
+Renderer::Context Renderer::setFrame(int frame) {
     const float time = scene_.timeOfFrame(frame);
     embree_->setTime(time);
     Context ctx{frame, camera(frame), {}};
     for (const SphereLight& l : scene_.lights) ctx.lights.push_back(placeLight(l, time));
+    return ctx;
+}
+
+Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
+                            FrameStats* stats) {
+    const auto start = std::chrono::steady_clock::now();
+    const RenderSettings& rs = scene_.settings;
+    const Context ctx = setFrame(frame);
 
     Frame out(frame, rs.width, rs.height);
     out.transforms = transforms(frame);
@@ -289,11 +294,7 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
                            RayRecording* recording) {
     const auto start = std::chrono::steady_clock::now();
     const RenderSettings& rs = scene_.settings;
-    const float time = scene_.timeOfFrame(frame);
-    embree_->setTime(time);
-
-    Context ctx{frame, camera(frame), {}};
-    for (const SphereLight& l : scene_.lights) ctx.lights.push_back(placeLight(l, time));
+    const Context ctx = setFrame(frame);
 
     if (out.width != rs.width || out.height != rs.height || out.beauty.size() != out.pixelCount())
         out = Frame(frame, rs.width, rs.height);

@@ -88,6 +88,8 @@ private:
                       IdSet* occluders, IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
     FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth, IdSet* occluders,
                       IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
+    // Sets the Embree scene to a frame's time and gathers what stays fixed while it renders.
+    Context setFrame(int frame);
     void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const;
     void addSample(const Context& ctx, int x, int y, uint32_t sample, PixelSamples& acc, RayStats& stats,
                    NanReport& nans) const;
