@@ -70,15 +70,4 @@ PairMotion::PairMotion(const FrameTransforms& i, const FrameTransforms& j) {
     }
 }
 
-bool predictPosition(const FrameTransforms& current, const FrameTransforms& predictor, uint32_t id,
-                     const glm::vec2& pixel, float depth, glm::vec2& predicted) {
-    const CameraUnprojection cam(current);
-    const glm::vec3 world = cam.eye() + depth * cam.direction(pixel.x, pixel.y);
-    const glm::mat4 a = predictor.objectToScreen(id) * glm::inverse(current.model[id]);
-    const glm::vec4 s = a * glm::vec4(world, 1.0f);
-    if (!(s.w > 0.0f)) return false;
-    predicted = glm::vec2(s) / s.w;
-    return true;
-}
-
 }  // namespace mcnr

@@ -59,9 +59,4 @@ struct PairMotion {
     uint32_t allLightBits = 0;
 };
 
-// The position in frame j of the surface point seen at pixel centre `pixel` with depth
-// `depth` on object `id` in frame i (eq. 3). False when it is behind the eye in frame j.
-bool predictPosition(const FrameTransforms& current, const FrameTransforms& predictor, uint32_t id,
-                     const glm::vec2& pixel, float depth, glm::vec2& predicted);
-
 }  // namespace mcnr

@@ -125,8 +125,7 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
     const float trace = J[0][0] + J[1][1], skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
     const bool rotates = !(trace > 0.0f) || std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew) ||
                          glm::determinant(J) <= 0.0f;
-    const float kUnwarped = kUnwarpedMagnification;
-    if (sigma.x <= kUnwarped && !rotates) {
+    if (sigma.x <= kUnwarpedMagnification && !rotates) {
         const int bx = int(std::floor(pj.x - 0.5f)) - 1, by = int(std::floor(pj.y - 0.5f)) - 1;
         float wx[4], wy[4];
         for (int i = 0; i < 4; ++i) {
@@ -143,7 +142,6 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
             }
         }
     } else {
-        r.warped = true;
         const Svd2 dec = svd(J);
         const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
         const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);

@@ -53,7 +53,6 @@ enum class PredictStatus : uint8_t { Accepted, Offscreen, Singular, IdMismatch }
 struct Prediction {
     PredictStatus status = PredictStatus::Offscreen;
     PackedFields values{};
-    bool warped = false;        // the kernel was warped (not the plain separable 4x4)
     uint32_t tapLights = 0;     // the light masks of the taps, OR-ed: lights that lit the point in frame j
     bool occludersMove = true;  // every tap's shadow occluders move with the object
     bool mirroredMove = true;   // every tap's mirrored objects move with the object

@@ -22,6 +22,16 @@ struct Renderer::FieldSample {
     }
 };
 
+struct Renderer::PixelSamples {
+    void writeMean(Frame& out, size_t pixel) const;
+    FieldSample sum;
+    glm::vec3 beauty{0.0f};
+    IdSet occluders, mirrored;
+    uint32_t lightMask = 0;
+    int valid = 0;
+    double lumSum = 0.0, lumSum2 = 0.0;  // beauty luminance, for adaptive sampling
+};
+
 // What stays fixed while a frame renders.
 struct Renderer::Context {
     int frame;

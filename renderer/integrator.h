@@ -64,18 +64,7 @@ public:
 
     struct FieldSample;
     struct Context;
-    // The running sums of one pixel's camera samples.
-    struct PixelSamples {
-        void writeMean(Frame& out, size_t pixel) const;
-        struct Sums {
-            glm::vec3 albedo{0.0f}, emission{0.0f}, shadow{0.0f}, reflection{0.0f}, spot{0.0f};
-        } sum;
-        glm::vec3 beauty{0.0f};
-        IdSet occluders, mirrored;
-        uint32_t lightMask = 0;
-        int valid = 0;
-        double lumSum = 0.0, lumSum2 = 0.0;  // beauty luminance, for adaptive sampling
-    };
+    struct PixelSamples;  // the running sums of one pixel's camera samples
     struct NanReport {
         uint64_t count = 0;
         struct {

@@ -6,8 +6,6 @@
 #include <memory>
 #include <regex>
 
-#include <tbb/global_control.h>
-
 #include "tools/frame_io.h"
 #include "tools/progress.h"
 #include "tools/render_options.h"
@@ -77,9 +75,7 @@ int run(const DenoiseCommand& cmd) {
             throw InputError(path + ": expected " + std::to_string(seq.width) + "x" + std::to_string(seq.height) +
                              " as in " + seqPath + ", found " + std::to_string(size.x) + "x" + std::to_string(size.y));
     }
-    std::unique_ptr<tbb::global_control> threads;
-    if (cmd.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(cmd.threads));
+    const auto threads = limitThreads(cmd.threads);
     std::filesystem::create_directories(cmd.outDir);
 
     Denoiser denoiser(cmd.options);

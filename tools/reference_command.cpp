@@ -4,8 +4,6 @@
 #include <filesystem>
 #include <memory>
 
-#include <tbb/global_control.h>
-
 #include "renderer/integrator.h"
 #include "tools/frame_io.h"
 #include "tools/progress.h"
@@ -35,10 +33,7 @@ int run(const ReferenceCommand& cmd) {
                          std::to_string(a.maxSpp));
     scene.settings.adaptive = a;
 
-    std::unique_ptr<tbb::global_control> threads;
-    if (options.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                        size_t(options.threads));
+    const auto threads = limitThreads(options.threads);
     std::filesystem::create_directories(cmd.outDir);
     Renderer renderer(std::move(scene));
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(), sequenceOf(renderer));

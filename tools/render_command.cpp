@@ -4,8 +4,6 @@
 #include <filesystem>
 #include <memory>
 
-#include <tbb/global_control.h>
-
 #include "renderer/integrator.h"
 #include "tools/denoise_command.h"
 #include "tools/frame_io.h"
@@ -32,10 +30,7 @@ int run(const RenderCommand& cmd) {
         throw InputError(e.what());
     }
     const std::string denoisedDir = (std::filesystem::path(cmd.outDir) / "denoised").string();
-    std::unique_ptr<tbb::global_control> threads;
-    if (cmd.options.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                        size_t(cmd.options.threads));
+    const auto threads = limitThreads(cmd.options.threads);
     std::filesystem::create_directories(cmd.outDir);
     if (denoiser) std::filesystem::create_directories(denoisedDir);
     auto writeDenoised = [&](const std::vector<DenoisedFrame>& ready) {

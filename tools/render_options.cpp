@@ -20,6 +20,11 @@ void RenderOptions::addTo(CLI::App& app) {
     app.add_flag("--quiet", quiet, "No progress bar");
 }
 
+std::unique_ptr<tbb::global_control> limitThreads(int threads) {
+    if (threads <= 0) return nullptr;
+    return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
+}
+
 std::string defaultScenePath() {
     const std::filesystem::path local = "scenes/paper-wood.json";
     if (std::filesystem::exists(local)) return local.string();

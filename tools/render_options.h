@@ -2,12 +2,14 @@
 // overrides of the scene's sampling settings.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
 
 #include "renderer/scene.h"
 
@@ -34,6 +36,9 @@ struct RenderOptions {
 
     void addTo(CLI::App& app);
 };
+
+// A limit on the worker threads for as long as it lives; none for threads <= 0.
+std::unique_ptr<tbb::global_control> limitThreads(int threads);
 
 // scenes/paper-wood.json, found next to the working directory or the source tree.
 std::string defaultScenePath();

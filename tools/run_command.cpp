@@ -8,8 +8,6 @@
 #include <map>
 #include <memory>
 
-#include <tbb/global_control.h>
-
 #include "denoise/supersample.h"
 #include "renderer/integrator.h"
 #include "tools/denoise_command.h"
@@ -65,10 +63,7 @@ int run(const RunCommand& cmd) {
             referenceFrames.erase(std::unique(referenceFrames.begin(), referenceFrames.end()), referenceFrames.end());
         }
     }
-    std::unique_ptr<tbb::global_control> threads;
-    if (cmd.options.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                        size_t(cmd.options.threads));
+    const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
     for (const char* sub : {"noisy", "denoised", "final", "reference"}) std::filesystem::create_directories(dir / sub);
     const int spp = scene.settings.samplesPerPixel;
