@@ -1,5 +1,5 @@
 # What the executables share: file formats, options, progress.
-add_library(mcnr_tools compare_command.cpp denoise_command.cpp frame_io.cpp metrics.cpp progress.cpp
+add_library(mcnr_tools compare_command.cpp denoise_command.cpp frame_io.cpp metrics.cpp pipeline.cpp progress.cpp
                        reference_command.cpp render_command.cpp render_options.cpp report.cpp run_command.cpp)
 target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(mcnr_tools PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -8,11 +8,11 @@
 #include <map>
 #include <memory>
 
-#include "denoise/supersample.h"
 #include "renderer/integrator.h"
 #include "tools/denoise_command.h"
 #include "tools/frame_io.h"
 #include "tools/metrics.h"
+#include "tools/pipeline.h"
 #include "tools/progress.h"
 #include "tools/render_options.h"
 #include "tools/report.h"
@@ -53,86 +53,65 @@ int run(const RunCommand& cmd) {
     std::vector<int> referenceFrames;
     if (!cmd.noReference) {
         if (!cmd.referenceFrames.empty()) {
-            referenceFrames = parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path);
+            referenceFrames =
+                parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path);
             for (int f : referenceFrames)
                 if (f < range.first || f > range.last)
-                    throw InputError("--reference-frames: expected frames within --frames " + std::to_string(range.first) +
-                                     "-" + std::to_string(range.last) + ", found " + std::to_string(f));
+                    throw InputError("--reference-frames: expected frames within --frames " +
+                                     std::to_string(range.first) + "-" +
+                                     std::to_string(range.last) + ", found " + std::to_string(f));
         } else {
-            for (int k = 1; k <= 5; k += 2) referenceFrames.push_back(range.first + range.count() * k / 6);
-            referenceFrames.erase(std::unique(referenceFrames.begin(), referenceFrames.end()), referenceFrames.end());
+            for (int k = 1; k <= 5; k += 2)
+                referenceFrames.push_back(range.first + range.count() * k / 6);
+            referenceFrames.erase(std::unique(referenceFrames.begin(), referenceFrames.end()),
+                                  referenceFrames.end());
         }
     }
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
-    for (const char* sub : {"noisy", "denoised", "final", "reference"}) std::filesystem::create_directories(dir / sub);
-    const int spp = scene.settings.samplesPerPixel;
-    const int window = cmd.denoise.window;
+    for (const char* sub : {"noisy", "denoised", "final", "reference"})
+        std::filesystem::create_directories(dir / sub);
 
     Renderer renderer(scene);
     writeSequence((dir / "noisy" / "sequence.json").string(), sequenceOf(renderer));
-    Denoiser denoiser(cmd.denoise);
     std::map<int, FrameRecord> kept;  // the reference frames' images, for the metrics
-    double renderSeconds = 0, denoiseSeconds = 0, supersampleSeconds = 0;
-    uint64_t totalBase = 0, totalExtra = 0, supersampledPixels = 0, pixels = 0;
-
     ProgressBar bar("run", range.count(), cmd.options.quiet);
-    auto finishFrames = [&](std::vector<DenoisedFrame> ready) {
-        for (DenoisedFrame& d : ready) {
-            const int i = d.frame.index;
-            writeDenoisedExr(framePath((dir / "denoised").string(), i, "exr"), d);
-            writeBeautyPng(framePath((dir / "denoised").string(), i, "png"), d.frame);
-            // Supersample where the denoiser could not average: (n - accepted) passes of the base sampling.
-            const auto t = std::chrono::steady_clock::now();
-            const std::vector<uint32_t> extra = extraSamplesFor(d, window, spp);
-            FrameStats stats;
-            const Frame samples = renderer.supersample(i, extra, uint32_t(spp), &stats);
-            const Frame final = mergeSupersampled(d, samples, window, spp);
-            supersampleSeconds += secondsSince(t);
-            totalExtra += stats.rays();
-            for (uint32_t e : extra) supersampledPixels += e > 0;
-            pixels += extra.size();
-            writeFrameExr(framePath((dir / "final").string(), i, "exr"), final);
-            writeBeautyPng(framePath((dir / "final").string(), i, "png"), final);
-            if (kept.count(i)) {
-                kept[i].denoised = d.frame;
-                kept[i].final = final;
-                kept[i].predictable = predictableMask(d);
-                kept[i].extraRays = stats.rays();
-                kept[i].extraSamples = extra;
-            }
+    PipelineHooks hooks;
+    hooks.progress = [&](int done, double fraction) { bar.frameProgress(done, fraction); };
+    hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
+        bar.addRays(stats.rays());
+        writeFrameExr(framePath((dir / "noisy").string(), frame.index, "exr"), frame);
+        writeBeautyPng(framePath((dir / "noisy").string(), frame.index, "png"), frame);
+        if (std::find(referenceFrames.begin(), referenceFrames.end(), frame.index) !=
+            referenceFrames.end()) {
+            kept[frame.index].noisy = frame;
+            kept[frame.index].baseRays = stats.rays();
+            kept[frame.index].seconds = stats.seconds;
         }
     };
-    for (int f = range.first; f <= range.last; ++f) {
-        const int done = f - range.first;
-        auto t = std::chrono::steady_clock::now();
-        FrameStats stats;
-        Frame frame = renderer.renderFrame(f, &stats, [&](int tiles, int total) { bar.frameProgress(done, double(tiles) / total); });
-        renderSeconds += secondsSince(t);
-        totalBase += stats.rays();
-        bar.addRays(stats.rays());
-        writeFrameExr(framePath((dir / "noisy").string(), f, "exr"), frame);
-        writeBeautyPng(framePath((dir / "noisy").string(), f, "png"), frame);
-        if (std::find(referenceFrames.begin(), referenceFrames.end(), f) != referenceFrames.end()) {
-            kept[f].noisy = frame;
-            kept[f].baseRays = stats.rays();
-            kept[f].seconds = stats.seconds;
+    hooks.finished = [&](const PipelineFrame& p) {
+        const int i = p.denoised.frame.index;
+        writeDenoisedExr(framePath((dir / "denoised").string(), i, "exr"), p.denoised);
+        writeBeautyPng(framePath((dir / "denoised").string(), i, "png"), p.denoised.frame);
+        writeFrameExr(framePath((dir / "final").string(), i, "exr"), p.final);
+        writeBeautyPng(framePath((dir / "final").string(), i, "png"), p.final);
+        if (kept.count(i)) {
+            FrameRecord& r = kept[i];
+            r.denoised = p.denoised.frame;
+            r.final = p.final;
+            r.predictable = predictableMask(p.denoised);
+            r.extraRays = p.extraRays;
+            r.extraSamples = p.extraSamples;
         }
-        t = std::chrono::steady_clock::now();
-        std::vector<DenoisedFrame> ready = denoiser.push(std::move(frame));
-        denoiseSeconds += secondsSince(t);
-        finishFrames(std::move(ready));
-    }
-    auto t = std::chrono::steady_clock::now();
-    std::vector<DenoisedFrame> rest = denoiser.finish();
-    denoiseSeconds += secondsSince(t);
-    finishFrames(std::move(rest));
+    };
+    const PipelineStats stats = runPipeline(renderer, range, cmd.denoise, hooks);
     bar.done();
 
     // References, adaptively supersampled, and the metrics against them.
     double referenceSeconds = 0;
     const std::string csvPath = (dir / "metrics.csv").string();
-    std::string csv = "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds\n";
+    std::string csv =
+        "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds\n";
     std::vector<Frame> references;
     std::vector<ReportFrame> report;
     if (!referenceFrames.empty()) {
@@ -148,20 +127,25 @@ int run(const RunCommand& cmd) {
             writeBeautyPng(framePath((dir / "reference").string(), f, "png"), ref);
             const FrameRecord& r = kept.at(f);
             std::vector<uint8_t> notPredictable(r.predictable.size());
-            for (size_t p = 0; p < notPredictable.size(); ++p) notPredictable[p] = !r.predictable[p];
+            for (size_t p = 0; p < notPredictable.size(); ++p)
+                notPredictable[p] = !r.predictable[p];
             for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
-                const std::vector<uint8_t>* mask =
-                    region == Region::All ? nullptr : region == Region::Predictable ? &r.predictable : &notPredictable;
+                const std::vector<uint8_t>* mask = region == Region::All ? nullptr
+                                                   : region == Region::Predictable
+                                                       ? &r.predictable
+                                                       : &notPredictable;
                 const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
                 const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
                 const ErrorSums fin = errorSums(r.final.beauty, ref.beauty, mask);
                 char line[256];
-                std::snprintf(line, sizeof line, "%d,%s,%.3f,%.3f,%.3f,%.3f,%llu,%.3f\n", f, regionName(region),
-                              noisy.snrDb(), den.snrDb(), fin.snrDb(), fin.psnrDb(),
-                              (unsigned long long)(r.baseRays + r.extraRays), r.seconds);
+                std::snprintf(line, sizeof line, "%d,%s,%.3f,%.3f,%.3f,%.3f,%llu,%.3f\n", f,
+                              regionName(region), noisy.snrDb(), den.snrDb(), fin.snrDb(),
+                              fin.psnrDb(), (unsigned long long)(r.baseRays + r.extraRays),
+                              r.seconds);
                 csv += line;
                 if (region == Region::All)
-                    report.push_back({f, &r.noisy, &r.final, nullptr, r.extraSamples, noisy.snrDb(), den.snrDb(), fin.snrDb()});
+                    report.push_back({f, &r.noisy, &r.final, nullptr, r.extraSamples, noisy.snrDb(),
+                                      den.snrDb(), fin.snrDb()});
             }
         }
         for (size_t k = 0; k < report.size(); ++k) report[k].reference = &references[k];
@@ -173,11 +157,15 @@ int run(const RunCommand& cmd) {
         if (!out) throw std::runtime_error(csvPath + ": cannot write");
     });
     char stages[256], rays[256];
-    std::snprintf(stages, sizeof stages, "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s",
-                  renderSeconds, denoiseSeconds, supersampleSeconds, referenceSeconds);
-    std::snprintf(rays, sizeof rays, "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
-                  100.0 * double(supersampledPixels) / double(std::max<uint64_t>(pixels, 1)), double(totalBase),
-                  double(totalExtra), double(totalBase + totalExtra) / double(std::max<uint64_t>(totalBase, 1)));
+    std::snprintf(stages, sizeof stages,
+                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s",
+                  stats.renderSeconds, stats.denoiseSeconds, stats.supersampleSeconds,
+                  referenceSeconds);
+    std::snprintf(
+        rays, sizeof rays,
+        "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
+        100.0 * stats.supersampledFraction(), double(stats.baseRays), double(stats.extraRays),
+        stats.rayRatio());
     writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, rays});
     if (!cmd.options.quiet) {
         std::fprintf(stderr, "%s\n%s\n", stages, rays);
@@ -190,10 +178,12 @@ int run(const RunCommand& cmd) {
 
 void addRunCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<RunCommand>();
-    CLI::App* sub = app.add_subcommand("run", "Render, denoise, supersample where prediction fails, compare with references");
+    CLI::App* sub = app.add_subcommand(
+        "run", "Render, denoise, supersample where prediction fails, compare with references");
     cmd->options.addTo(*sub);
     sub->add_option("-o,--output", cmd->outDir, "Output folder (default mcnr-out)");
-    sub->add_option("--reference-frames", cmd->referenceFrames, "Frames to render references for (default: 3 spread out)");
+    sub->add_option("--reference-frames", cmd->referenceFrames,
+                    "Frames to render references for (default: 3 spread out)");
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
     addDenoiseOptions(*sub, cmd->denoise);
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });

@@ -1,0 +1,56 @@
+#include "pipeline.h"
+
+#include <chrono>
+
+#include "denoise/supersample.h"
+
+namespace mcnr {
+namespace {
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
+PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOptions& options,
+                          const PipelineHooks& hooks) {
+    const int spp = renderer.scene().settings.samplesPerPixel;
+    Denoiser denoiser(options);
+    PipelineStats s;
+    auto finishFrames = [&](std::vector<DenoisedFrame> ready) {
+        for (DenoisedFrame& d : ready) {
+            const auto t = std::chrono::steady_clock::now();
+            const std::vector<uint32_t> extra = extraSamplesFor(d, options.window, spp);
+            FrameStats stats;
+            const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
+            const Frame final = mergeSupersampled(d, samples, options.window, spp);
+            s.supersampleSeconds += secondsSince(t);
+            s.extraRays += stats.rays();
+            for (uint32_t e : extra) s.supersampledPixels += e > 0;
+            s.pixels += extra.size();
+            if (hooks.finished) hooks.finished(PipelineFrame{d, final, extra, stats.rays()});
+        }
+    };
+    for (int f = range.first; f <= range.last; ++f) {
+        const int done = f - range.first;
+        auto t = std::chrono::steady_clock::now();
+        FrameStats stats;
+        TileProgress tiles;
+        if (hooks.progress)
+            tiles = [&](int n, int total) { hooks.progress(done, double(n) / total); };
+        Frame frame = renderer.renderFrame(f, &stats, tiles);
+        s.renderSeconds += secondsSince(t);
+        s.baseRays += stats.rays();
+        if (hooks.rendered) hooks.rendered(frame, stats);
+        t = std::chrono::steady_clock::now();
+        std::vector<DenoisedFrame> ready = denoiser.push(std::move(frame));
+        s.denoiseSeconds += secondsSince(t);
+        finishFrames(std::move(ready));
+    }
+    const auto t = std::chrono::steady_clock::now();
+    std::vector<DenoisedFrame> rest = denoiser.finish();
+    s.denoiseSeconds += secondsSince(t);
+    finishFrames(std::move(rest));
+    return s;
+}
+
+}  // namespace mcnr

@@ -1,0 +1,49 @@
+// The one-process pipeline behind `mcnr run` and `mcnr bench`: render a frame range, push the
+// frames through the denoiser's window as they come, and supersample each denoised frame where
+// prediction failed before it is finalised (the paper's conclusion).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "denoise/denoiser.h"
+#include "denoise/options.h"
+#include "renderer/integrator.h"
+#include "tools/render_options.h"
+
+namespace mcnr {
+
+// One finished frame, as handed to PipelineHooks::finished.
+struct PipelineFrame {
+    const DenoisedFrame& denoised;              // before supersampling
+    const Frame& final;                         // denoised + supersampled
+    const std::vector<uint32_t>& extraSamples;  // camera samples added per pixel
+    uint64_t extraRays = 0;
+};
+
+struct PipelineHooks {
+    // Each rendered frame, before it goes into the window.
+    std::function<void(const Frame& noisy, const FrameStats&)> rendered;
+    std::function<void(const PipelineFrame&)> finished;
+    // (frames rendered, fraction of the current frame), from any thread.
+    std::function<void(int, double)> progress;
+};
+
+struct PipelineStats {
+    double renderSeconds = 0, denoiseSeconds = 0, supersampleSeconds = 0;
+    uint64_t baseRays = 0, extraRays = 0;
+    uint64_t supersampledPixels = 0, pixels = 0;
+    double totalSeconds() const { return renderSeconds + denoiseSeconds + supersampleSeconds; }
+    double rayRatio() const {
+        return baseRays ? double(baseRays + extraRays) / double(baseRays) : 1.0;
+    }
+    double supersampledFraction() const {
+        return pixels ? double(supersampledPixels) / double(pixels) : 0.0;
+    }
+};
+
+PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOptions& options,
+                          const PipelineHooks& hooks);
+
+}  // namespace mcnr
