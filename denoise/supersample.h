@@ -1,8 +1,17 @@
 // Adaptive supersampling where the denoiser could not average (ALGORITHM.md §6, the paper's
-// conclusion): a pixel whose fields were averaged over fewer than n frames gets about
-// (n - accepted) extra passes of the base sampling, so that its noise comes down to about that
-// of the pixels averaged over the whole window. The renderer takes the samples; this decides
-// how many and combines them with the denoised fields.
+// conclusion). The renderer takes the samples; this decides how many per pixel and combines
+// them with the denoised fields.
+//
+// Two models of "how many":
+// - WindowPasses, the first model: (n - the fewest values any field averaged) extra passes of
+//   the base sampling, so a pixel ends with about n passes' worth in every field.
+// - NoiseMatched (the default): extra samples until the pixel's expected residual noise in the
+//   beauty is no more than the frame's mean noise after averaging n frames. The noise of each
+//   field that was averaged over a < n values is estimated from the noisy frame: the variance
+//   among same-id neighbours, weighted by how much the field counts in the beauty. Pixels
+//   whose non-averaged fields are noise-free (a highlight-free diffuse surface under a moving
+//   eye, the background) take no samples, and fireflies take many, up to a cap. This spends
+//   the rays where the error is, which is what the whole-frame SNR measures.
 #pragma once
 
 #include <cstdint>
@@ -12,8 +21,18 @@
 
 namespace mcnr {
 
-// Extra camera samples per pixel: (window - the fewest values any field averaged) * baseSpp.
-std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, int window, int baseSpp);
+enum class SupersampleModel { WindowPasses, NoiseMatched };
+
+struct SupersampleOptions {
+    SupersampleModel model = SupersampleModel::NoiseMatched;
+    int maxPasses = 24;  // NoiseMatched: at most this many extra base passes per pixel
+    int radius = 2;      // NoiseMatched: the (2r+1)^2 neighbourhood the noise is estimated over
+};
+
+// Extra camera samples per pixel. `noisy` is the frame as rendered (before denoising);
+// WindowPasses does not read it.
+std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, const Frame& noisy, int window,
+                                      int baseSpp, const SupersampleOptions& options = {});
 
 // Each field averaged over a < n values is combined with the extra samples by sample count:
 // (a * baseSpp * denoised + e * extra) / (a * baseSpp + e); fields averaged over all n frames

@@ -81,5 +81,13 @@ if grep -o 'https\?://[^"]*' "$tmp/run/report.html" | grep -qv '^http://www.w3.o
     echo "FAIL run: report.html refers to the network"; fail=1
 fi
 grep -q '<svg' "$tmp/run/report.html" || { echo "FAIL run: no SNR plot"; fail=1; }
+# A second run of the same scene and settings reuses the references on disk; another seed
+# renders them anew.
+ref_before=$(stat -c %Y.%s "$tmp/run/reference/frame_0002.exr")
+"$mcnr" run "$src/scenes/paper-gray.json" --frames 0-4 --window 3 --reference-frames 2 -o "$tmp/run" 2>"$tmp/rerun.log" || { echo "FAIL rerun"; fail=1; }
+grep -q "(1 of 1 reused)" "$tmp/rerun.log" || { echo "FAIL rerun: references not reused"; grep stages "$tmp/rerun.log"; fail=1; }
+[[ $(stat -c %Y.%s "$tmp/run/reference/frame_0002.exr") == "$ref_before" ]] || { echo "FAIL rerun: reference rewritten"; fail=1; }
+"$mcnr" run "$src/scenes/paper-gray.json" --frames 0-4 --window 3 --reference-frames 2 --seed 7 -o "$tmp/run" 2>"$tmp/rerun.log" || { echo "FAIL rerun seed"; fail=1; }
+grep -q "(0 of 1 reused)" "$tmp/rerun.log" || { echo "FAIL rerun: a reference of another seed was reused"; grep stages "$tmp/rerun.log"; fail=1; }
 expect_bad_in run run_reference "expected frames within --frames 0-4" "$src/scenes/paper-gray.json" --frames 0-4 --reference-frames 9
 exit $fail

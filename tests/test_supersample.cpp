@@ -9,13 +9,17 @@
 using namespace mcnr;
 
 namespace {
-std::vector<DenoisedFrame> denoiseFrames(Renderer& renderer, int first, int last, int window) {
+std::vector<DenoisedFrame> denoiseFrames(Renderer& renderer, int first, int last, int window,
+                                         std::vector<Frame>* noisy = nullptr) {
     DenoiseOptions options;
     options.window = window;
     Denoiser d(options);
     std::vector<DenoisedFrame> out;
-    for (int f = first; f <= last; ++f)
-        for (DenoisedFrame& r : d.push(renderer.renderFrame(f))) out.push_back(std::move(r));
+    for (int f = first; f <= last; ++f) {
+        Frame frame = renderer.renderFrame(f);
+        if (noisy) noisy->push_back(frame);
+        for (DenoisedFrame& r : d.push(std::move(frame))) out.push_back(std::move(r));
+    }
     for (DenoisedFrame& r : d.finish()) out.push_back(std::move(r));
     return out;
 }
@@ -26,15 +30,35 @@ TEST_CASE("a fully static scene needs no supersampling in its middle frames", "[
     scene.camera.animation = Animation();
     for (Object& o : scene.objects) o.animation = Animation();
     Renderer renderer(scene);
-    const auto out = denoiseFrames(renderer, 0, 4, 5);
-    const std::vector<uint32_t> extra = extraSamplesFor(out[2], 5, 1);
-    CHECK(std::count(extra.begin(), extra.end(), 0u) == long(extra.size()));
-    // The first frame's window was cut short: it is supersampled everywhere.
-    const std::vector<uint32_t> first = extraSamplesFor(out[0], 5, 1);
-    CHECK(std::count(first.begin(), first.end(), 0u) == 0);
+    std::vector<Frame> noisy;
+    const auto out = denoiseFrames(renderer, 0, 4, 5, &noisy);
+    SupersampleOptions windowPasses;
+    windowPasses.model = SupersampleModel::WindowPasses;
+    for (const SupersampleOptions& options : {windowPasses, SupersampleOptions{}}) {
+        const std::vector<uint32_t> extra = extraSamplesFor(out[2], noisy[2], 5, 1, options);
+        CHECK(std::count(extra.begin(), extra.end(), 0u) == long(extra.size()));
+    }
+    // The first frame's window was cut short: the first model supersamples it everywhere,
+    // the noise-matched one wherever the noise is above the frame's mean after averaging.
+    const std::vector<uint32_t> first = extraSamplesFor(out[0], noisy[0], 5, 1, windowPasses);
+    CHECK(std::count(first.begin(), first.end(), 2u) == long(first.size()));
+    const std::vector<uint32_t> matched = extraSamplesFor(out[0], noisy[0], 5, 1);
+    const long touched = long(matched.size()) - std::count(matched.begin(), matched.end(), 0u);
+    CHECK(touched > long(matched.size()) / 10);
+    CHECK(touched < long(matched.size()));  // the noise-free background is left alone
 }
 
-TEST_CASE("supersampling raises the SNR where the highlights are not predictable", "[supersample]") {
+TEST_CASE("the noise-matched model rejects a noisy frame of another size", "[supersample]") {
+    Scene scene = test::smallPaperScene("paper-gray.json", 16, 12);
+    Renderer renderer(scene);
+    std::vector<Frame> noisy;
+    const auto out = denoiseFrames(renderer, 0, 0, 3, &noisy);
+    Frame other(0, 8, 6);
+    CHECK_THROWS_AS(extraSamplesFor(out[0], other, 3, 1), std::invalid_argument);
+}
+
+TEST_CASE("supersampling raises the SNR where the highlights are not predictable",
+          "[supersample]") {
     // paper-gray: the eye orbits, so the glossy objects' spot field is never averaged. The
     // highlights are made broad (roughness 0.5, no mirror) so that a few hundred pixels measure
     // their noise reliably: the paper scenes' sharp ones are heavy-tailed at 1 spp.
@@ -45,34 +69,78 @@ TEST_CASE("supersampling raises the SNR where the highlights are not predictable
     }
     Renderer renderer(scene);
     const int window = 5;
-    const auto out = denoiseFrames(renderer, 8, 16, window);
+    std::vector<Frame> noisy;
+    const auto out = denoiseFrames(renderer, 8, 16, window, &noisy);
     const DenoisedFrame& d = out[4];
     REQUIRE(d.frame.index == 12);
-    const std::vector<uint32_t> extra = extraSamplesFor(d, window, 1);
-    const Frame samples = renderer.supersample(12, extra, 1);
-    const Frame final = mergeSupersampled(d, samples, window, 1);
 
     Scene refScene = scene;
     refScene.settings.samplesPerPixel = 256;
     Renderer refRenderer(refScene);
     const Frame reference = refRenderer.renderFrame(12);
-
     const std::vector<uint8_t> mask = predictableMask(d);
     std::vector<uint8_t> notPredictable(mask.size());
-    size_t touched = 0, region = 0;
-    for (size_t p = 0; p < mask.size(); ++p) {
-        notPredictable[p] = !mask[p];
-        region += notPredictable[p];
-        touched += extra[p] > 0;
-        if (mask[p]) CHECK(final.fields[int(Field::Spot)][p] == d.frame.fields[int(Field::Spot)][p]);
-    }
+    size_t region = 0;
+    for (size_t p = 0; p < mask.size(); ++p) region += notPredictable[p] = !mask[p];
     REQUIRE(region > 300);
-    CHECK(touched == region);  // exactly the pixels the denoiser could not fully average
     const double before = errorSums(d.frame.beauty, reference.beauty, &notPredictable).snrDb();
-    const double after = errorSums(final.beauty, reference.beauty, &notPredictable).snrDb();
-    const double spotBefore = errorSums(d.frame.field(Field::Spot), reference.field(Field::Spot), &notPredictable).snrDb();
-    const double spotAfter = errorSums(final.field(Field::Spot), reference.field(Field::Spot), &notPredictable).snrDb();
-    INFO("not-predictable beauty SNR " << before << " -> " << after << " dB, spot " << spotBefore << " -> " << spotAfter);
-    CHECK(after > before + 2.0);
-    CHECK(spotAfter > spotBefore + 4.0);  // 1 + 4 samples instead of 1: 7 dB for pure noise
+    const double spotBefore =
+        errorSums(d.frame.field(Field::Spot), reference.field(Field::Spot), &notPredictable)
+            .snrDb();
+
+    struct Result {
+        double snr, spot;
+        uint64_t samples;
+        std::vector<uint32_t> extra;
+    };
+    auto supersampleWith = [&](const SupersampleOptions& options) {
+        const std::vector<uint32_t> extra = extraSamplesFor(d, noisy[4], window, 1, options);
+        const Frame samples = renderer.supersample(12, extra, 1);
+        const Frame final = mergeSupersampled(d, samples, window, 1);
+        uint64_t total = 0;
+        for (size_t p = 0; p < mask.size(); ++p) {
+            total += extra[p];
+            if (mask[p]) {
+                CHECK(extra[p] == 0);  // only where the denoiser could not fully average
+                CHECK(final.fields[int(Field::Spot)][p] == d.frame.fields[int(Field::Spot)][p]);
+            }
+        }
+        return Result{
+            errorSums(final.beauty, reference.beauty, &notPredictable).snrDb(),
+            errorSums(final.field(Field::Spot), reference.field(Field::Spot), &notPredictable)
+                .snrDb(),
+            total, extra};
+    };
+    SupersampleOptions windowPasses;
+    windowPasses.model = SupersampleModel::WindowPasses;
+    const Result first = supersampleWith(windowPasses);
+    const Result matched = supersampleWith(SupersampleOptions{});
+    INFO("not-predictable beauty SNR "
+         << before << " dB; window passes " << first.snr << " dB with " << first.samples
+         << " samples, noise-matched " << matched.snr << " dB with " << matched.samples << "; spot "
+         << spotBefore << " -> " << first.spot << ", " << matched.spot);
+    CHECK(std::count(first.extra.begin(), first.extra.end(), 0u) == long(mask.size() - region));
+    CHECK(first.snr > before + 2.0);
+    CHECK(first.spot > spotBefore + 4.0);  // 1 + 4 samples instead of 1: 7 dB for pure noise
+    CHECK(matched.snr > before + 2.0);
+    CHECK(matched.spot > spotBefore + 4.0);
+    CHECK(matched.snr > first.snr - 0.5);
+    // The noise-matched samples go where the noise is: the pixels with the largest error
+    // before supersampling (top tenth) get several times the samples of the quieter half.
+    std::vector<std::pair<float, size_t>> byError;
+    for (size_t p = 0; p < mask.size(); ++p) {
+        if (mask[p]) continue;
+        const glm::vec3 e = d.frame.beauty[p] - reference.beauty[p];
+        byError.push_back({glm::dot(e, e), p});
+    }
+    std::sort(byError.begin(), byError.end());
+    auto meanExtra = [&](size_t from, size_t to) {
+        double sum = 0.0;
+        for (size_t k = from; k < to; ++k) sum += matched.extra[byError[k].second];
+        return sum / double(to - from);
+    };
+    const double quiet = meanExtra(0, byError.size() / 2),
+                 loud = meanExtra(byError.size() * 9 / 10, byError.size());
+    INFO("mean extra samples: quieter half " << quiet << ", loudest tenth " << loud);
+    CHECK(loud > 3.0 * quiet);
 }

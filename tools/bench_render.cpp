@@ -2,11 +2,11 @@
 // same rays cast through Embree with no shading (the cost floor). Run with repetitions and
 // read the medians; the ratio is printed at the end.
 //   build/mcnr_bench --benchmark_repetitions=5
-#include <cstdio>
-#include <map>
-
 #include <benchmark/benchmark.h>
 #include <tbb/parallel_for.h>
+
+#include <cstdio>
+#include <map>
 
 #include "renderer/integrator.h"
 #include "renderer/scene_json.h"
@@ -67,8 +67,8 @@ void BM_RayCastFloor(benchmark::State& state) {
             },
             tbb::simple_partitioner());
     }
-    state.counters["rays_per_s"] =
-        benchmark::Counter(double(raysPerFrame) * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["rays_per_s"] = benchmark::Counter(
+        double(raysPerFrame) * double(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["rays_per_frame"] = double(raysPerFrame);
 }
 
@@ -77,12 +77,13 @@ BENCHMARK(BM_RayCastFloor)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTim
 
 // Prints the results as usual and remembers each benchmark's median (or only) real time.
 class RatioReporter : public benchmark::ConsoleReporter {
-public:
+  public:
     void ReportRuns(const std::vector<Run>& runs) override {
         ConsoleReporter::ReportRuns(runs);
         for (const Run& r : runs) {
             const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
-            if (median || (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name)))
+            if (median ||
+                (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name)))
                 medians_[r.run_name.function_name] = r.GetAdjustedRealTime();
         }
     }
@@ -98,8 +99,11 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks(&reporter);
     const auto& m = reporter.medians_;
     if (m.count("BM_RenderFrame") && m.count("BM_RayCastFloor"))
-        std::printf("\nshading cost on top of the ray-cast floor: render / floor = %.3f (median times %.2f ms / %.2f ms)\n",
-                    m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"), m.at("BM_RayCastFloor"));
+        std::printf(
+            "\nshading cost on top of the ray-cast floor: render / floor = %.3f (median times %.2f "
+            "ms / %.2f ms)\n",
+            m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"),
+            m.at("BM_RayCastFloor"));
     benchmark::Shutdown();
     return 0;
 }

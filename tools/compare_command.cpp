@@ -23,19 +23,23 @@ int run(const CompareCommand& cmd) {
         throw InputError(e.what());
     }
     if (a.width != b.width || a.height != b.height)
-        throw InputError(cmd.image + ": expected the size of " + cmd.reference + " (" + std::to_string(b.width) + "x" +
-                         std::to_string(b.height) + "), found " + std::to_string(a.width) + "x" + std::to_string(a.height));
-    std::vector<uint8_t> mask = predictableMaskFromExr(cmd.maskFrom.empty() ? cmd.image : cmd.maskFrom);
+        throw InputError(cmd.image + ": expected the size of " + cmd.reference + " (" +
+                         std::to_string(b.width) + "x" + std::to_string(b.height) + "), found " +
+                         std::to_string(a.width) + "x" + std::to_string(a.height));
+    std::vector<uint8_t> mask =
+        predictableMaskFromExr(cmd.maskFrom.empty() ? cmd.image : cmd.maskFrom);
     if (!cmd.maskFrom.empty() && mask.empty())
-        throw InputError(cmd.maskFrom + ": expected the denoiser's acceptance channels, found none");
+        throw InputError(cmd.maskFrom +
+                         ": expected the denoiser's acceptance channels, found none");
     size_t predictable = 0;
     for (uint8_t m : mask) predictable += m;
     std::printf("%-16s %-12s %10s %10s\n", "region", "channel", "snr_db", "psnr_db");
     for (const Comparison& c : compareFrames(a, b, mask.empty() ? nullptr : &mask))
-        std::printf("%-16s %-12s %10.3f %10.3f\n", regionName(c.region), c.channel.c_str(), c.sums.snrDb(),
-                    c.sums.psnrDb());
+        std::printf("%-16s %-12s %10.3f %10.3f\n", regionName(c.region), c.channel.c_str(),
+                    c.sums.snrDb(), c.sums.psnrDb());
     if (!mask.empty())
-        std::printf("predictable pixels: %zu of %zu (%.1f%%)\n", predictable, mask.size(), 100.0 * predictable / mask.size());
+        std::printf("predictable pixels: %zu of %zu (%.1f%%)\n", predictable, mask.size(),
+                    100.0 * predictable / mask.size());
     return 0;
 }
 
@@ -47,7 +51,8 @@ void addCompareCommand(CLI::App& app, int& exitCode) {
     sub->add_option("image", cmd->image, "The frame to measure (EXR)")->required();
     sub->add_option("reference", cmd->reference, "The reference frame (EXR)")->required();
     sub->add_option("--mask-from", cmd->maskFrom,
-                    "A denoised EXR whose acceptance channels say which pixels are predictable (default: the image)");
+                    "A denoised EXR whose acceptance channels say which pixels are predictable "
+                    "(default: the image)");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

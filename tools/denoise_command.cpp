@@ -31,7 +31,8 @@ std::vector<std::pair<int, std::string>> listFrames(const std::string& dir) {
         if (!std::regex_match(name, m, pattern)) continue;
         int index = 0;
         const std::string digits = m[1];
-        const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+        const auto [end, err] =
+            std::from_chars(digits.data(), digits.data() + digits.size(), index);
         if (err != std::errc() || end != digits.data() + digits.size())
             throw InputError(e.path().string() + ": expected a frame number that fits an int");
         frames.emplace_back(index, e.path().string());
@@ -41,8 +42,9 @@ std::vector<std::pair<int, std::string>> listFrames(const std::string& dir) {
     if (frames.empty()) throw InputError(dir + ": expected frame_NNNN.exr files, found none");
     for (size_t i = 1; i < frames.size(); ++i)
         if (frames[i].first != frames[i - 1].first + 1)
-            throw InputError(dir + ": expected consecutive frames, found frame " + std::to_string(frames[i - 1].first) +
-                             " then " + std::to_string(frames[i].first));
+            throw InputError(dir + ": expected consecutive frames, found frame " +
+                             std::to_string(frames[i - 1].first) + " then " +
+                             std::to_string(frames[i].first));
     return frames;
 }
 
@@ -63,8 +65,8 @@ int run(const DenoiseCommand& cmd) {
     const auto frames = listFrames(cmd.inDir);
     for (const auto& [index, path] : frames) {
         if (index >= int(seq.frames.size()))
-            throw InputError(path + ": frame " + std::to_string(index) + " is not in " + seqPath + " (" +
-                             std::to_string(seq.frames.size()) + " frames)");
+            throw InputError(path + ": frame " + std::to_string(index) + " is not in " + seqPath +
+                             " (" + std::to_string(seq.frames.size()) + " frames)");
         glm::ivec2 size;
         try {
             size = checkFrameExr(path);
@@ -72,8 +74,9 @@ int run(const DenoiseCommand& cmd) {
             throw InputError(e.what());
         }
         if (size.x != seq.width || size.y != seq.height)
-            throw InputError(path + ": expected " + std::to_string(seq.width) + "x" + std::to_string(seq.height) +
-                             " as in " + seqPath + ", found " + std::to_string(size.x) + "x" + std::to_string(size.y));
+            throw InputError(path + ": expected " + std::to_string(seq.width) + "x" +
+                             std::to_string(seq.height) + " as in " + seqPath + ", found " +
+                             std::to_string(size.x) + "x" + std::to_string(size.y));
     }
     const auto threads = limitThreads(cmd.threads);
     std::filesystem::create_directories(cmd.outDir);
@@ -85,7 +88,8 @@ int run(const DenoiseCommand& cmd) {
         for (const DenoisedFrame& d : ready) {
             writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d);
             writeBeautyPng(framePath(cmd.outDir, d.frame.index, "png"), d.frame);
-            writeAcceptancePng(framePath(cmd.outDir, d.frame.index, "accepted.png"), d, cmd.options.window);
+            writeAcceptancePng(framePath(cmd.outDir, d.frame.index, "accepted.png"), d,
+                               cmd.options.window);
             bar.frameProgress(++done, 0.0);
         }
     };
@@ -112,9 +116,12 @@ int run(const DenoiseCommand& cmd) {
 void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
     app.add_option("--window", o.window, "Frames in the sliding window, odd (default 9)");
     app.add_option("--kernel-a", o.kernelA, "a of the Keys cubic kernel (default -0.75)");
-    app.add_option("--sv-threshold", o.svThreshold, "Singular-value threshold of the sharpness test (default 1.3)");
-    app.add_option("--shadow-ratio", o.shadow.ratio, "Intensity ratio of the shadow filter (default 2.0)");
-    app.add_option("--shadow-radius", o.shadow.radius, "Shadow filter neighbourhood radius (default 1: 3x3)");
+    app.add_option("--sv-threshold", o.svThreshold,
+                   "Singular-value threshold of the sharpness test (default 1.3)");
+    app.add_option("--shadow-ratio", o.shadow.ratio,
+                   "Intensity ratio of the shadow filter (default 2.0)");
+    app.add_option("--shadow-radius", o.shadow.radius,
+                   "Shadow filter neighbourhood radius (default 1: 3x3)");
 }
 
 void addDenoiseCommand(CLI::App& app, int& exitCode) {

@@ -1,14 +1,14 @@
 #include "frame_io.h"
 
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <stdexcept>
-
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 namespace mcnr {
 namespace {
@@ -27,7 +27,9 @@ constexpr int kMirroredChannel = kOccluderChannel + kIdChannels;
 constexpr int kLightsChannel = kMirroredChannel + kIdChannels;
 constexpr int kChannelCount = kLightsChannel + 1;
 
-bool isUintChannel(int c) { return c == kIdChannel || c >= kOccluderChannel; }
+bool isUintChannel(int c) {
+    return c == kIdChannel || c >= kOccluderChannel;
+}
 
 uint32_t floatBits(float f) {
     uint32_t u;
@@ -50,10 +52,12 @@ std::vector<std::string> frameChannelNames() {
     return names;
 }
 
-void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+void writeAtomically(const std::string& path,
+                     const std::function<void(const std::string&)>& write) {
     const std::filesystem::path p(path);
     // Keep the extension last: OpenImageIO picks the format from it.
-    const std::filesystem::path tmp = p.parent_path() / (p.stem().string() + ".tmp" + p.extension().string());
+    const std::filesystem::path tmp =
+        p.parent_path() / (p.stem().string() + ".tmp" + p.extension().string());
     try {
         write(tmp.string());
         std::filesystem::rename(tmp, p);
@@ -64,7 +68,8 @@ void writeAtomically(const std::string& path, const std::function<void(const std
     }
 }
 
-void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraChannel> extra) {
+void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraChannel> extra,
+                   const std::string& renderKey) {
     const size_t n = f.pixelCount();
     if (!f.sampleCount.empty()) extra.push_back({"spp", f.sampleCount});
     const size_t total = kChannelCount + extra.size();
@@ -93,18 +98,22 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
     spec.attribute("compression", "zip");
     spec.attribute("mcnr:frame", f.index);
     spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
+    if (!renderKey.empty()) spec.attribute("mcnr:render_key", renderKey);
 
     writeAtomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
-        if (!out) throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
+        if (!out)
+            throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
         // TypeUnknown: the buffer is in each channel's own format (all 4 bytes wide here).
-        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeUnknown, data.data()) || !out->close())
+        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeUnknown, data.data()) ||
+            !out->close())
             throw std::runtime_error(path + ": " + out->geterror());
     });
 }
 
 namespace {
-std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path, std::vector<int>& fileChannel) {
+std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path,
+                                               std::vector<int>& fileChannel) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw std::runtime_error(path + ": cannot read: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
@@ -136,7 +145,8 @@ Frame readFrameExr(const std::string& path) {
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, native.data()))
         throw std::runtime_error(path + ": " + in->geterror());
     std::vector<size_t> offset(size_t(spec.nchannels));
-    for (int c = 1; c < spec.nchannels; ++c) offset[size_t(c)] = offset[size_t(c - 1)] + spec.channelformat(c - 1).size();
+    for (int c = 1; c < spec.nchannels; ++c)
+        offset[size_t(c)] = offset[size_t(c - 1)] + spec.channelformat(c - 1).size();
 
     Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
     // OpenEXR stores the three floats as a v3f, whatever array type they were written with.
@@ -148,7 +158,8 @@ Frame readFrameExr(const std::string& path) {
         auto fl = [&](int c) {
             const int fc = fileChannel[size_t(c)];
             float v;
-            OIIO::convert_pixel_values(spec.channelformat(fc), px + offset[size_t(fc)], OIIO::TypeDesc::FLOAT, &v, 1);
+            OIIO::convert_pixel_values(spec.channelformat(fc), px + offset[size_t(fc)],
+                                       OIIO::TypeDesc::FLOAT, &v, 1);
             return v;
         };
         auto ui = [&](int c) {
@@ -173,7 +184,9 @@ Frame readFrameExr(const std::string& path) {
     if (sppChannel >= 0 && spec.channelformat(sppChannel) == OIIO::TypeDesc::UINT32) {
         f.sampleCount.resize(f.pixelCount());
         for (size_t i = 0; i < f.pixelCount(); ++i)
-            std::memcpy(&f.sampleCount[i], native.data() + i * pixelBytes + offset[size_t(sppChannel)], sizeof(uint32_t));
+            std::memcpy(&f.sampleCount[i],
+                        native.data() + i * pixelBytes + offset[size_t(sppChannel)],
+                        sizeof(uint32_t));
     }
     return f;
 }
@@ -181,7 +194,8 @@ Frame readFrameExr(const std::string& path) {
 std::vector<std::string> acceptanceChannelNames() {
     std::vector<std::string> names;
     for (const char* field : kFieldNames)
-        for (const char* what : {"accepted", "dropped.id", "dropped.offscreen", "dropped.sv", "dropped.unpredictable"})
+        for (const char* what :
+             {"accepted", "dropped.id", "dropped.offscreen", "dropped.sv", "dropped.unpredictable"})
             names.push_back(std::string(field) + "." + what);
     return names;
 }
@@ -191,18 +205,22 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
     std::vector<ExtraChannel> extra;
     for (int k = 0; k < kFieldCount; ++k) {
         const FieldAcceptance& a = d.acceptance[size_t(k)];
-        for (const std::vector<uint8_t>* v : {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.unpredictable})
+        for (const std::vector<uint8_t>* v :
+             {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.unpredictable})
             extra.push_back({names[extra.size()], std::vector<uint32_t>(v->begin(), v->end())});
     }
     writeFrameExr(path, d.frame, extra);
 }
 
-void writePng(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& pixels) {
+void writePng(const std::string& path, int w, int h, int channels,
+              const std::vector<uint8_t>& pixels) {
     OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
     writeAtomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
-        if (!out) throw std::runtime_error(path + ": cannot create a PNG writer: " + OIIO::geterror());
-        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close())
+        if (!out)
+            throw std::runtime_error(path + ": cannot create a PNG writer: " + OIIO::geterror());
+        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) ||
+            !out->close())
             throw std::runtime_error(path + ": " + out->geterror());
     });
 }
@@ -215,10 +233,21 @@ void writeAcceptancePng(const std::string& path, const DenoisedFrame& d, int win
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
                 const int accepted = d.acceptance[size_t(k)].accepted[size_t(y) * w + x];
-                px[size_t(y) * stripW + size_t(k * (w + gap) + x)] =
-                    uint8_t(std::lround(255.0 * std::clamp(accepted - 1, 0, window - 1) / std::max(1, window - 1)));
+                px[size_t(y) * stripW + size_t(k * (w + gap) + x)] = uint8_t(std::lround(
+                    255.0 * std::clamp(accepted - 1, 0, window - 1) / std::max(1, window - 1)));
             }
     writePng(path, stripW, h, 1, px);
+}
+
+std::string readRenderKey(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return {};
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        (void)OIIO::geterror();  // clear it: an unreadable file is just not reused
+        return {};
+    }
+    return in->spec().get_string_attribute("mcnr:render_key");
 }
 
 void writeBeautyPng(const std::string& path, const Frame& f) {
@@ -251,7 +280,8 @@ json matrixJson(const glm::mat4& m) {
     return a;
 }
 glm::mat4 matrixFrom(const json& a, const std::string& where) {
-    if (!a.is_array() || a.size() != 16) throw std::runtime_error(where + ": expected 16 numbers (column-major)");
+    if (!a.is_array() || a.size() != 16)
+        throw std::runtime_error(where + ": expected 16 numbers (column-major)");
     glm::mat4 m;
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) m[c][r] = a[size_t(c * 4 + r)].get<float>();
@@ -278,10 +308,12 @@ void writeSequence(const std::string& path, const Sequence& s) {
     j["width"] = s.width;
     j["height"] = s.height;
     j["fps"] = s.framesPerSecond;
-    j["matrix_layout"] = "column-major 4x4; view: world->camera, projection: camera->clip (OpenGL), "
-                         "viewport: NDC->pixels (y down), model: model->world";
+    j["matrix_layout"] =
+        "column-major 4x4; view: world->camera, projection: camera->clip (OpenGL), "
+        "viewport: NDC->pixels (y down), model: model->world";
     json objects = json::array();
-    for (size_t i = 0; i < s.objectNames.size(); ++i) objects.push_back({{"id", i + 1}, {"name", s.objectNames[i]}});
+    for (size_t i = 0; i < s.objectNames.size(); ++i)
+        objects.push_back({{"id", i + 1}, {"name", s.objectNames[i]}});
     j["objects"] = objects;
     j["lights"] = s.lightNames;
     json frames = json::array();
@@ -294,7 +326,8 @@ void writeSequence(const std::string& path, const Sequence& s) {
         fr["projection"] = matrixJson(t.projection);
         fr["viewport"] = matrixJson(t.viewport());
         json models = json::object();
-        for (size_t id = 1; id < t.model.size(); ++id) models[std::to_string(id)] = matrixJson(t.model[id]);
+        for (size_t id = 1; id < t.model.size(); ++id)
+            models[std::to_string(id)] = matrixJson(t.model[id]);
         fr["models"] = models;
         json lights = json::array();
         for (const glm::mat4& m : t.light) lights.push_back(matrixJson(m));
@@ -321,7 +354,8 @@ Sequence readSequence(const std::string& path) {
         s.width = j.at("width").get<int>();
         s.height = j.at("height").get<int>();
         s.framesPerSecond = j.at("fps").get<float>();
-        for (const json& o : j.at("objects")) s.objectNames.push_back(o.at("name").get<std::string>());
+        for (const json& o : j.at("objects"))
+            s.objectNames.push_back(o.at("name").get<std::string>());
         s.lightNames = j.at("lights").get<std::vector<std::string>>();
         for (const json& fr : j.at("frames")) {
             const std::string where = path + ": /frames/" + std::to_string(s.frames.size());
@@ -332,8 +366,10 @@ Sequence readSequence(const std::string& path) {
             t.projection = matrixFrom(fr.at("projection"), where + "/projection");
             t.model.assign(s.objectNames.size() + 1, glm::mat4(1.0f));
             for (size_t id = 1; id <= s.objectNames.size(); ++id)
-                t.model[id] = matrixFrom(fr.at("models").at(std::to_string(id)), where + "/models/" + std::to_string(id));
-            for (const json& l : fr.at("lights")) t.light.push_back(matrixFrom(l, where + "/lights"));
+                t.model[id] = matrixFrom(fr.at("models").at(std::to_string(id)),
+                                         where + "/models/" + std::to_string(id));
+            for (const json& l : fr.at("lights"))
+                t.light.push_back(matrixFrom(l, where + "/lights"));
             s.frames.push_back(std::move(t));
         }
         return s;

@@ -25,15 +25,20 @@ struct ExtraChannel {
     std::vector<uint32_t> values;
 };
 
-// A frame with sample counts (a reference) also gets an `spp` channel.
-void writeFrameExr(const std::string& path, const Frame& frame, std::vector<ExtraChannel> extra = {});
+// A frame with sample counts (a reference) also gets an `spp` channel. A non-empty renderKey
+// (see renderKey in render_options.h) is stored as the attribute mcnr:render_key.
+void writeFrameExr(const std::string& path, const Frame& frame,
+                   std::vector<ExtraChannel> extra = {}, const std::string& renderKey = {});
+// The mcnr:render_key of an EXR; empty when the file is missing, unreadable or has none.
+std::string readRenderKey(const std::string& path);
 // Reads every channel back (transforms are not in the EXR: see readSequence). Throws
 // std::runtime_error naming the file and the missing channel.
 Frame readFrameExr(const std::string& path);
 
 void writeBeautyPng(const std::string& path, const Frame& frame);
 // An 8-bit PNG of `channels` interleaved channels, written atomically.
-void writePng(const std::string& path, int width, int height, int channels, const std::vector<uint8_t>& pixels);
+void writePng(const std::string& path, int width, int height, int channels,
+              const std::vector<uint8_t>& pixels);
 
 // A denoised frame: the frame's channels plus, per field, <field>.accepted,
 // <field>.dropped.id, <field>.dropped.offscreen, <field>.dropped.sv, <field>.dropped.unpredictable.
@@ -57,7 +62,7 @@ struct Sequence {
     float framesPerSecond = 30.0f;
     std::vector<std::string> objectNames;  // index = object id - 1
     std::vector<std::string> lightNames;
-    std::vector<FrameTransforms> frames;   // every frame of the scene, rendered or not
+    std::vector<FrameTransforms> frames;  // every frame of the scene, rendered or not
 };
 
 // Every frame's transforms and the names, as a renderer of the scene sees them.

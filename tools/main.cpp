@@ -1,7 +1,6 @@
 // mcnr: a thin front end; each subcommand lives in its own file.
-#include <cstdio>
-
 #include <CLI/CLI.hpp>
+#include <cstdio>
 
 #include "renderer/scene_json.h"
 #include "tools/compare_command.h"
@@ -9,8 +8,8 @@
 #include "tools/memory.h"
 #include "tools/reference_command.h"
 #include "tools/render_command.h"
-#include "tools/run_command.h"
 #include "tools/render_options.h"
+#include "tools/run_command.h"
 
 int main(int argc, char** argv) {
     mcnr::keepFreedMemory();

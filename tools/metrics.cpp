@@ -1,17 +1,20 @@
 #include "metrics.h"
 
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 #include <limits>
-
-#include <OpenImageIO/imageio.h>
 
 namespace mcnr {
 
 const char* regionName(Region r) {
     switch (r) {
-        case Region::All: return "all";
-        case Region::Predictable: return "predictable";
-        default: return "not_predictable";
+        case Region::All:
+            return "all";
+        case Region::Predictable:
+            return "predictable";
+        default:
+            return "not_predictable";
     }
 }
 
@@ -25,7 +28,8 @@ double ErrorSums::psnrDb() const {
     return 10.0 * std::log10(peak * peak / (error / double(values)));
 }
 
-ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vector<uint8_t>* mask) {
+ErrorSums errorSums(const Image3& image, const Image3& reference,
+                    const std::vector<uint8_t>* mask) {
     ErrorSums s;
     for (size_t i = 0; i < reference.size(); ++i) {
         if (mask && !(*mask)[i]) continue;
@@ -45,7 +49,8 @@ std::vector<uint8_t> predictableMask(const DenoisedFrame& d) {
     std::vector<uint8_t> mask(n, 1);
     for (const FieldAcceptance& a : d.acceptance)
         for (size_t i = 0; i < n; ++i)
-            if (a.idMismatch[i] || a.offscreen[i] || a.singular[i] || a.unpredictable[i]) mask[i] = 0;
+            if (a.idMismatch[i] || a.offscreen[i] || a.singular[i] || a.unpredictable[i])
+                mask[i] = 0;
     return mask;
 }
 
@@ -55,7 +60,8 @@ std::vector<uint8_t> predictableMaskFromExr(const std::string& path) {
     const OIIO::ImageSpec& spec = in->spec();
     std::vector<int> dropChannels;
     for (int c = 0; c < spec.nchannels; ++c)
-        if (spec.channelnames[size_t(c)].find(".dropped.") != std::string::npos) dropChannels.push_back(c);
+        if (spec.channelnames[size_t(c)].find(".dropped.") != std::string::npos)
+            dropChannels.push_back(c);
     if (dropChannels.empty()) return {};
     std::vector<uint32_t> px(size_t(spec.width) * spec.height * spec.nchannels);
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT32, px.data())) return {};
@@ -66,7 +72,8 @@ std::vector<uint8_t> predictableMaskFromExr(const std::string& path) {
     return mask;
 }
 
-std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference, const std::vector<uint8_t>* predictable) {
+std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference,
+                                      const std::vector<uint8_t>* predictable) {
     std::vector<Comparison> out;
     std::vector<uint8_t> notPredictable;
     if (predictable) {
@@ -75,11 +82,13 @@ std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference
     }
     for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
         if (region != Region::All && !predictable) continue;
-        const std::vector<uint8_t>* mask =
-            region == Region::All ? nullptr : region == Region::Predictable ? predictable : &notPredictable;
+        const std::vector<uint8_t>* mask = region == Region::All           ? nullptr
+                                           : region == Region::Predictable ? predictable
+                                                                           : &notPredictable;
         out.push_back({region, "beauty", errorSums(image.beauty, reference.beauty, mask)});
         for (int k = 0; k < kFieldCount; ++k)
-            out.push_back({region, kFieldNames[k], errorSums(image.fields[k], reference.fields[k], mask)});
+            out.push_back(
+                {region, kFieldNames[k], errorSums(image.fields[k], reference.fields[k], mask)});
     }
     return out;
 }

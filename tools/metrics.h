@@ -25,7 +25,8 @@ struct ErrorSums {
 };
 
 // Sums over the pixels where mask is set (all pixels with no mask), over R, G, B of `image`.
-ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vector<uint8_t>* mask = nullptr);
+ErrorSums errorSums(const Image3& image, const Image3& reference,
+                    const std::vector<uint8_t>* mask = nullptr);
 
 // A pixel is predictable when every field was averaged over every frame of its window: no
 // predictor dropped for any reason. Window ends count as full (the window is cut short).
@@ -38,6 +39,7 @@ struct Comparison {
     std::string channel;  // "beauty" or a field name
     ErrorSums sums;
 };
-std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference, const std::vector<uint8_t>* predictable);
+std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference,
+                                      const std::vector<uint8_t>* predictable);
 
 }  // namespace mcnr

@@ -1,6 +1,7 @@
 #include "pipeline.h"
 
 #include <chrono>
+#include <map>
 
 #include "denoise/supersample.h"
 
@@ -12,14 +13,17 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOptions& options,
-                          const PipelineHooks& hooks) {
+                          const PipelineHooks& hooks, const SupersampleOptions& supersample) {
     const int spp = renderer.scene().settings.samplesPerPixel;
     Denoiser denoiser(options);
     PipelineStats s;
+    std::map<int, Frame> noisy;  // the frames in the window as rendered, for the noise estimate
     auto finishFrames = [&](std::vector<DenoisedFrame> ready) {
         for (DenoisedFrame& d : ready) {
             const auto t = std::chrono::steady_clock::now();
-            const std::vector<uint32_t> extra = extraSamplesFor(d, options.window, spp);
+            const std::vector<uint32_t> extra =
+                extraSamplesFor(d, noisy.at(d.frame.index), options.window, spp, supersample);
+            noisy.erase(d.frame.index);
             FrameStats stats;
             const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
             const Frame final = mergeSupersampled(d, samples, options.window, spp);
@@ -41,6 +45,7 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
         s.renderSeconds += secondsSince(t);
         s.baseRays += stats.rays();
         if (hooks.rendered) hooks.rendered(frame, stats);
+        noisy[f] = frame;
         t = std::chrono::steady_clock::now();
         std::vector<DenoisedFrame> ready = denoiser.push(std::move(frame));
         s.denoiseSeconds += secondsSince(t);

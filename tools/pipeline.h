@@ -9,6 +9,7 @@
 
 #include "denoise/denoiser.h"
 #include "denoise/options.h"
+#include "denoise/supersample.h"
 #include "renderer/integrator.h"
 #include "tools/render_options.h"
 
@@ -44,6 +45,6 @@ struct PipelineStats {
 };
 
 PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOptions& options,
-                          const PipelineHooks& hooks);
+                          const PipelineHooks& hooks, const SupersampleOptions& supersample = {});
 
 }  // namespace mcnr

@@ -13,7 +13,9 @@ ProgressBar::ProgressBar(std::string label, int totalFrames, bool quiet)
       start_(std::chrono::steady_clock::now()),
       lastDraw_(start_) {}
 
-ProgressBar::~ProgressBar() { done(); }
+ProgressBar::~ProgressBar() {
+    done();
+}
 
 void ProgressBar::frameProgress(int framesDone, double fraction) {
     if (!enabled_) return;
@@ -25,7 +27,8 @@ void ProgressBar::frameProgress(int framesDone, double fraction) {
 }
 
 void ProgressBar::draw(double framesDone) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double f = total_ > 0 ? framesDone / total_ : 1.0;
     constexpr int kWidth = 30;
     const int filled = int(f * kWidth);

@@ -11,7 +11,7 @@
 namespace mcnr {
 
 class ProgressBar {
-public:
+  public:
     ProgressBar(std::string label, int totalFrames, bool quiet);
     ~ProgressBar();
 
@@ -20,7 +20,7 @@ public:
     void addRays(uint64_t rays) { rays_ += rays; }
     void done();
 
-private:
+  private:
     void draw(double framesDone);
 
     std::string label_;

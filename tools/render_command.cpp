@@ -37,12 +37,14 @@ int run(const RenderCommand& cmd) {
         for (const DenoisedFrame& d : ready) {
             writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d);
             writeBeautyPng(framePath(denoisedDir, d.frame.index, "png"), d.frame);
-            writeAcceptancePng(framePath(denoisedDir, d.frame.index, "accepted.png"), d, cmd.denoiseOptions.window);
+            writeAcceptancePng(framePath(denoisedDir, d.frame.index, "accepted.png"), d,
+                               cmd.denoiseOptions.window);
         }
     };
 
     Renderer renderer(std::move(scene));
-    writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(), sequenceOf(renderer));
+    writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
+                  sequenceOf(renderer));
 
     ProgressBar bar("render", range.count(), cmd.options.quiet);
     uint64_t rays = 0;
@@ -64,8 +66,9 @@ int run(const RenderCommand& cmd) {
     if (denoiser) writeDenoised(denoiser->finish());
     bar.done();
     if (!cmd.options.quiet)
-        std::fprintf(stderr, "rendered %d frames in %.2f s: %.3g rays, %.2f Mrays/s\n", range.count(), seconds,
-                     double(rays), seconds > 0 ? double(rays) / seconds * 1e-6 : 0.0);
+        std::fprintf(stderr, "rendered %d frames in %.2f s: %.3g rays, %.2f Mrays/s\n",
+                     range.count(), seconds, double(rays),
+                     seconds > 0 ? double(rays) / seconds * 1e-6 : 0.0);
     return 0;
 }
 
@@ -73,7 +76,8 @@ int run(const RenderCommand& cmd) {
 
 void addRenderCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<RenderCommand>();
-    CLI::App* sub = app.add_subcommand("render", "Render a scene's frames with their illumination fields");
+    CLI::App* sub =
+        app.add_subcommand("render", "Render a scene's frames with their illumination fields");
     cmd->options.addTo(*sub);
     sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
     sub->add_flag("--denoise", cmd->denoise, "Denoise in process into DIR/denoised/");

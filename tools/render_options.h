@@ -2,14 +2,14 @@
 // overrides of the scene's sampling settings.
 #pragma once
 
+#include <tbb/global_control.h>
+
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <tbb/global_control.h>
 
 #include "renderer/scene.h"
 
@@ -17,7 +17,7 @@ namespace mcnr {
 
 // Bad input on the command line or in a file: one line, exit status 2.
 class InputError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -47,7 +47,14 @@ std::string defaultScenePath();
 // SceneError before anything is written.
 Scene loadSceneWithOverrides(const RenderOptions& options, FrameRange& range);
 
+// Names what a render of `frame` depends on: the scene file and its meshes (their bytes), the
+// settings after overrides (adaptive sampling included) and the renderer's version, as 16 hex
+// digits. Equal keys mean the same pixels, so a file with the same key can be reused. Empty
+// when the scene has no file.
+std::string renderKey(const Scene& scene, int frame);
+
 // "3,15,27" or "0-4,10": sorted, without repeats, each within [0, frameCount).
-std::vector<int> parseFrameList(const std::string& list, int frameCount, const std::string& scenePath);
+std::vector<int> parseFrameList(const std::string& list, int frameCount,
+                                const std::string& scenePath);
 
 }  // namespace mcnr

@@ -22,7 +22,7 @@ struct ReportFrame {
 
 // Writes DIR/side_by_side_NNNN.png for each frame and DIR/report.html; `csv` is the metrics
 // table (metrics.csv's text) and `summary` lines go under the title.
-void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames, const std::string& csv,
-                 const std::vector<std::string>& summary);
+void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
+                 const std::string& csv, const std::vector<std::string>& summary);
 
 }  // namespace mcnr

@@ -26,6 +26,7 @@ struct RunCommand {
     std::string referenceFrames;  // empty: three spread over the range
     bool noReference = false;
     DenoiseOptions denoise;
+    SupersampleOptions supersample;
     AdaptiveSampling reference{0.02f, 16, 1024};
 };
 
@@ -104,11 +105,12 @@ int run(const RunCommand& cmd) {
             r.extraSamples = p.extraSamples;
         }
     };
-    const PipelineStats stats = runPipeline(renderer, range, cmd.denoise, hooks);
+    const PipelineStats stats = runPipeline(renderer, range, cmd.denoise, hooks, cmd.supersample);
     bar.done();
 
     // References, adaptively supersampled, and the metrics against them.
     double referenceSeconds = 0;
+    int referencesReused = 0;
     const std::string csvPath = (dir / "metrics.csv").string();
     std::string csv =
         "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds\n";
@@ -120,11 +122,20 @@ int run(const RunCommand& cmd) {
         Renderer refRenderer(refScene);
         for (int f : referenceFrames) {
             const auto tr = std::chrono::steady_clock::now();
-            references.push_back(refRenderer.renderFrame(f));
+            // A reference already on disk for the same scene, settings and seed is reused.
+            const std::string path = framePath((dir / "reference").string(), f, "exr");
+            const std::string key = renderKey(refScene, f);
+            if (!key.empty() && readRenderKey(path) == key) {
+                references.push_back(readFrameExr(path));
+                ++referencesReused;
+            } else {
+                references.push_back(refRenderer.renderFrame(f));
+                writeFrameExr(path, references.back(), {}, key);
+                writeBeautyPng(framePath((dir / "reference").string(), f, "png"),
+                               references.back());
+            }
             const Frame& ref = references.back();
             referenceSeconds += secondsSince(tr);
-            writeFrameExr(framePath((dir / "reference").string(), f, "exr"), ref);
-            writeBeautyPng(framePath((dir / "reference").string(), f, "png"), ref);
             const FrameRecord& r = kept.at(f);
             std::vector<uint8_t> notPredictable(r.predictable.size());
             for (size_t p = 0; p < notPredictable.size(); ++p)
@@ -158,9 +169,10 @@ int run(const RunCommand& cmd) {
     });
     char stages[256], rays[256];
     std::snprintf(stages, sizeof stages,
-                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s",
+                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s "
+                  "(%d of %d reused)",
                   stats.renderSeconds, stats.denoiseSeconds, stats.supersampleSeconds,
-                  referenceSeconds);
+                  referenceSeconds, referencesReused, int(referenceFrames.size()));
     std::snprintf(
         rays, sizeof rays,
         "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
@@ -186,6 +198,16 @@ void addRunCommand(CLI::App& app, int& exitCode) {
                     "Frames to render references for (default: 3 spread out)");
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
     addDenoiseOptions(*sub, cmd->denoise);
+    const std::map<std::string, SupersampleModel> models = {
+        {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
+    sub->add_option("--supersample", cmd->supersample.model,
+                    "Extra samples where prediction failed: noise (to the averaged pixels' noise, "
+                    "default) or "
+                    "window ((n - accepted) base passes)")
+        ->transform(CLI::CheckedTransformer(models, CLI::ignore_case));
+    sub->add_option("--max-passes", cmd->supersample.maxPasses,
+                    "noise model: at most this many extra base passes per pixel (default 24)")
+        ->check(CLI::Range(0, 4096));
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 
