@@ -81,6 +81,14 @@ if grep -o 'https\?://[^"]*' "$tmp/run/report.html" | grep -qv '^http://www.w3.o
     echo "FAIL run: report.html refers to the network"; fail=1
 fi
 grep -q '<svg' "$tmp/run/report.html" || { echo "FAIL run: no SNR plot"; fail=1; }
+# The MP4 of noisy | final exists exactly when ffmpeg is installed, and is shown in the report.
+if command -v ffmpeg >/dev/null; then
+    [[ -s $tmp/run/noisy_vs_final.mp4 ]] || { echo "FAIL run: no MP4 although ffmpeg is installed"; fail=1; }
+    grep -q '<video src="noisy_vs_final.mp4"' "$tmp/run/report.html" || { echo "FAIL run: MP4 not in the report"; fail=1; }
+else
+    [[ ! -e $tmp/run/noisy_vs_final.mp4 ]] || { echo "FAIL run: an MP4 without ffmpeg"; fail=1; }
+fi
+ls "$tmp/run" | grep -q '\.tmp' && { echo "FAIL run: temporary files left"; fail=1; }
 # A second run of the same scene and settings reuses the references on disk; another seed
 # renders them anew.
 ref_before=$(stat -c %Y.%s "$tmp/run/reference/frame_0002.exr")

@@ -1,8 +1,11 @@
 #include "report.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -116,8 +119,62 @@ std::string svgPlot(const std::vector<ReportFrame>& frames) {
 
 }  // namespace
 
+std::string findOnPath(const std::string& program) {
+    const char* path = std::getenv("PATH");
+    std::istringstream dirs(path ? path : "");
+    std::string d;
+    while (std::getline(dirs, d, ':')) {
+        if (d.empty()) continue;
+        const std::filesystem::path candidate = std::filesystem::path(d) / program;
+        if (access(candidate.c_str(), X_OK) == 0) return candidate.string();
+    }
+    return {};
+}
+
+namespace {
+// One argument for /bin/sh, single-quoted.
+std::string shellQuote(const std::string& s) {
+    std::string out = "'";
+    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+}
+}  // namespace
+
+std::string writeComparisonMp4(const std::string& dir, int first, int last, double fps,
+                               std::string& why) {
+    const std::string ffmpeg = findOnPath("ffmpeg");
+    if (ffmpeg.empty()) {
+        why = "ffmpeg is not installed";
+        return {};
+    }
+    const std::filesystem::path d(dir);
+    const std::string name = "noisy_vs_final.mp4";
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%g", fps);
+    try {
+        writeAtomically((d / name).string(), [&](const std::string& tmp) {
+            std::string cmd = shellQuote(ffmpeg) + " -nostdin -y -loglevel error";
+            for (const char* sub : {"noisy", "final"})
+                cmd += std::string(" -framerate ") + rate + " -start_number " +
+                       std::to_string(first) + " -i " +
+                       shellQuote((d / sub / "frame_%04d.png").string());
+            // H.264 in yuv420p needs even sizes: pad by a pixel where odd.
+            cmd += " -frames:v " + std::to_string(last - first + 1) +
+                   " -filter_complex '[0][1]hstack,pad=ceil(iw/2)*2:ceil(ih/2)*2'"
+                   " -c:v libx264 -pix_fmt yuv420p -crf 18 -f mp4 " +
+                   shellQuote(tmp);
+            if (std::system(cmd.c_str()) != 0) throw std::runtime_error("ffmpeg failed: " + cmd);
+        });
+    } catch (const std::runtime_error& e) {
+        why = e.what();
+        return {};
+    }
+    return name;
+}
+
 void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
-                 const std::string& csv, const std::vector<std::string>& summary) {
+                 const std::string& csv, const std::vector<std::string>& summary,
+                 const std::string& video) {
     for (const ReportFrame& r : frames)
         writeSideBySide((std::filesystem::path(dir) / sideBySideName(r.frame)).string(), r);
     std::ostringstream html;
@@ -129,6 +186,8 @@ void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
     for (const std::string& line : summary) html << "<p>" << line << "</p>\n";
     if (!frames.empty())
         html << "<h2>SNR per reference frame (whole frame)</h2>\n" << svgPlot(frames);
+    if (!video.empty())
+        html << "<h2>Noisy | final</h2>\n<video src=\"" << video << "\" controls loop></video>\n";
     html << "<h2>Metrics</h2>\n<table>\n";
     std::istringstream rows(csv);
     std::string row;

@@ -21,8 +21,19 @@ struct ReportFrame {
 };
 
 // Writes DIR/side_by_side_NNNN.png for each frame and DIR/report.html; `csv` is the metrics
-// table (metrics.csv's text) and `summary` lines go under the title.
+// table (metrics.csv's text), `summary` lines go under the title, and a non-empty `video`
+// (a file in DIR) is shown as well.
 void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
-                 const std::string& csv, const std::vector<std::string>& summary);
+                 const std::string& csv, const std::vector<std::string>& summary,
+                 const std::string& video = {});
+
+// The full path of an executable found on PATH, or empty.
+std::string findOnPath(const std::string& program);
+
+// DIR/noisy_vs_final.mp4 (H.264): DIR/noisy/frame_NNNN.png beside DIR/final/frame_NNNN.png
+// for frames first..last at `fps`, encoded by ffmpeg. Returns the file's name in DIR, or
+// empty with the reason in `why` (no ffmpeg on PATH, or ffmpeg failed).
+std::string writeComparisonMp4(const std::string& dir, int first, int last, double fps,
+                               std::string& why);
 
 }  // namespace mcnr

@@ -120,7 +120,9 @@ int run(const RunCommand& cmd) {
         Scene refScene = scene;
         refScene.settings.adaptive = cmd.reference;
         Renderer refRenderer(refScene);
-        for (int f : referenceFrames) {
+        ProgressBar refBar("references", int(referenceFrames.size()), cmd.options.quiet);
+        for (size_t k = 0; k < referenceFrames.size(); ++k) {
+            const int f = referenceFrames[k];
             const auto tr = std::chrono::steady_clock::now();
             // A reference already on disk for the same scene, settings and seed is reused.
             const std::string path = framePath((dir / "reference").string(), f, "exr");
@@ -129,7 +131,12 @@ int run(const RunCommand& cmd) {
                 references.push_back(readFrameExr(path));
                 ++referencesReused;
             } else {
-                references.push_back(refRenderer.renderFrame(f));
+                FrameStats refStats;
+                references.push_back(
+                    refRenderer.renderFrame(f, &refStats, [&](int tiles, int total) {
+                        refBar.frameProgress(int(k), double(tiles) / total);
+                    }));
+                refBar.addRays(refStats.rays());
                 writeFrameExr(path, references.back(), {}, key);
                 writeBeautyPng(framePath((dir / "reference").string(), f, "png"),
                                references.back());
@@ -159,6 +166,7 @@ int run(const RunCommand& cmd) {
                                       den.snrDb(), fin.snrDb()});
             }
         }
+        refBar.done();
         for (size_t k = 0; k < report.size(); ++k) report[k].reference = &references[k];
     }
     writeAtomically(csvPath, [&](const std::string& tmp) {
@@ -178,9 +186,14 @@ int run(const RunCommand& cmd) {
         "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
         100.0 * stats.supersampledFraction(), double(stats.baseRays), double(stats.extraRays),
         stats.rayRatio());
-    writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, rays});
+    std::string whyNoVideo;
+    const std::string video = writeComparisonMp4(dir.string(), range.first, range.last,
+                                                 scene.settings.framesPerSecond, whyNoVideo);
+    const std::string videoLine = video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + video;
+    writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, rays, videoLine},
+                video);
     if (!cmd.options.quiet) {
-        std::fprintf(stderr, "%s\n%s\n", stages, rays);
+        std::fprintf(stderr, "%s\n%s\n%s\n", stages, rays, videoLine.c_str());
         std::fputs(csv.c_str(), stderr);
     }
     return 0;
