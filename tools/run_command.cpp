@@ -44,6 +44,7 @@ struct FrameRecord {
 };
 
 int run(const RunCommand& cmd) {
+    const auto start = std::chrono::steady_clock::now();
     FrameRange range;
     Scene scene = loadSceneWithOverrides(cmd.options, range);
     try {
@@ -190,10 +191,14 @@ int run(const RunCommand& cmd) {
     const std::string video = writeComparisonMp4(dir.string(), range.first, range.last,
                                                  scene.settings.framesPerSecond, whyNoVideo);
     const std::string videoLine = video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + video;
-    writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, rays, videoLine},
+    char total[128];
+    std::snprintf(total, sizeof total,
+                  "wall time %.1f s (the rest of the stages' sum: writing files, MP4, report)",
+                  secondsSince(start));
+    writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, total, rays, videoLine},
                 video);
     if (!cmd.options.quiet) {
-        std::fprintf(stderr, "%s\n%s\n%s\n", stages, rays, videoLine.c_str());
+        std::fprintf(stderr, "%s\n%s\n%s\n%s\n", stages, total, rays, videoLine.c_str());
         std::fputs(csv.c_str(), stderr);
     }
     return 0;
