@@ -3,6 +3,7 @@ include(Catch)
 add_executable(mcnr_tests
     main.cpp
     test_animation.cpp
+    test_bench.cpp
     test_camera.cpp
     test_composition.cpp
     test_denoise_files.cpp

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input to `mcnr render`: exit status 2, exactly one line on stderr that names the problem,
+# Bad input to the subcommands: exit status 2, exactly one line on stderr that names the problem,
 # and no output folder left behind.
 set -u
 mcnr=$1
@@ -82,4 +82,16 @@ if grep -o 'https\?://[^"]*' "$tmp/run/report.html" | grep -qv '^http://www.w3.o
 fi
 grep -q '<svg' "$tmp/run/report.html" || { echo "FAIL run: no SNR plot"; fail=1; }
 expect_bad_in run run_reference "expected frames within --frames 0-4" "$src/scenes/paper-gray.json" --frames 0-4 --reference-frames 9
+
+# The bench: bad input, and a --quick sweep on a 16x12 copy of paper-wood.
+expect_bad_in bench bench_scene "nothing.json: cannot open" "$tmp/nothing.json"
+expect_bad_in bench bench_frames "expected frames within 0-29" "$src/scenes/paper-gray.json" --frames 40
+sed -e 's/"width": 320/"width": 16/' -e 's/"height": 243/"height": 12/' -e 's/"frames": 30/"frames": 7/' \
+    -e "s#\"meshes/#\"$src/scenes/meshes/#" "$src/scenes/paper-wood.json" >"$tmp/tiny.json"
+"$mcnr" bench "$tmp/tiny.json" --quick -o "$tmp/bench" --quiet >/dev/null || { echo "FAIL bench"; fail=1; }
+for f in snr_vs_spp.csv equal_time.csv snr_vs_spp.svg snr_vs_seconds.svg bench.md reference/frame_0003.exr; do
+    [[ -f $tmp/bench/$f ]] || { echo "FAIL bench: no $f"; fail=1; }
+done
+[[ $(grep -c '^\(brute\|mcnr\),[1248],' "$tmp/bench/snr_vs_spp.csv") -eq 24 ]] \
+    || { echo "FAIL bench: snr_vs_spp.csv rows"; cat "$tmp/bench/snr_vs_spp.csv"; fail=1; }
 exit $fail

@@ -1,11 +1,11 @@
 // Denoiser speed: milliseconds per frame for a full window of n frames, at 320x243 and
-// 1920x1080, on rendered paper-wood frames. Per frame is what a steady stream costs: one
-// push prepares the new frame and denoises the one n/2 behind it.
+// 1920x1080 (n = 3, 5, 9; 1 and 2 threads for n = 9), on rendered paper-wood frames. Per frame is
+// what a steady stream costs: one push prepares the new frame and denoises the one n/2 behind it.
 //   build/mcnr_bench_denoise --benchmark_repetitions=5
-#include <map>
-
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
+
+#include <map>
 
 #include "denoise/denoiser.h"
 #include "renderer/integrator.h"
@@ -32,7 +32,8 @@ const std::vector<Frame>& frames(int width, int height) {
 void BM_DenoiseFrame(benchmark::State& state) {
     const int width = int(state.range(0)), height = int(state.range(1)), n = int(state.range(2));
     const auto& input = frames(width, height);
-    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(3)));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                size_t(state.range(3)));
     DenoiseOptions options;
     options.window = n;
     const int centre = 4;
@@ -45,8 +46,8 @@ void BM_DenoiseFrame(benchmark::State& state) {
         auto out = d.push(std::move(last));  // prepares the newest frame, denoises the centre one
         benchmark::DoNotOptimize(out.data());
     }
-    state.counters["Mpixel_per_s"] =
-        benchmark::Counter(double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["Mpixel_per_s"] = benchmark::Counter(
+        double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_RenderFrameAtPaperSampling(benchmark::State& state) {
@@ -61,7 +62,10 @@ void BM_RenderFrameAtPaperSampling(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_RenderFrameAtPaperSampling)->Args({320, 243})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderFrameAtPaperSampling)
+    ->Args({320, 243})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_DenoiseFrame)
     ->ArgNames({"w", "h", "n", "threads"})
     ->Args({320, 243, 9, 2})
@@ -69,6 +73,9 @@ BENCHMARK(BM_DenoiseFrame)
     ->Args({320, 243, 3, 2})
     ->Args({320, 243, 9, 1})
     ->Args({1920, 1080, 9, 2})
+    ->Args({1920, 1080, 5, 2})
+    ->Args({1920, 1080, 3, 2})
+    ->Args({1920, 1080, 9, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

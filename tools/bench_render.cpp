@@ -2,11 +2,12 @@
 // same rays cast through Embree with no shading (the cost floor). Run with repetitions and
 // read the medians; the ratio is printed at the end.
 //   build/mcnr_bench --benchmark_repetitions=5
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
 #include <cstdio>
 #include <map>
-
-#include <benchmark/benchmark.h>
-#include <tbb/parallel_for.h>
 
 #include "renderer/integrator.h"
 #include "renderer/scene_json.h"
@@ -23,7 +24,7 @@ Renderer& paperWood() {
     return renderer;
 }
 
-void BM_RenderFrame(benchmark::State& state) {
+void renderFrames(benchmark::State& state) {
     Renderer& renderer = paperWood();
     uint64_t rays = 0;
     Frame f;  // reused, as a render loop reuses its frame buffers
@@ -35,6 +36,16 @@ void BM_RenderFrame(benchmark::State& state) {
     }
     state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
     state.counters["rays_per_frame"] = double(rays) / double(state.iterations());
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+    renderFrames(state);
+}
+
+// The same on one worker thread: the scaling from 1 to all cores.
+void BM_RenderFrameOneThread(benchmark::State& state) {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    renderFrames(state);
 }
 
 void BM_RayCastFloor(benchmark::State& state) {
@@ -67,22 +78,24 @@ void BM_RayCastFloor(benchmark::State& state) {
             },
             tbb::simple_partitioner());
     }
-    state.counters["rays_per_s"] =
-        benchmark::Counter(double(raysPerFrame) * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["rays_per_s"] = benchmark::Counter(
+        double(raysPerFrame) * double(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["rays_per_frame"] = double(raysPerFrame);
 }
 
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_RayCastFloor)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RenderFrameOneThread)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // Prints the results as usual and remembers each benchmark's median (or only) real time.
 class RatioReporter : public benchmark::ConsoleReporter {
-public:
+  public:
     void ReportRuns(const std::vector<Run>& runs) override {
         ConsoleReporter::ReportRuns(runs);
         for (const Run& r : runs) {
             const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
-            if (median || (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name)))
+            if (median ||
+                (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name)))
                 medians_[r.run_name.function_name] = r.GetAdjustedRealTime();
         }
     }
@@ -98,8 +111,15 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks(&reporter);
     const auto& m = reporter.medians_;
     if (m.count("BM_RenderFrame") && m.count("BM_RayCastFloor"))
-        std::printf("\nshading cost on top of the ray-cast floor: render / floor = %.3f (median times %.2f ms / %.2f ms)\n",
-                    m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"), m.at("BM_RayCastFloor"));
+        std::printf(
+            "\nshading cost on top of the ray-cast floor: render / floor = %.3f (median times %.2f "
+            "ms / %.2f ms)\n",
+            m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"),
+            m.at("BM_RayCastFloor"));
+    if (m.count("BM_RenderFrame") && m.count("BM_RenderFrameOneThread"))
+        std::printf("render scaling from 1 thread to all cores: %.2fx (%.2f ms / %.2f ms)\n",
+                    m.at("BM_RenderFrameOneThread") / m.at("BM_RenderFrame"),
+                    m.at("BM_RenderFrameOneThread"), m.at("BM_RenderFrame"));
     benchmark::Shutdown();
     return 0;
 }

@@ -1,16 +1,16 @@
 // mcnr: a thin front end; each subcommand lives in its own file.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 
-#include <CLI/CLI.hpp>
-
 #include "renderer/scene_json.h"
+#include "tools/bench_command.h"
 #include "tools/compare_command.h"
 #include "tools/denoise_command.h"
 #include "tools/memory.h"
 #include "tools/reference_command.h"
 #include "tools/render_command.h"
-#include "tools/run_command.h"
 #include "tools/render_options.h"
+#include "tools/run_command.h"
 
 int main(int argc, char** argv) {
     mcnr::keepFreedMemory();
@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     mcnr::addCompareCommand(app, exitCode);
     mcnr::addReferenceCommand(app, exitCode);
     mcnr::addRunCommand(app, exitCode);
+    mcnr::addBenchCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "tools/frame_io.h"
+#include "tools/svg_plot.h"
 
 namespace mcnr {
 namespace {
@@ -37,7 +38,8 @@ void writeSideBySide(const std::string& path, const ReportFrame& r) {
     const int w = r.reference->width, h = r.reference->height, gap = 2, panels = 5;
     const int stripW = panels * w + (panels - 1) * gap;
     std::vector<uint8_t> px(size_t(stripW) * h * 3, 40);
-    // The error heat map is |final - reference| in luminance, scaled to the frame's 99th percentile.
+    // The error heat map is |final - reference| in luminance, scaled to the frame's 99th
+    // percentile.
     std::vector<float> err(size_t(w) * h);
     for (size_t i = 0; i < err.size(); ++i) {
         const glm::vec3 d = r.final->beauty[i] - r.reference->beauty[i];
@@ -49,7 +51,9 @@ void writeSideBySide(const std::string& path, const ReportFrame& r) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const size_t i = size_t(y) * w + x;
-            auto at = [&](int panel) { return &px[(size_t(y) * stripW + size_t(panel * (w + gap) + x)) * 3]; };
+            auto at = [&](int panel) {
+                return &px[(size_t(y) * stripW + size_t(panel * (w + gap) + x)) * 3];
+            };
             const Frame* images[3] = {r.noisy, r.final, r.reference};
             for (int k = 0; k < 3; ++k)
                 for (int c = 0; c < 3; ++c) at(k)[c] = srgb8(images[k]->beauty[i][c]);
@@ -62,64 +66,35 @@ void writeSideBySide(const std::string& path, const ReportFrame& r) {
 
 std::string svgPlot(const std::vector<ReportFrame>& frames) {
     // SNR per reference frame for the noisy, denoised and final images.
-    const int W = 560, H = 260, left = 50, bottom = 30, top = 20, right = 110;
-    double lo = 1e9, hi = -1e9;
-    int f0 = frames.front().frame, f1 = frames.back().frame;
-    for (const ReportFrame& r : frames)
-        for (double v : {r.snrNoisy, r.snrDenoised, r.snrFinal}) {
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-        }
-    lo = std::floor(lo - 1.0);
-    hi = std::ceil(hi + 1.0);
-    if (f1 == f0) f1 = f0 + 1;
-    auto X = [&](double f) { return left + (W - left - right) * (f - f0) / double(f1 - f0); };
-    auto Y = [&](double v) { return top + (H - top - bottom) * (hi - v) / (hi - lo); };
-    std::ostringstream s;
-    s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\">\n";
-    s << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H << "\" fill=\"white\"/>\n";
-    s << "<line x1=\"" << left << "\" y1=\"" << H - bottom << "\" x2=\"" << W - right << "\" y2=\"" << H - bottom
-      << "\" stroke=\"black\"/>\n<line x1=\"" << left << "\" y1=\"" << top << "\" x2=\"" << left << "\" y2=\""
-      << H - bottom << "\" stroke=\"black\"/>\n";
-    s << "<text x=\"5\" y=\"" << top + 10 << "\" font-size=\"11\">" << hi << " dB</text>\n<text x=\"5\" y=\""
-      << H - bottom << "\" font-size=\"11\">" << lo << " dB</text>\n";
-    s << "<text x=\"" << (W - right) / 2 << "\" y=\"" << H - 8 << "\" font-size=\"11\">frame</text>\n";
-    const char* names[3] = {"noisy", "denoised", "final"};
-    const char* colours[3] = {"#c0392b", "#2980b9", "#27ae60"};
-    for (int k = 0; k < 3; ++k) {
-        s << "<polyline fill=\"none\" stroke=\"" << colours[k] << "\" stroke-width=\"2\" points=\"";
-        for (const ReportFrame& r : frames) {
-            const double v = k == 0 ? r.snrNoisy : k == 1 ? r.snrDenoised : r.snrFinal;
-            s << X(r.frame) << "," << Y(v) << " ";
-        }
-        s << "\"/>\n";
-        for (const ReportFrame& r : frames) {
-            const double v = k == 0 ? r.snrNoisy : k == 1 ? r.snrDenoised : r.snrFinal;
-            s << "<circle cx=\"" << X(r.frame) << "\" cy=\"" << Y(v) << "\" r=\"3\" fill=\"" << colours[k] << "\"/>\n";
-        }
-        s << "<text x=\"" << W - right + 10 << "\" y=\"" << top + 15 + 16 * k << "\" font-size=\"12\" fill=\""
-          << colours[k] << "\">" << names[k] << "</text>\n";
+    std::vector<PlotSeries> series = {{"noisy", "#c0392b", "", {}},
+                                      {"denoised", "#2980b9", "", {}},
+                                      {"final", "#27ae60", "", {}}};
+    for (const ReportFrame& r : frames) {
+        series[0].points.emplace_back(r.frame, r.snrNoisy);
+        series[1].points.emplace_back(r.frame, r.snrDenoised);
+        series[2].points.emplace_back(r.frame, r.snrFinal);
     }
-    for (const ReportFrame& r : frames)
-        s << "<text x=\"" << X(r.frame) - 6 << "\" y=\"" << H - bottom + 14 << "\" font-size=\"11\">" << r.frame
-          << "</text>\n";
-    s << "</svg>\n";
-    return s.str();
+    PlotAxes axes;
+    axes.xLabel = "frame";
+    axes.yLabel = "SNR (dB)";
+    return svgLinePlot(series, axes);
 }
 
 }  // namespace
 
-void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames, const std::string& csv,
-                 const std::vector<std::string>& summary) {
+void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
+                 const std::string& csv, const std::vector<std::string>& summary) {
     for (const ReportFrame& r : frames)
         writeSideBySide((std::filesystem::path(dir) / sideBySideName(r.frame)).string(), r);
     std::ostringstream html;
     html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>mcnr run</title>\n"
             "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
-            "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}img{image-rendering:pixelated}</style>"
+            "td,th{border:1px solid #ccc;padding:2px "
+            "8px;text-align:right}img{image-rendering:pixelated}</style>"
             "</head><body>\n<h1>mcnr run</h1>\n";
     for (const std::string& line : summary) html << "<p>" << line << "</p>\n";
-    if (!frames.empty()) html << "<h2>SNR per reference frame (whole frame)</h2>\n" << svgPlot(frames);
+    if (!frames.empty())
+        html << "<h2>SNR per reference frame (whole frame)</h2>\n" << svgPlot(frames);
     html << "<h2>Metrics</h2>\n<table>\n";
     std::istringstream rows(csv);
     std::string row;
@@ -129,14 +104,17 @@ void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
         html << "<tr>";
         std::istringstream cells(row);
         std::string cell;
-        while (std::getline(cells, cell, ',')) html << (header ? "<th>" : "<td>") << cell << (header ? "</th>" : "</td>");
+        while (std::getline(cells, cell, ','))
+            html << (header ? "<th>" : "<td>") << cell << (header ? "</th>" : "</td>");
         html << "</tr>\n";
         header = false;
     }
-    html << "</table>\n<h2>Frames</h2>\n<p>noisy | final | reference | error |final - reference| | supersampled pixels</p>\n";
+    html << "</table>\n<h2>Frames</h2>\n<p>noisy | final | reference | error |final - reference| | "
+            "supersampled pixels</p>\n";
     for (const ReportFrame& r : frames)
-        html << "<h3>frame " << r.frame << "</h3>\n<img src=\"" << sideBySideName(r.frame) << "\" alt=\"frame "
-             << r.frame << "\" width=\"" << 2 * (5 * r.reference->width + 8) << "\">\n";
+        html << "<h3>frame " << r.frame << "</h3>\n<img src=\"" << sideBySideName(r.frame)
+             << "\" alt=\"frame " << r.frame << "\" width=\"" << 2 * (5 * r.reference->width + 8)
+             << "\">\n";
     html << "</body></html>\n";
     const std::string path = (std::filesystem::path(dir) / "report.html").string();
     writeAtomically(path, [&](const std::string& tmp) {

@@ -1,0 +1,292 @@
+#include "bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "renderer/integrator.h"
+#include "tools/frame_io.h"
+#include "tools/pipeline.h"
+#include "tools/render_options.h"
+#include "tools/svg_plot.h"
+
+namespace mcnr {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+constexpr Region kRegions[] = {Region::All, Region::Predictable, Region::NotPredictable};
+
+// One method at one spp, summed over the measured frames.
+struct Tally {
+    ErrorSums sums[3];
+    double rays = 0, seconds = 0;
+    int frames = 0;
+
+    void add(const Frame& image, const Frame& reference, const std::vector<uint8_t>& predictable,
+             double frameRays, double frameSeconds) {
+        std::vector<uint8_t> notPredictable(predictable.size());
+        for (size_t p = 0; p < predictable.size(); ++p) notPredictable[p] = !predictable[p];
+        const std::vector<uint8_t>* masks[3] = {nullptr, &predictable, &notPredictable};
+        for (int r = 0; r < 3; ++r) {
+            const ErrorSums e = errorSums(image.beauty, reference.beauty, masks[r]);
+            sums[r].signal += e.signal;
+            sums[r].error += e.error;
+            sums[r].peak = std::max(sums[r].peak, e.peak);
+            sums[r].values += e.values;
+        }
+        rays += frameRays;
+        seconds += frameSeconds;
+        ++frames;
+    }
+    void appendTo(std::vector<BenchPoint>& points, const char* method, int spp) const {
+        for (int r = 0; r < 3; ++r)
+            points.push_back(
+                {method, spp, kRegions[r], sums[r].snrDb(), rays / frames, seconds / frames});
+    }
+};
+
+void writeText(const std::string& path, const std::string& text) {
+    writeAtomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp);
+        out << text;
+        out.close();
+        if (!out) throw std::runtime_error(path + ": cannot write");
+    });
+}
+
+std::string format(const char* pattern, auto... values) {
+    char line[512];
+    std::snprintf(line, sizeof line, pattern, values...);
+    return line;
+}
+
+const BenchPoint* find(const std::vector<BenchPoint>& points, const std::string& method, int spp,
+                       Region region) {
+    for (const BenchPoint& p : points)
+        if (p.method == method && p.spp == spp && p.region == region) return &p;
+    return nullptr;
+}
+
+}  // namespace
+
+BenchResult runBench(const Scene& scene, const BenchConfig& config) {
+    const int frameCount = scene.settings.frameCount;
+    if (config.frames.empty() || config.spps.empty())
+        throw InputError("bench: expected at least one frame and one spp");
+    for (int f : config.frames)
+        if (f < 0 || f >= frameCount)
+            throw InputError("bench: frame " + std::to_string(f) + " is outside 0-" +
+                             std::to_string(frameCount - 1));
+    auto say = [&](const std::string& line) {
+        if (config.log) config.log(line);
+    };
+    auto measured = [&](int f) {
+        return std::find(config.frames.begin(), config.frames.end(), f) != config.frames.end();
+    };
+    BenchResult result;
+
+    // The references, once, shared by every point of both methods.
+    std::map<int, Frame> references;
+    {
+        Scene refScene = scene;
+        refScene.settings.adaptive = config.reference;
+        refScene.settings.seed += config.referenceSeedOffset;
+        Renderer renderer(refScene);
+        for (int f : config.frames) {
+            const auto t = Clock::now();
+            Frame& ref = references[f] = renderer.renderFrame(f);
+            const double s = secondsSince(t);
+            result.referenceSeconds += s;
+            if (!config.referenceDir.empty()) {
+                std::filesystem::create_directories(config.referenceDir);
+                writeFrameExr(framePath(config.referenceDir, f, "exr"), ref);
+                writeBeautyPng(framePath(config.referenceDir, f, "png"), ref);
+            }
+            say(format("reference frame %d: %.1f s", f, s));
+        }
+    }
+
+    // Every measured frame's window, rendered once per spp.
+    const int half = config.denoise.window / 2;
+    const FrameRange range{std::max(0, config.frames.front() - half),
+                           std::min(frameCount - 1, config.frames.back() + half)};
+    std::map<int, std::vector<uint8_t>> predictable;  // from the first spp, for every point
+    std::vector<BenchPoint> brutePoints, mcnrPoints;
+    for (int spp : config.spps) {
+        Scene s = scene;
+        s.settings.samplesPerPixel = spp;
+        s.settings.adaptive.reset();
+        Renderer renderer(s);
+        Tally brute, mcnr;
+        std::map<int, std::pair<Frame, FrameStats>> noisy;
+        auto last = Clock::now();  // when the pipeline last handed something over
+        PipelineHooks hooks;
+        hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
+            if (measured(frame.index)) noisy[frame.index] = {frame, stats};
+            last = Clock::now();
+        };
+        hooks.finished = [&](const PipelineFrame& p) {
+            const int f = p.denoised.frame.index;
+            if (measured(f)) {
+                // Frame f's share: its render, then since the last hand-over the denoiser's
+                // push that released it and its supersampling.
+                const double share = secondsSince(last);
+                if (!predictable.count(f)) predictable[f] = predictableMask(p.denoised);
+                const auto& [image, stats] = noisy.at(f);
+                // The plain render at this spp is the pipeline's base render (same seed).
+                brute.add(image, references.at(f), predictable[f], double(stats.rays()),
+                          stats.seconds);
+                mcnr.add(p.final, references.at(f), predictable[f],
+                         double(stats.rays() + p.extraRays), stats.seconds + share);
+                noisy.erase(f);
+            }
+            last = Clock::now();
+        };
+        const auto t = Clock::now();
+        runPipeline(renderer, range, config.denoise, hooks);
+        brute.appendTo(brutePoints, "brute", spp);
+        mcnr.appendTo(mcnrPoints, "mcnr", spp);
+        say(format("spp %d (%.1f s): brute %.2f dB in %.3f s, mcnr %.2f dB in %.3f s per frame",
+                   spp, secondsSince(t), brute.sums[0].snrDb(), brute.seconds / brute.frames,
+                   mcnr.sums[0].snrDb(), mcnr.seconds / mcnr.frames));
+    }
+    result.points = brutePoints;
+    result.points.insert(result.points.end(), mcnrPoints.begin(), mcnrPoints.end());
+    return result;
+}
+
+std::vector<EqualTimeRow> equalTime(const std::vector<BenchPoint>& points) {
+    std::vector<const BenchPoint*> curve;
+    for (const BenchPoint& p : points)
+        if (p.method == "mcnr" && p.region == Region::All && p.seconds > 0) curve.push_back(&p);
+    std::sort(curve.begin(), curve.end(),
+              [](const BenchPoint* a, const BenchPoint* b) { return a->seconds < b->seconds; });
+    std::vector<EqualTimeRow> rows;
+    for (const BenchPoint& b : points) {
+        if (b.method != "brute" || b.region != Region::All) continue;
+        EqualTimeRow row{b.spp, b.seconds, b.snrDb, std::nullopt, ""};
+        if (curve.empty() || b.seconds < curve.front()->seconds)
+            row.note = "faster than mcnr's cheapest point";
+        else if (b.seconds > curve.back()->seconds)
+            row.note = "slower than mcnr's dearest point";
+        else
+            for (size_t k = 0; k < curve.size(); ++k) {
+                const BenchPoint* lo = curve[k];
+                const BenchPoint* hi = curve[std::min(k + 1, curve.size() - 1)];
+                if (b.seconds > hi->seconds) continue;
+                const double span = std::log(hi->seconds) - std::log(lo->seconds);
+                const double w =
+                    span > 0 ? (std::log(b.seconds) - std::log(lo->seconds)) / span : 0;
+                row.mcnrSnrDb = lo->snrDb + w * (hi->snrDb - lo->snrDb);
+                break;
+            }
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+std::string snrCsv(const std::vector<BenchPoint>& points) {
+    std::string csv = "method,spp,region,snr_db,rays,seconds\n";
+    for (const BenchPoint& p : points)
+        csv += format("%s,%d,%s,%.3f,%.0f,%.4f\n", p.method.c_str(), p.spp, regionName(p.region),
+                      p.snrDb, p.rays, p.seconds);
+    return csv;
+}
+
+std::string equalTimeCsv(const std::vector<EqualTimeRow>& rows) {
+    std::string csv = "brute_spp,seconds,brute_snr_db,mcnr_snr_db,difference_db,note\n";
+    for (const EqualTimeRow& r : rows)
+        csv += format("%d,%.4f,%.3f,", r.bruteSpp, r.seconds, r.bruteSnrDb) +
+               (r.mcnrSnrDb ? format("%.3f,%.3f,", *r.mcnrSnrDb, *r.mcnrSnrDb - r.bruteSnrDb)
+                            : std::string(",,")) +
+               r.note + "\n";
+    return csv;
+}
+
+std::string equalTimeMarkdown(const std::vector<EqualTimeRow>& rows) {
+    std::string md =
+        "| brute spp | seconds | brute SNR (dB) | mcnr SNR in the same time (dB) | mcnr - brute "
+        "(dB) |\n|---|---|---|---|---|\n";
+    for (const EqualTimeRow& r : rows)
+        md += format("| %d | %.3f | %.2f | ", r.bruteSpp, r.seconds, r.bruteSnrDb) +
+              (r.mcnrSnrDb ? format("%.2f | %+.2f |", *r.mcnrSnrDb, *r.mcnrSnrDb - r.bruteSnrDb)
+                           : "(" + std::string(r.note) + ") | |") +
+              "\n";
+    return md;
+}
+
+std::string snrPlotSvg(const std::vector<BenchPoint>& points, bool againstSeconds) {
+    std::vector<PlotSeries> series;
+    for (const char* method : {"brute", "mcnr"})
+        for (Region region : kRegions) {
+            PlotSeries s{std::string(method) + " " + regionName(region),
+                         method == std::string("brute") ? "#c0392b" : "#2980b9",
+                         region == Region::All           ? ""
+                         : region == Region::Predictable ? "7,4"
+                                                         : "2,3",
+                         {}};
+            for (const BenchPoint& p : points)
+                if (p.method == method && p.region == region)
+                    s.points.emplace_back(againstSeconds ? p.seconds : double(p.spp), p.snrDb);
+            series.push_back(std::move(s));
+        }
+    PlotAxes axes;
+    axes.title = againstSeconds ? "SNR against wall seconds per frame" : "SNR against camera spp";
+    axes.xLabel =
+        againstSeconds ? "seconds per frame (log scale)" : "camera samples per pixel (log2)";
+    axes.yLabel = "SNR (dB)";
+    axes.x = againstSeconds ? AxisScale::Log10 : AxisScale::Log2;
+    axes.width = 640;
+    axes.height = 320;
+    return svgLinePlot(series, axes);
+}
+
+void writeBenchResults(const std::string& dir, const BenchResult& result,
+                       const std::vector<std::string>& summary) {
+    const std::filesystem::path d(dir);
+    std::filesystem::create_directories(d);
+    const auto rows = equalTime(result.points);
+    writeText((d / "snr_vs_spp.csv").string(), snrCsv(result.points));
+    writeText((d / "equal_time.csv").string(), equalTimeCsv(rows));
+    writeText((d / "snr_vs_spp.svg").string(), snrPlotSvg(result.points, false));
+    writeText((d / "snr_vs_seconds.svg").string(), snrPlotSvg(result.points, true));
+    std::string md = "# mcnr bench\n\n";
+    for (const std::string& line : summary) md += line + "\n\n";
+    md += "![SNR against spp](snr_vs_spp.svg)\n![SNR against seconds](snr_vs_seconds.svg)\n\n";
+    md +=
+        "## SNR (dB) per method and region, rays and seconds per frame\n\n"
+        "| spp | brute all | brute predictable | brute not predictable | brute s | mcnr all | "
+        "mcnr predictable | mcnr not predictable | mcnr s | mcnr rays / brute rays |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const BenchPoint& p : result.points) {
+        if (p.method != "brute" || p.region != Region::All) continue;
+        std::string row = format("| %d |", p.spp);
+        for (const char* method : {"brute", "mcnr"}) {
+            for (Region region : kRegions) {
+                const BenchPoint* q = find(result.points, method, p.spp, region);
+                row += q ? format(" %.2f |", q->snrDb) : std::string(" |");
+            }
+            const BenchPoint* q = find(result.points, method, p.spp, Region::All);
+            row += q ? format(" %.3f |", q->seconds) : std::string(" |");
+        }
+        const BenchPoint* m = find(result.points, "mcnr", p.spp, Region::All);
+        row += m && p.rays > 0 ? format(" %.2f |", m->rays / p.rays) : std::string(" |");
+        md += row + "\n";
+    }
+    md +=
+        "\n## Equal time: mcnr's SNR at each brute-force point's seconds\n\nInterpolated "
+        "linearly in log(seconds) between mcnr's measured points; left empty outside "
+        "them (no extrapolation).\n\n" +
+        equalTimeMarkdown(rows);
+    writeText((d / "bench.md").string(), md);
+}
+
+}  // namespace mcnr

@@ -1,0 +1,72 @@
+// `mcnr bench`: how much rendering motion-compensated noise reduction saves. A sweep of camera
+// samples per pixel for two methods on the same frames against the same references:
+//   brute - the plain render at that spp;
+//   mcnr  - the same base render, denoised and supersampled where prediction failed
+//           (runPipeline, exactly as `mcnr run` does it).
+// Each point has the SNR over the whole frame and the (not) predictable pixels, the rays and
+// the wall seconds per measured frame; the results are CSV tables, SVG plots and an
+// equal-time comparison.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "denoise/options.h"
+#include "renderer/scene.h"
+#include "tools/metrics.h"
+
+namespace mcnr {
+
+struct BenchConfig {
+    std::vector<int> frames;  // measured frames, sorted
+    std::vector<int> spps;    // sorted, ascending
+    DenoiseOptions denoise;
+    // The references: adaptively supersampled with a seed of their own, so that their samples
+    // are not the ones the methods took (a reference shares a plain render's sample sequence
+    // for the same seed).
+    AdaptiveSampling reference{0.01f, 16, 4096};
+    uint64_t referenceSeedOffset = 0x5eed;
+    std::string referenceDir;  // non-empty: the references are written there as EXR and PNG
+    std::function<void(const std::string&)> log;  // a line per step, when set
+};
+
+struct BenchPoint {
+    std::string method;  // "brute" or "mcnr"
+    int spp = 0;
+    Region region = Region::All;
+    double snrDb = 0;
+    double rays = 0, seconds = 0;  // per measured frame
+};
+
+struct BenchResult {
+    std::vector<BenchPoint> points;  // method x spp x region, in that order
+    double referenceSeconds = 0;
+};
+
+BenchResult runBench(const Scene& scene, const BenchConfig& config);
+
+// For each brute-force point (whole frame), the SNR mcnr reaches in the same seconds,
+// interpolated linearly in log(seconds) between its two nearest measured points; empty when
+// the time is outside mcnr's measured range.
+struct EqualTimeRow {
+    int bruteSpp = 0;
+    double seconds = 0, bruteSnrDb = 0;
+    std::optional<double> mcnrSnrDb;
+    const char* note = "";  // why mcnrSnrDb is empty
+};
+std::vector<EqualTimeRow> equalTime(const std::vector<BenchPoint>& points);
+
+std::string snrCsv(const std::vector<BenchPoint>& points);
+std::string equalTimeCsv(const std::vector<EqualTimeRow>& rows);
+std::string equalTimeMarkdown(const std::vector<EqualTimeRow>& rows);
+// SNR against spp (log2 axis) or against seconds (log10 axis), both methods, every region.
+std::string snrPlotSvg(const std::vector<BenchPoint>& points, bool againstSeconds);
+
+// DIR/snr_vs_spp.csv, DIR/snr_vs_spp.svg, DIR/snr_vs_seconds.svg, DIR/equal_time.csv and
+// DIR/bench.md (the tables and `summary` lines, the plots linked).
+void writeBenchResults(const std::string& dir, const BenchResult& result,
+                       const std::vector<std::string>& summary);
+
+}  // namespace mcnr

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Everything the bench measures, in one go:
+#   tools/bench.sh [--quick] DIR [BUILD]     (BUILD: the build folder, default build)
+# 1. `mcnr bench` (the spp sweep of brute force against mcnr): DIR/snr_vs_spp.csv, the SVG
+#    plots, DIR/equal_time.csv and DIR/bench.md;
+# 2. throughput into DIR/throughput.txt: mcnr_bench (renderer rays/s, the Embree ray-cast
+#    floor, 1 thread against all), mcnr_bench_denoise (ms per frame at 320x243 and 1920x1080,
+#    n = 3, 5, 9, 1 and 2 threads) and the peak memory of `mcnr run` on paper-wood.
+set -euo pipefail
+quick=()
+if [[ ${1:-} == --quick ]]; then quick=(--quick); shift; fi
+dir=${1:?usage: tools/bench.sh [--quick] DIR [BUILD]}
+build=${2:-build}
+mkdir -p "$dir"
+out=$dir/throughput.txt
+
+"$build/mcnr" bench -o "$dir" "${quick[@]}"
+
+{
+    echo "# mcnr throughput, $(date -u +%Y-%m-%dT%H:%MZ)"
+    echo "# $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(uname -r)"
+    echo
+    echo "## Renderer: rays/s, the Embree ray-cast floor, 1 thread against all cores"
+    "$build/mcnr_bench" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>&1
+    echo
+    echo "## Denoiser: ms per frame of a steady stream"
+    "$build/mcnr_bench_denoise" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>&1
+    echo
+    echo "## Peak memory of \`mcnr run\` on paper-wood (all 30 frames, references, report)"
+    /usr/bin/time -v "$build/mcnr" run -o "$dir/run" --quiet 2>"$dir/run_time.txt" >/dev/null
+    grep -E "Maximum resident set size|Elapsed \(wall clock\)" "$dir/run_time.txt"
+} | tee "$out"
+echo "wrote $dir/snr_vs_spp.csv, $dir/equal_time.csv, $dir/bench.md, $dir/*.svg and $out"
