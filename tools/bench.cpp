@@ -244,7 +244,7 @@ std::string snrPlotSvg(const std::vector<BenchPoint>& points, bool againstSecond
         againstSeconds ? "seconds per frame (log scale)" : "camera samples per pixel (log2)";
     axes.yLabel = "SNR (dB)";
     axes.x = againstSeconds ? AxisScale::Log10 : AxisScale::Log2;
-    axes.width = 640;
+    axes.width = 700;
     axes.height = 320;
     return svgLinePlot(series, axes);
 }

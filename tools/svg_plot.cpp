@@ -60,7 +60,10 @@ std::vector<double> autoTicks(double lo, double hi, AxisScale s,
 }  // namespace
 
 std::string svgLinePlot(const std::vector<PlotSeries>& series, const PlotAxes& axes) {
-    const int W = axes.width, H = axes.height, left = 55, bottom = 38, right = 150;
+    size_t longest = 0;
+    for (const PlotSeries& p : series) longest = std::max(longest, p.name.size());
+    const int W = axes.width, H = axes.height, left = 55, bottom = 38;
+    const int right = std::max(110, 40 + 7 * int(longest));  // the legend's width
     const int top = axes.title.empty() ? 15 : 30;
     double x0 = 1e300, x1 = -1e300, lo = 1e300, hi = -1e300;
     for (const PlotSeries& p : series)
