@@ -1,20 +1,23 @@
 #!/usr/bin/env bash
 # Everything the bench measures, in one go:
-#   tools/bench.sh [--quick] DIR [BUILD]     (BUILD: the build folder, default build)
+#   tools/bench.sh [--quick | --no-sweep] DIR [BUILD]   (BUILD: the build folder, default build)
 # 1. `mcnr bench` (the spp sweep of brute force against mcnr): DIR/snr_vs_spp.csv, the SVG
 #    plots, DIR/equal_time.csv and DIR/bench.md;
 # 2. throughput into DIR/throughput.txt: mcnr_bench (renderer rays/s, the Embree ray-cast
 #    floor, 1 thread against all), mcnr_bench_denoise (ms per frame at 320x243 and 1920x1080,
 #    n = 3, 5, 9, 1 and 2 threads) and the peak memory of `mcnr run` on paper-wood.
+# --no-sweep: the throughput only.
 set -euo pipefail
 quick=()
+sweep=1
 if [[ ${1:-} == --quick ]]; then quick=(--quick); shift; fi
-dir=${1:?usage: tools/bench.sh [--quick] DIR [BUILD]}
+if [[ ${1:-} == --no-sweep ]]; then sweep=0; shift; fi
+dir=${1:?usage: tools/bench.sh [--quick | --no-sweep] DIR [BUILD]}
 build=${2:-build}
 mkdir -p "$dir"
 out=$dir/throughput.txt
 
-"$build/mcnr" bench -o "$dir" "${quick[@]}"
+if [[ $sweep -eq 1 ]]; then "$build/mcnr" bench -o "$dir" "${quick[@]}"; fi
 
 {
     echo "# mcnr throughput, $(date -u +%Y-%m-%dT%H:%MZ)"
@@ -30,4 +33,5 @@ out=$dir/throughput.txt
     /usr/bin/time -v "$build/mcnr" run -o "$dir/run" --quiet 2>"$dir/run_time.txt" >/dev/null
     grep -E "Maximum resident set size|Elapsed \(wall clock\)" "$dir/run_time.txt"
 } | tee "$out"
-echo "wrote $dir/snr_vs_spp.csv, $dir/equal_time.csv, $dir/bench.md, $dir/*.svg and $out"
+[[ $sweep -eq 1 ]] && echo "wrote $dir/snr_vs_spp.csv, $dir/equal_time.csv, $dir/bench.md, $dir/*.svg"
+echo "wrote $out"
