@@ -1,6 +1,6 @@
 // Denoiser speed: milliseconds per frame for a full window of n frames, at 320x243 and
-// 1920x1080, on rendered paper-wood frames. Per frame is what a steady stream costs: one
-// push prepares the new frame and denoises the one n/2 behind it.
+// 1920x1080 (n = 3, 5, 9; 1 and 2 threads for n = 9), on rendered paper-wood frames. Per frame is
+// what a steady stream costs: one push prepares the new frame and denoises the one n/2 behind it.
 //   build/mcnr_bench_denoise --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -73,6 +73,9 @@ BENCHMARK(BM_DenoiseFrame)
     ->Args({320, 243, 3, 2})
     ->Args({320, 243, 9, 1})
     ->Args({1920, 1080, 9, 2})
+    ->Args({1920, 1080, 5, 2})
+    ->Args({1920, 1080, 3, 2})
+    ->Args({1920, 1080, 9, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

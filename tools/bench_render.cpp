@@ -3,6 +3,7 @@
 // read the medians; the ratio is printed at the end.
 //   build/mcnr_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <cstdio>
@@ -23,7 +24,7 @@ Renderer& paperWood() {
     return renderer;
 }
 
-void BM_RenderFrame(benchmark::State& state) {
+void renderFrames(benchmark::State& state) {
     Renderer& renderer = paperWood();
     uint64_t rays = 0;
     Frame f;  // reused, as a render loop reuses its frame buffers
@@ -35,6 +36,16 @@ void BM_RenderFrame(benchmark::State& state) {
     }
     state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
     state.counters["rays_per_frame"] = double(rays) / double(state.iterations());
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+    renderFrames(state);
+}
+
+// The same on one worker thread: the scaling from 1 to all cores.
+void BM_RenderFrameOneThread(benchmark::State& state) {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    renderFrames(state);
 }
 
 void BM_RayCastFloor(benchmark::State& state) {
@@ -74,6 +85,7 @@ void BM_RayCastFloor(benchmark::State& state) {
 
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_RayCastFloor)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RenderFrameOneThread)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // Prints the results as usual and remembers each benchmark's median (or only) real time.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -104,6 +116,10 @@ int main(int argc, char** argv) {
             "ms / %.2f ms)\n",
             m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"),
             m.at("BM_RayCastFloor"));
+    if (m.count("BM_RenderFrame") && m.count("BM_RenderFrameOneThread"))
+        std::printf("render scaling from 1 thread to all cores: %.2fx (%.2f ms / %.2f ms)\n",
+                    m.at("BM_RenderFrameOneThread") / m.at("BM_RenderFrame"),
+                    m.at("BM_RenderFrameOneThread"), m.at("BM_RenderFrame"));
     benchmark::Shutdown();
     return 0;
 }

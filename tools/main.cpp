@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "renderer/scene_json.h"
+#include "tools/bench_command.h"
 #include "tools/compare_command.h"
 #include "tools/denoise_command.h"
 #include "tools/memory.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
     mcnr::addCompareCommand(app, exitCode);
     mcnr::addReferenceCommand(app, exitCode);
     mcnr::addRunCommand(app, exitCode);
+    mcnr::addBenchCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

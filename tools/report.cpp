@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "tools/frame_io.h"
+#include "tools/svg_plot.h"
 
 namespace mcnr {
 namespace {
@@ -68,53 +69,18 @@ void writeSideBySide(const std::string& path, const ReportFrame& r) {
 
 std::string svgPlot(const std::vector<ReportFrame>& frames) {
     // SNR per reference frame for the noisy, denoised and final images.
-    const int W = 560, H = 260, left = 50, bottom = 30, top = 20, right = 110;
-    double lo = 1e9, hi = -1e9;
-    int f0 = frames.front().frame, f1 = frames.back().frame;
-    for (const ReportFrame& r : frames)
-        for (double v : {r.snrNoisy, r.snrDenoised, r.snrFinal}) {
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-        }
-    lo = std::floor(lo - 1.0);
-    hi = std::ceil(hi + 1.0);
-    if (f1 == f0) f1 = f0 + 1;
-    auto X = [&](double f) { return left + (W - left - right) * (f - f0) / double(f1 - f0); };
-    auto Y = [&](double v) { return top + (H - top - bottom) * (hi - v) / (hi - lo); };
-    std::ostringstream s;
-    s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-      << "\">\n";
-    s << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H << "\" fill=\"white\"/>\n";
-    s << "<line x1=\"" << left << "\" y1=\"" << H - bottom << "\" x2=\"" << W - right << "\" y2=\""
-      << H - bottom << "\" stroke=\"black\"/>\n<line x1=\"" << left << "\" y1=\"" << top
-      << "\" x2=\"" << left << "\" y2=\"" << H - bottom << "\" stroke=\"black\"/>\n";
-    s << "<text x=\"5\" y=\"" << top + 10 << "\" font-size=\"11\">" << hi
-      << " dB</text>\n<text x=\"5\" y=\"" << H - bottom << "\" font-size=\"11\">" << lo
-      << " dB</text>\n";
-    s << "<text x=\"" << (W - right) / 2 << "\" y=\"" << H - 8
-      << "\" font-size=\"11\">frame</text>\n";
-    const char* names[3] = {"noisy", "denoised", "final"};
-    const char* colours[3] = {"#c0392b", "#2980b9", "#27ae60"};
-    for (int k = 0; k < 3; ++k) {
-        s << "<polyline fill=\"none\" stroke=\"" << colours[k] << "\" stroke-width=\"2\" points=\"";
-        for (const ReportFrame& r : frames) {
-            const double v = k == 0 ? r.snrNoisy : k == 1 ? r.snrDenoised : r.snrFinal;
-            s << X(r.frame) << "," << Y(v) << " ";
-        }
-        s << "\"/>\n";
-        for (const ReportFrame& r : frames) {
-            const double v = k == 0 ? r.snrNoisy : k == 1 ? r.snrDenoised : r.snrFinal;
-            s << "<circle cx=\"" << X(r.frame) << "\" cy=\"" << Y(v) << "\" r=\"3\" fill=\""
-              << colours[k] << "\"/>\n";
-        }
-        s << "<text x=\"" << W - right + 10 << "\" y=\"" << top + 15 + 16 * k
-          << "\" font-size=\"12\" fill=\"" << colours[k] << "\">" << names[k] << "</text>\n";
+    std::vector<PlotSeries> series = {{"noisy", "#c0392b", "", {}},
+                                      {"denoised", "#2980b9", "", {}},
+                                      {"final", "#27ae60", "", {}}};
+    for (const ReportFrame& r : frames) {
+        series[0].points.emplace_back(r.frame, r.snrNoisy);
+        series[1].points.emplace_back(r.frame, r.snrDenoised);
+        series[2].points.emplace_back(r.frame, r.snrFinal);
     }
-    for (const ReportFrame& r : frames)
-        s << "<text x=\"" << X(r.frame) - 6 << "\" y=\"" << H - bottom + 14
-          << "\" font-size=\"11\">" << r.frame << "</text>\n";
-    s << "</svg>\n";
-    return s.str();
+    PlotAxes axes;
+    axes.xLabel = "frame";
+    axes.yLabel = "SNR (dB)";
+    return svgLinePlot(series, axes);
 }
 
 }  // namespace
