@@ -27,11 +27,11 @@ constexpr Region kRegions[] = {Region::All, Region::Predictable, Region::NotPred
 // One method at one spp, summed over the measured frames.
 struct Tally {
     ErrorSums sums[3];
-    double rays = 0, seconds = 0;
+    double rays = 0, seconds = 0;  // seconds: set once the run is done
     int frames = 0;
 
     void add(const Frame& image, const Frame& reference, const std::vector<uint8_t>& predictable,
-             double frameRays, double frameSeconds) {
+             double frameRays) {
         std::vector<uint8_t> notPredictable(predictable.size());
         for (size_t p = 0; p < predictable.size(); ++p) notPredictable[p] = !predictable[p];
         const std::vector<uint8_t>* masks[3] = {nullptr, &predictable, &notPredictable};
@@ -43,7 +43,6 @@ struct Tally {
             sums[r].values += e.values;
         }
         rays += frameRays;
-        seconds += frameSeconds;
         ++frames;
     }
     void appendTo(std::vector<BenchPoint>& points, const char* method, int spp) const {
@@ -129,8 +128,11 @@ BenchResult runBench(const Scene& scene, const BenchConfig& config) {
         std::map<int, std::pair<Frame, FrameStats>> noisy;
         auto last = Clock::now();  // when the pipeline last handed something over
         PipelineHooks hooks;
+        std::vector<double> renderSeconds;  // every frame of the run
+        double shares = 0;
         hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
             if (measured(frame.index)) noisy[frame.index] = {frame, stats};
+            renderSeconds.push_back(stats.seconds);
             last = Clock::now();
         };
         hooks.finished = [&](const PipelineFrame& p) {
@@ -142,16 +144,23 @@ BenchResult runBench(const Scene& scene, const BenchConfig& config) {
                 if (!predictable.count(f)) predictable[f] = predictableMask(p.denoised);
                 const auto& [image, stats] = noisy.at(f);
                 // The plain render at this spp is the pipeline's base render (same seed).
-                brute.add(image, references.at(f), predictable[f], double(stats.rays()),
-                          stats.seconds);
+                brute.add(image, references.at(f), predictable[f], double(stats.rays()));
                 mcnr.add(p.final, references.at(f), predictable[f],
-                         double(stats.rays() + p.extraRays), stats.seconds + share);
+                         double(stats.rays() + p.extraRays));
+                shares += share;
                 noisy.erase(f);
             }
             last = Clock::now();
         };
         const auto t = Clock::now();
         runPipeline(renderer, range, config.denoise, hooks);
+        // A frame's render time is the median over the run's frames (at least n/2 + 1 of
+        // them, all at this spp): one render on a shared machine can be off by half.
+        std::nth_element(renderSeconds.begin(), renderSeconds.begin() + renderSeconds.size() / 2,
+                         renderSeconds.end());
+        const double render = renderSeconds[renderSeconds.size() / 2];
+        brute.seconds = render * brute.frames;
+        mcnr.seconds = render * mcnr.frames + shares;
         brute.appendTo(brutePoints, "brute", spp);
         mcnr.appendTo(mcnrPoints, "mcnr", spp);
         say(format("spp %d (%.1f s): brute %.2f dB in %.3f s, mcnr %.2f dB in %.3f s per frame",
