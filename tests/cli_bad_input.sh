@@ -110,4 +110,9 @@ for f in snr_vs_spp.csv equal_time.csv snr_vs_spp.svg snr_vs_seconds.svg bench.m
 done
 [[ $(grep -c '^\(brute\|mcnr\),[1248],' "$tmp/bench/snr_vs_spp.csv") -eq 24 ]] \
     || { echo "FAIL bench: snr_vs_spp.csv rows"; cat "$tmp/bench/snr_vs_spp.csv"; fail=1; }
+# Again: the reference is reused, and the SNRs are the same (rays and SNR are deterministic).
+cut -d, -f1-4 "$tmp/bench/snr_vs_spp.csv" >"$tmp/bench_snr_first.csv"
+"$mcnr" bench "$tmp/tiny.json" --quick -o "$tmp/bench" 2>"$tmp/bench_again.log" >/dev/null || { echo "FAIL bench again"; fail=1; }
+grep -q "reference frame 3: .*(reused)" "$tmp/bench_again.log" || { echo "FAIL bench: reference not reused"; fail=1; }
+cut -d, -f1-4 "$tmp/bench/snr_vs_spp.csv" | cmp -s - "$tmp/bench_snr_first.csv" || { echo "FAIL bench: SNRs differ on a rerun"; fail=1; }
 exit $fail
