@@ -1,12 +1,12 @@
 #include "denoiser.h"
 
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
-
-#include <tbb/blocked_range2d.h>
-#include <tbb/parallel_for.h>
 
 #include "denoise/motion.h"
 
@@ -18,24 +18,30 @@ glm::vec3 compose(const std::array<glm::vec3, kFieldCount>& f, const glm::vec3& 
            f[int(Field::Reflection)] + f[int(Field::Spot)];
 }
 
-
 }  // namespace
 
 void DenoiseOptions::validate() const {
     if (window < 1 || window % 2 == 0 || window > 255)
-        throw std::invalid_argument("--window: expected an odd number from 1 to 255, found " + std::to_string(window));
+        throw std::invalid_argument("--window: expected an odd number from 1 to 255, found " +
+                                    std::to_string(window));
     if (!(kernelA < 0.0f) || kernelA < -3.0f)
-        throw std::invalid_argument("--kernel-a: expected a in [-3, 0), found " + std::to_string(kernelA));
+        throw std::invalid_argument("--kernel-a: expected a in [-3, 0), found " +
+                                    std::to_string(kernelA));
     if (!(svThreshold >= 1.0f))
-        throw std::invalid_argument("--sv-threshold: expected a threshold >= 1, found " + std::to_string(svThreshold));
+        throw std::invalid_argument("--sv-threshold: expected a threshold >= 1, found " +
+                                    std::to_string(svThreshold));
     if (!(shadow.ratio > 1.0f))
-        throw std::invalid_argument("--shadow-ratio: expected a ratio > 1, found " + std::to_string(shadow.ratio));
+        throw std::invalid_argument("--shadow-ratio: expected a ratio > 1, found " +
+                                    std::to_string(shadow.ratio));
     if (shadow.radius < 0 || shadow.radius > 16)
-        throw std::invalid_argument("shadow filter radius: expected 0 to 16, found " + std::to_string(shadow.radius));
+        throw std::invalid_argument("shadow filter radius: expected 0 to 16, found " +
+                                    std::to_string(shadow.radius));
     if (!(maxFootprint >= 1.0f)) throw std::invalid_argument("max footprint: expected >= 1");
 }
 
-Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) { options_.validate(); }
+Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) {
+    options_.validate();
+}
 
 void Denoiser::reset() {
     window_.clear();
@@ -47,12 +53,14 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
     // The sequence so far, even when the window has emptied (a window of one frame).
     if (started_) {
         if (frame.index != lastIndex_ + 1)
-            throw std::invalid_argument("denoiser: expected frame " + std::to_string(lastIndex_ + 1) + ", found frame " +
+            throw std::invalid_argument("denoiser: expected frame " +
+                                        std::to_string(lastIndex_ + 1) + ", found frame " +
                                         std::to_string(frame.index));
         if (frame.width != width_ || frame.height != height_)
             throw std::invalid_argument("denoiser: frame " + std::to_string(frame.index) + " is " +
-                                        std::to_string(frame.width) + "x" + std::to_string(frame.height) +
-                                        ", the sequence is " + std::to_string(width_) + "x" + std::to_string(height_));
+                                        std::to_string(frame.width) + "x" +
+                                        std::to_string(frame.height) + ", the sequence is " +
+                                        std::to_string(width_) + "x" + std::to_string(height_));
     } else {
         started_ = true;
         nextToEmit_ = frame.index;
@@ -85,7 +93,8 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
         out.push_back(denoise(size_t(nextToEmit_ - window_.front().frame.index)));
         ++nextToEmit_;
         // Keep only what the next frame's window needs: O(n) frames however long the sequence.
-        while (!window_.empty() && window_.front().frame.index < nextToEmit_ - half) window_.pop_front();
+        while (!window_.empty() && window_.front().frame.index < nextToEmit_ - half)
+            window_.pop_front();
     }
 }
 
@@ -97,15 +106,11 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     const int half = options_.window / 2;
 
     // The predictor frames of the window, cut short at the ends of what is held.
-    std::vector<const PreparedFrame*> predictors;
-    std::vector<PairMotion> motions;
+    std::vector<PairPredictor> predictors;
     const size_t first = current >= size_t(half) ? current - size_t(half) : 0;
     const size_t last = std::min(window_.size() - 1, current + size_t(half));
-    for (size_t j = first; j <= last; ++j) {
-        if (j == current) continue;
-        predictors.push_back(&window_[j]);
-        motions.emplace_back(f.transforms, window_[j].frame.transforms);
-    }
+    for (size_t j = first; j <= last; ++j)
+        if (j != current) predictors.emplace_back(cur, window_[j]);
     const CameraUnprojection camera(f.transforms);
 
     DenoisedFrame out;
@@ -121,77 +126,86 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     // 16x16 blocks: the kernels of a block's pixels read about 20x20 pixels of each of the n - 1
     // predictor frames, which stay in cache together (a whole row of them would not).
     constexpr int kBlock = 16;
-    tbb::parallel_for(tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock), [&](const tbb::blocked_range2d<int>& block) {
-      for (int y = block.rows().begin(); y != block.rows().end(); ++y)
-        for (int x = block.cols().begin(); x != block.cols().end(); ++x) {
-            const size_t p = size_t(y) * w + x;
-            const uint32_t id = f.id[p];
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock),
+        [&](const tbb::blocked_range2d<int>& block) {
+            for (int y = block.rows().begin(); y != block.rows().end(); ++y)
+                for (int x = block.cols().begin(); x != block.cols().end(); ++x) {
+                    const size_t p = size_t(y) * w + x;
+                    const uint32_t id = f.id[p];
 
-            const PixelPoint point = pixelPoint(cur, camera, x, y);
-            std::array<glm::vec3, kFieldCount> current;
-            for (int k = 0; k < kFieldCount; ++k) current[k] = f.fields[k][p];
-            std::array<glm::vec3, kFieldCount> sum;
-            for (int k = 0; k < kFieldCount; ++k) sum[k] = current[k];
-            sum[int(Field::Shadow)] = cur.filteredShadow[p];
-            std::array<int, kFieldCount> count;
-            count.fill(1);
-            std::array<int, kFieldCount> unpredictable{};
-            int offscreen = 0, idMismatch = 0, singular = 0;
+                    const PixelPoint point = pixelPoint(cur, camera, x, y);
+                    std::array<glm::vec3, kFieldCount> current;
+                    for (int k = 0; k < kFieldCount; ++k) current[k] = f.fields[k][p];
+                    std::array<glm::vec3, kFieldCount> sum;
+                    for (int k = 0; k < kFieldCount; ++k) sum[k] = current[k];
+                    sum[int(Field::Shadow)] = cur.filteredShadow[p];
+                    std::array<int, kFieldCount> count;
+                    count.fill(1);
+                    std::array<int, kFieldCount> unpredictable{};
+                    int offscreen = 0, idMismatch = 0, singular = 0;
 
-            for (size_t j = 0; j < predictors.size(); ++j) {
-                const Prediction pr = predict(point, id, motions[j], *predictors[j], options_);
-                if (pr.status != PredictStatus::Accepted) {
-                    offscreen += pr.status == PredictStatus::Offscreen;
-                    idMismatch += pr.status == PredictStatus::IdMismatch;
-                    singular += pr.status == PredictStatus::Singular;
-                    continue;
-                }
-                const PairMotion& m = motions[j];
+                    for (size_t j = 0; j < predictors.size(); ++j) {
+                        const Prediction pr = predict(point, id, predictors[j], options_);
+                        if (pr.status != PredictStatus::Accepted) {
+                            offscreen += pr.status == PredictStatus::Offscreen;
+                            idMismatch += pr.status == PredictStatus::IdMismatch;
+                            singular += pr.status == PredictStatus::Singular;
+                            continue;
+                        }
+                        const PairMotion& m = predictors[j].motion;
 
-                // rbm-predictability of each field between frames i and j (ALGORITHM.md §2).
-                // The lights that lit the point in either frame must move with it.
-                const uint32_t lights = f.lightMask[p] | pr.tapLights;
-                const bool lightsMove = m.lightsMoveWith(id, lights);
-                const bool eyeMoves = m.eyeMovesWith(id);
-                std::array<bool, kFieldCount> ok;
-                ok[int(Field::Albedo)] = true;  // reflectance is evaluated in object space
-                ok[int(Field::Emission)] = true;
-                ok[int(Field::Shadow)] = lightsMove && pr.occludersMove && m.setMovesWith(id, f.occluders[p]);
-                ok[int(Field::Spot)] = lightsMove && eyeMoves;
-                ok[int(Field::Reflection)] =
-                    eyeMoves && m.allLightsMoveWith(id) && pr.mirroredMove && m.setMovesWith(id, f.mirrored[p]);
-                for (int k = 0; k < kFieldCount; ++k) {
-                    const glm::vec3 v(pr.values[3 * k], pr.values[3 * k + 1], pr.values[3 * k + 2]);
-                    // A field absent here and in the prediction averages to zero either way.
-                    const bool absent = current[k] == glm::vec3(0.0f) && v == glm::vec3(0.0f);
-                    if (ok[k] || absent) {
-                        sum[k] += v;
-                        ++count[k];
-                    } else {
-                        ++unpredictable[k];
+                        // rbm-predictability of each field between frames i and j (ALGORITHM.md
+                        // §2). The lights that lit the point in either frame must move with it.
+                        const bool lightsMove =
+                            pr.lightsMove && m.lightsMoveWith(id, f.lightMask[p]);
+                        const bool eyeMoves = m.eyeMovesWith(id);
+                        std::array<bool, kFieldCount> ok;
+                        ok[int(Field::Albedo)] = true;  // reflectance is evaluated in object space
+                        ok[int(Field::Emission)] = true;
+                        ok[int(Field::Shadow)] =
+                            lightsMove && pr.occludersMove && m.setMovesWith(id, f.occluders[p]);
+                        ok[int(Field::Spot)] = lightsMove && eyeMoves;
+                        ok[int(Field::Reflection)] = eyeMoves && m.allLightsMoveWith(id) &&
+                                                     pr.mirroredMove &&
+                                                     m.setMovesWith(id, f.mirrored[p]);
+                        for (int k = 0; k < kFieldCount; ++k) {
+                            const glm::vec3 v(pr.values[3 * k], pr.values[3 * k + 1],
+                                              pr.values[3 * k + 2]);
+                            // A field absent here and in the prediction averages to zero either
+                            // way.
+                            const bool absent =
+                                current[k] == glm::vec3(0.0f) && v == glm::vec3(0.0f);
+                            if (ok[k] || absent) {
+                                sum[k] += v;
+                                ++count[k];
+                            } else {
+                                ++unpredictable[k];
+                            }
+                        }
                     }
-                }
-            }
 
-            std::array<glm::vec3, kFieldCount> result;
-            for (int k = 0; k < kFieldCount; ++k) result[k] = sum[k] / float(count[k]);
-            // The shadow field's spatial filter belongs to its filtering: where no other frame
-            // could be averaged the field passes through as rendered.
-            if (count[int(Field::Shadow)] == 1) result[int(Field::Shadow)] = current[int(Field::Shadow)];
-            for (int k = 0; k < kFieldCount; ++k) {
-                out.frame.fields[k][p] = result[k];
-                FieldAcceptance& acc = out.acceptance[size_t(k)];
-                acc.accepted[p] = uint8_t(count[k]);
-                acc.idMismatch[p] = uint8_t(idMismatch);
-                acc.offscreen[p] = uint8_t(offscreen);
-                acc.singular[p] = uint8_t(singular);
-                acc.unpredictable[p] = uint8_t(unpredictable[k]);
-            }
-            // Recompose: exact at one sample per pixel; with more it keeps the rendered
-            // beauty's correlation between albedo and shadow.
-            out.frame.beauty[p] = f.beauty[p] + compose(result, f.ambient) - compose(current, f.ambient);
-        }
-    });
+                    std::array<glm::vec3, kFieldCount> result;
+                    for (int k = 0; k < kFieldCount; ++k) result[k] = sum[k] / float(count[k]);
+                    // The shadow field's spatial filter belongs to its filtering: where no other
+                    // frame could be averaged the field passes through as rendered.
+                    if (count[int(Field::Shadow)] == 1)
+                        result[int(Field::Shadow)] = current[int(Field::Shadow)];
+                    for (int k = 0; k < kFieldCount; ++k) {
+                        out.frame.fields[k][p] = result[k];
+                        FieldAcceptance& acc = out.acceptance[size_t(k)];
+                        acc.accepted[p] = uint8_t(count[k]);
+                        acc.idMismatch[p] = uint8_t(idMismatch);
+                        acc.offscreen[p] = uint8_t(offscreen);
+                        acc.singular[p] = uint8_t(singular);
+                        acc.unpredictable[p] = uint8_t(unpredictable[k]);
+                    }
+                    // Recompose: exact at one sample per pixel; with more it keeps the rendered
+                    // beauty's correlation between albedo and shadow.
+                    out.frame.beauty[p] =
+                        f.beauty[p] + compose(result, f.ambient) - compose(current, f.ambient);
+                }
+        });
     return out;
 }
 

@@ -1,5 +1,7 @@
 #include "predict.h"
 
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 #include <cstring>
 
@@ -7,7 +9,9 @@
 
 namespace mcnr {
 namespace {
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 }  // namespace
 
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
@@ -21,11 +25,13 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
                                    (frame.mirrored[p].empty() ? 0 : kHasMirrored));
         bool usable = true;
         for (int k = 0; k < kFieldCount; ++k) {
-            const glm::vec3 v = k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
+            const glm::vec3 v =
+                k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
             usable &= finite(v);
             for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
         }
         held.packed[p].tapId = usable ? frame.id[p] : kUnusableId;
+        if (!usable) held.packed[p].v.fill(0.0f);  // a zero-weight tap may still multiply them
     }
     held.frame = std::move(frame);
     return held;
@@ -58,8 +64,33 @@ PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera
     return pt;
 }
 
-Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, const PreparedFrame& pred,
+PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& pred)
+    : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
+    const Frame& f = pred.frame;
+    const PairMotion& m = motion;
+    tapMoves.resize(f.pixelCount());
+    tbb::parallel_for(0, f.height, [&](int y) {
+        for (size_t q = size_t(y) * f.width, end = q + size_t(f.width); q < end; ++q) {
+            const uint32_t id = pred.packed[q].tapId;
+            if (!m.hasId(id)) {  // no point has this id: the tap never passes the id test
+                tapMoves[q] = 0;
+                continue;
+            }
+            uint8_t bits = m.lightsMoveWith(id, f.lightMask[q]) ? kTapLightsMove : 0;
+            const uint8_t flags = pred.setFlags[q];
+            if (!(flags & kHasOccluders) || m.setMovesWith(id, f.occluders[q]))
+                bits |= kTapOccludersMove;
+            if (!(flags & kHasMirrored) || m.setMovesWith(id, f.mirrored[q]))
+                bits |= kTapMirroredMove;
+            tapMoves[q] = bits;
+        }
+    });
+}
+
+Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pair,
                    const DenoiseOptions& options) {
+    const PairMotion& m = pair.motion;
+    const PreparedFrame& pred = *pair.predictor;
     Prediction r;
     if (!point.valid || !m.hasId(id)) return r;  // Offscreen: nothing to place
     const int w = pred.frame.width, h = pred.frame.height;
@@ -86,17 +117,8 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
     float acc12 = 0.0f, acc13 = 0.0f, acc14 = 0.0f;
     float weightSum = 0.0f;
     bool mismatch = false;
-    auto tap = [&](int cx, int cy, float weight) {
-        // A tap of (nearly) zero weight contributes nothing to eq. 5, so its id does not matter
-        // either: at a pixel centre only the centre tap of the 4x4 counts. 1e-4 allows for
-        // float rounding of the predicted position; such a tap would add at most 0.01%.
-        if (std::fabs(weight) < 1e-4f) return;
-        const size_t q = size_t(cy) * w + cx;
-        const PackedFields& v = pred.packed[q];
-        if (v.tapId != id) {  // the transformation-number test (delta of eq. 5)
-            mismatch = true;
-            return;
-        }
+    uint8_t moves = kTapLightsMove | kTapOccludersMove | kTapMirroredMove;
+    auto accumulate = [&](const PackedFields& v, float weight) {
         Float4 x0, x1, x2;
         std::memcpy(&x0, &v.v[0], sizeof x0);
         std::memcpy(&x1, &v.v[4], sizeof x1);
@@ -108,11 +130,20 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
         acc13 += weight * v.v[13];
         acc14 += weight * v.v[14];
         weightSum += weight;
-        r.tapLights |= pred.frame.lightMask[q];
-        if (const uint8_t flags = pred.setFlags[q]) {
-            if (flags & kHasOccluders) r.occludersMove = r.occludersMove && m.setMovesWith(id, pred.frame.occluders[q]);
-            if (flags & kHasMirrored) r.mirroredMove = r.mirroredMove && m.setMovesWith(id, pred.frame.mirrored[q]);
+    };
+    auto tap = [&](int cx, int cy, float weight) {
+        // A tap of (nearly) zero weight contributes nothing to eq. 5, so its id does not matter
+        // either: at a pixel centre only the centre tap of the 4x4 counts. 1e-4 allows for
+        // float rounding of the predicted position; such a tap would add at most 0.01%.
+        if (std::fabs(weight) < 1e-4f) return;
+        const size_t q = size_t(cy) * w + cx;
+        const PackedFields& v = pred.packed[q];
+        if (v.tapId != id) {  // the transformation-number test (delta of eq. 5)
+            mismatch = true;
+            return;
         }
+        accumulate(v, weight);
+        moves &= pair.tapMoves[q];
     };
 
     // The warped kernel is J with each axis clamped to at least one pixel (and at most
@@ -122,8 +153,10 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
     // eq. 5 is used, the common case between nearby frames, without the general loop.
     constexpr float kUnwarpedMagnification = 1.1f, kUnwarpedTurn = 0.05f;  // sin(3 degrees)
     const float a = options.kernelA;
-    const float trace = J[0][0] + J[1][1], skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
-    const bool rotates = !(trace > 0.0f) || std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew) ||
+    const float trace = J[0][0] + J[1][1],
+                skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
+    const bool rotates = !(trace > 0.0f) ||
+                         std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew) ||
                          glm::determinant(J) <= 0.0f;
     if (sigma.x <= kUnwarpedMagnification && !rotates) {
         const int bx = int(std::floor(pj.x - 0.5f)) - 1, by = int(std::floor(pj.y - 0.5f)) - 1;
@@ -132,32 +165,80 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
             wx[i] = keysCubic(pj.x - (float(bx + i) + 0.5f), a);
             wy[i] = keysCubic(pj.y - (float(by + i) + 0.5f), a);
         }
-        for (int j = 0; j < 4 && !mismatch; ++j) {
-            const int cy = by + j;
-            // At the image border the kernel is cut off and renormalised by its remaining weight.
-            if (cy < 0 || cy >= h) continue;
-            for (int i = 0; i < 4 && !mismatch; ++i) {
-                const int cx = bx + i;
-                if (cx >= 0 && cx < w) tap(cx, cy, wx[i] * wy[j]);
+        if (bx >= 0 && by >= 0 && bx + 3 < w && by + 3 < h) {
+            // Inside the image, without a branch per tap: a tap of (nearly) zero weight adds
+            // exactly zero (the sums never hold -0, and unusable pixels hold zeros) and takes
+            // no part in the id test, as in tap().
+            float weights[16];
+            for (int j = 0; j < 4; ++j)
+                for (int i = 0; i < 4; ++i) {
+                    const float weight = wx[i] * wy[j];
+                    weights[4 * j + i] = std::fabs(weight) < 1e-4f ? 0.0f : weight;
+                }
+            uint32_t bad = 0;
+            for (int j = 0; j < 4; ++j) {
+                const size_t row = size_t(by + j) * w + size_t(bx);
+                for (int i = 0; i < 4; ++i) {
+                    const float weight = weights[4 * j + i];
+                    const PackedFields& v = pred.packed[row + size_t(i)];
+                    const uint32_t used = weight != 0.0f;
+                    bad |= used & uint32_t(v.tapId != id);
+                    moves &= used ? pair.tapMoves[row + size_t(i)] : uint8_t(0xff);
+                    accumulate(v, weight);
+                }
+            }
+            mismatch = bad != 0;
+        } else {
+            for (int j = 0; j < 4 && !mismatch; ++j) {
+                const int cy = by + j;
+                // At the image border the kernel is cut off and renormalised by its remaining
+                // weight.
+                if (cy < 0 || cy >= h) continue;
+                for (int i = 0; i < 4 && !mismatch; ++i) {
+                    const int cx = bx + i;
+                    if (cx >= 0 && cx < w) tap(cx, cy, wx[i] * wy[j]);
+                }
             }
         }
     } else {
         const Svd2 dec = svd(J);
-        const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
+        const glm::vec2 sig =
+            glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
         const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
-        const glm::mat2 Kinv = dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
+        const glm::mat2 Kinv =
+            dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
         // Every predictor pixel centre inside the parallelogram pj + u k1 + v k2, |u|, |v| < 2,
         // mapped back and weighted by H(u) H(v).
         const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
         const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
-        const int x0 = std::max(0, int(std::ceil(pj.x - ex - 0.5f))), x1 = std::min(w - 1, int(std::floor(pj.x + ex - 0.5f)));
-        const int y0 = std::max(0, int(std::ceil(pj.y - ey - 0.5f))), y1 = std::min(h - 1, int(std::floor(pj.y + ey - 0.5f)));
-        for (int cy = y0; cy <= y1 && !mismatch; ++cy)
-            for (int cx = x0; cx <= x1 && !mismatch; ++cx) {
+        const int x0 = std::max(0, int(std::ceil(pj.x - ex - 0.5f))),
+                  x1 = std::min(w - 1, int(std::floor(pj.x + ex - 0.5f)));
+        const int y0 = std::max(0, int(std::ceil(pj.y - ey - 0.5f))),
+                  y1 = std::min(h - 1, int(std::floor(pj.y + ey - 0.5f)));
+        for (int cy = y0; cy <= y1 && !mismatch; ++cy) {
+            // The columns of this row that can lie inside, |u|, |v| < 2, found with a margin
+            // well above float rounding: the exact test below decides each of them.
+            const double dy = double(float(cy) + 0.5f - pj.y);
+            double lo = double(x0), hi = double(x1);
+            for (int axis = 0; axis < 2; ++axis) {
+                constexpr double kBound = 2.0 + 1e-3;
+                const double du = Kinv[0][axis], base = double(Kinv[1][axis]) * dy;
+                if (std::fabs(du) > 1e-9) {
+                    const double t1 = (-kBound - base) / du, t2 = (kBound - base) / du;
+                    lo = std::max(lo, std::min(t1, t2) + double(pj.x) - 0.5 - 1e-3);
+                    hi = std::min(hi, std::max(t1, t2) + double(pj.x) - 0.5 + 1e-3);
+                } else if (std::fabs(base) >= kBound) {
+                    hi = lo - 1.0;  // no column of this row
+                }
+            }
+            if (!(lo <= hi)) continue;
+            const int cx0 = int(std::ceil(lo)), cx1 = int(std::floor(hi));
+            for (int cx = cx0; cx <= cx1 && !mismatch; ++cx) {
                 const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
                 if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
                 tap(cx, cy, keysCubic(uv.x, a) * keysCubic(uv.y, a));
             }
+        }
     }
     if (mismatch) {
         r.status = PredictStatus::IdMismatch;
@@ -176,13 +257,17 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& m, co
     r.values[12] = acc12 * inv;
     r.values[13] = acc13 * inv;
     r.values[14] = acc14 * inv;
+    r.lightsMove = moves & kTapLightsMove;
+    r.occludersMove = moves & kTapOccludersMove;
+    r.mirroredMove = moves & kTapMirroredMove;
     r.status = PredictStatus::Accepted;
     return r;
 }
 
-PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor, const DenoiseOptions& options) {
+PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor,
+                            const DenoiseOptions& options) {
     const Frame& f = current.frame;
-    const PairMotion motion(f.transforms, predictor.frame.transforms);
+    const PairPredictor pair(current, predictor);
     const CameraUnprojection camera(f.transforms);
     PredictedFrame out;
     out.status.resize(f.pixelCount());
@@ -190,10 +275,12 @@ PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& p
     for (int y = 0; y < f.height; ++y)
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * f.width + x;
-            const Prediction pr = predict(pixelPoint(current, camera, x, y), f.id[p], motion, predictor, options);
+            const Prediction pr =
+                predict(pixelPoint(current, camera, x, y), f.id[p], pair, options);
             out.status[p] = pr.status;
             for (int k = 0; k < kFieldCount; ++k)
-                out.fields[k][p] = glm::vec3(pr.values[3 * k], pr.values[3 * k + 1], pr.values[3 * k + 2]);
+                out.fields[k][p] =
+                    glm::vec3(pr.values[3 * k], pr.values[3 * k + 1], pr.values[3 * k + 2]);
         }
     return out;
 }

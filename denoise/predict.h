@@ -50,15 +50,32 @@ PixelPoint pixelPoint(const PreparedFrame& current, const CameraUnprojection& ca
 
 enum class PredictStatus : uint8_t { Accepted, Offscreen, Singular, IdMismatch };
 
+// Per-tap bits of a predictor pixel q for one pair of frames, for a tap whose id test passed
+// (the point's id is then q's id): the lights that lit q, its shadow occluders and the objects
+// in its mirror all move with q's object between the two frames.
+inline constexpr uint8_t kTapLightsMove = 1, kTapOccludersMove = 2, kTapMirroredMove = 4;
+
+// Predicting the current frame from one other frame of the window: the pair's motion and the
+// per-pixel bits above, worked out once for the pair rather than per kernel tap.
+struct PairPredictor {
+    const PreparedFrame* predictor = nullptr;
+    PairMotion motion;
+    std::vector<uint8_t>
+        tapMoves;  // by predictor pixel: kTapLightsMove | kTapOccludersMove | kTapMirroredMove
+
+    PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor);
+};
+
 struct Prediction {
     PredictStatus status = PredictStatus::Offscreen;
     PackedFields values{};
-    uint32_t tapLights = 0;     // the light masks of the taps, OR-ed: lights that lit the point in frame j
+    bool lightsMove =
+        true;  // every tap's lights (those that lit the point in frame j) move with the object
     bool occludersMove = true;  // every tap's shadow occluders move with the object
     bool mirroredMove = true;   // every tap's mirrored objects move with the object
 };
 
-Prediction predict(const PixelPoint& point, uint32_t id, const PairMotion& motion, const PreparedFrame& predictor,
+Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pair,
                    const DenoiseOptions& options);
 
 // Every pixel of `current` predicted from `predictor` (for tests and inspection).
@@ -66,6 +83,7 @@ struct PredictedFrame {
     std::vector<PredictStatus> status;
     std::array<Image3, kFieldCount> fields;
 };
-PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor, const DenoiseOptions& options);
+PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor,
+                            const DenoiseOptions& options);
 
 }  // namespace mcnr
