@@ -9,6 +9,35 @@
 
 namespace mcnr {
 namespace {
+// floor and ceil to int for values well inside int's range: std::floor is a library call on
+// x86-64 without SSE4.1.
+template <typename T>
+int floorInt(T x) {
+    const int i = int(x);
+    return i - int(T(i) > x);
+}
+template <typename T>
+int ceilInt(T x) {
+    const int i = int(x);
+    return i + int(T(i) < x);
+}
+// Eight floats (GCC vector extensions): AVX where predict() runs its AVX clone, else pairs of
+// SSE operations.
+using Float8 = float __attribute__((vector_size(32)));
+using Int8 = int32_t __attribute__((vector_size(32)));
+// Out-parameters rather than vector arguments and results, whose ABI differs with AVX.
+inline void abs8(const Float8& x, Float8& out) {
+    out = Float8(Int8(x) & 0x7fffffff);
+}
+// keysCubic() on eight lanes, the same operations per lane.
+inline void keysCubic8(const Float8& in, float a, Float8& out) {
+    Float8 x;
+    abs8(in, x);
+    const Float8 inner = ((a + 2.0f) * x - (a + 3.0f)) * x * x + 1.0f;
+    const Float8 outer = ((a * x - 5.0f * a) * x + 8.0f * a) * x - 4.0f * a;
+    const Float8 v = x < 1.0f ? inner : outer;
+    out = x < 2.0f ? v : Float8{};
+}
 bool finite(const glm::vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
@@ -87,8 +116,12 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     });
 }
 
-Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pair,
-                   const DenoiseOptions& options) {
+// With AVX where the processor has it: the same operations on 8 lanes at once, so the same
+// result (no FMA: multiply and add stay separately rounded).
+__attribute__((target_clones("avx", "default"))) Prediction predict(const PixelPoint& point,
+                                                                    uint32_t id,
+                                                                    const PairPredictor& pair,
+                                                                    const DenoiseOptions& options) {
     const PairMotion& m = pair.motion;
     const PreparedFrame& pred = *pair.predictor;
     Prediction r;
@@ -110,28 +143,25 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pa
         return r;
     }
 
-    // The weighted sum of the taps' 15 floats: three 4-wide vectors and three scalars (GCC
-    // vector extensions; the auto-vectoriser does not see through the tap loop).
-    using Float4 = float __attribute__((vector_size(16)));
-    Float4 acc0{}, acc1{}, acc2{};
-    float acc12 = 0.0f, acc13 = 0.0f, acc14 = 0.0f;
+    // The weighted sum of the taps' 15 floats as two 8-wide vectors, the id's lane masked off
+    // (GCC vector extensions; the auto-vectoriser does not see through the tap loop). Each
+    // float is summed on its own lane in tap order, whichever instructions carry the lanes.
+    constexpr Int8 kValueLanes = {-1, -1, -1, -1, -1, -1, -1, 0};
+    static_assert(sizeof(PackedFields) == 2 * sizeof(Float8));
+    Float8 acc0{}, acc1{};
     float weightSum = 0.0f;
     bool mismatch = false;
     uint8_t moves = kTapLightsMove | kTapOccludersMove | kTapMirroredMove;
-    auto accumulate = [&](const PackedFields& v, float weight) {
-        Float4 x0, x1, x2;
-        std::memcpy(&x0, &v.v[0], sizeof x0);
-        std::memcpy(&x1, &v.v[4], sizeof x1);
-        std::memcpy(&x2, &v.v[8], sizeof x2);
+    auto accumulate = [&](const PackedFields& v, float weight) __attribute__((always_inline)) {
+        Float8 x0, x1;
+        std::memcpy(&x0, &v, sizeof x0);
+        std::memcpy(&x1, reinterpret_cast<const char*>(&v) + sizeof x0, sizeof x1);
+        x1 = Float8(Int8(x1) & kValueLanes);  // the id's bits would be a denormal float
         acc0 += weight * x0;
         acc1 += weight * x1;
-        acc2 += weight * x2;
-        acc12 += weight * v.v[12];
-        acc13 += weight * v.v[13];
-        acc14 += weight * v.v[14];
         weightSum += weight;
     };
-    auto tap = [&](int cx, int cy, float weight) {
+    auto tap = [&](int cx, int cy, float weight) __attribute__((always_inline)) {
         // A tap of (nearly) zero weight contributes nothing to eq. 5, so its id does not matter
         // either: at a pixel centre only the centre tap of the 4x4 counts. 1e-4 allows for
         // float rounding of the predicted position; such a tap would add at most 0.01%.
@@ -159,7 +189,7 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pa
                          std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew) ||
                          glm::determinant(J) <= 0.0f;
     if (sigma.x <= kUnwarpedMagnification && !rotates) {
-        const int bx = int(std::floor(pj.x - 0.5f)) - 1, by = int(std::floor(pj.y - 0.5f)) - 1;
+        const int bx = floorInt(pj.x - 0.5f) - 1, by = floorInt(pj.y - 0.5f) - 1;
         float wx[4], wy[4];
         for (int i = 0; i < 4; ++i) {
             wx[i] = keysCubic(pj.x - (float(bx + i) + 0.5f), a);
@@ -211,32 +241,50 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pa
         // mapped back and weighted by H(u) H(v).
         const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
         const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
-        const int x0 = std::max(0, int(std::ceil(pj.x - ex - 0.5f))),
-                  x1 = std::min(w - 1, int(std::floor(pj.x + ex - 0.5f)));
-        const int y0 = std::max(0, int(std::ceil(pj.y - ey - 0.5f))),
-                  y1 = std::min(h - 1, int(std::floor(pj.y + ey - 0.5f)));
+        const int x0 = std::max(0, ceilInt(pj.x - ex - 0.5f)),
+                  x1 = std::min(w - 1, floorInt(pj.x + ex - 0.5f));
+        const int y0 = std::max(0, ceilInt(pj.y - ey - 0.5f)),
+                  y1 = std::min(h - 1, floorInt(pj.y + ey - 0.5f));
+        // The columns of a row that can lie inside: |u| < 2 where u = c dx + b dy is
+        // dx = (-b dy +- 2) / c, found with 0.5% to spare, far above float rounding (an axis
+        // with c near 0 does not narrow the row). The exact test below decides each column.
+        float bySlope[2], centreScale[2], halfWidth[2];
+        bool narrows[2];
+        for (int axis = 0; axis < 2; ++axis) {
+            const float c = Kinv[0][axis];
+            narrows[axis] = std::fabs(c) > 1e-3f;
+            const float inv = narrows[axis] ? 1.0f / c : 0.0f;
+            bySlope[axis] = Kinv[1][axis];
+            centreScale[axis] = -inv;
+            halfWidth[axis] = 2.01f * std::fabs(inv) + 0.01f;
+        }
         for (int cy = y0; cy <= y1 && !mismatch; ++cy) {
-            // The columns of this row that can lie inside, |u|, |v| < 2, found with a margin
-            // well above float rounding: the exact test below decides each of them.
-            const double dy = double(float(cy) + 0.5f - pj.y);
-            double lo = double(x0), hi = double(x1);
+            const float dy = float(cy) + 0.5f - pj.y;
+            float lo = float(x0), hi = float(x1);
             for (int axis = 0; axis < 2; ++axis) {
-                constexpr double kBound = 2.0 + 1e-3;
-                const double du = Kinv[0][axis], base = double(Kinv[1][axis]) * dy;
-                if (std::fabs(du) > 1e-9) {
-                    const double t1 = (-kBound - base) / du, t2 = (kBound - base) / du;
-                    lo = std::max(lo, std::min(t1, t2) + double(pj.x) - 0.5 - 1e-3);
-                    hi = std::min(hi, std::max(t1, t2) + double(pj.x) - 0.5 + 1e-3);
-                } else if (std::fabs(base) >= kBound) {
-                    hi = lo - 1.0;  // no column of this row
-                }
+                if (!narrows[axis]) continue;
+                const float centre = bySlope[axis] * dy * centreScale[axis] + pj.x - 0.5f;
+                lo = std::max(lo, centre - halfWidth[axis]);
+                hi = std::min(hi, centre + halfWidth[axis]);
             }
             if (!(lo <= hi)) continue;
-            const int cx0 = int(std::ceil(lo)), cx1 = int(std::floor(hi));
-            for (int cx = cx0; cx <= cx1 && !mismatch; ++cx) {
-                const glm::vec2 uv = Kinv * (glm::vec2(cx + 0.5f, cy + 0.5f) - pj);
-                if (std::fabs(uv.x) >= 2.0f || std::fabs(uv.y) >= 2.0f) continue;
-                tap(cx, cy, keysCubic(uv.x, a) * keysCubic(uv.y, a));
+            const int cx0 = ceilInt(lo), cx1 = floorInt(hi);
+            // Eight columns at a time: uv = Kinv (centre - pj) and H(u) H(v), each lane with the
+            // scalar code's operations in its order, so the same floats.
+            const float rowU = Kinv[1][0] * dy, rowV = Kinv[1][1] * dy;
+            for (int c0 = cx0; c0 <= cx1 && !mismatch; c0 += 8) {
+                const Float8 dx = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(c0)) + 0.5f - pj.x;
+                const Float8 u = Kinv[0][0] * dx + rowU, v = Kinv[0][1] * dx + rowV;
+                Float8 hu, hv, au, av;
+                keysCubic8(u, a, hu);
+                keysCubic8(v, a, hv);
+                abs8(u, au);
+                abs8(v, av);
+                const Float8 weights = hu * hv;
+                const Int8 inside =
+                    (au < 2.0f) & (av < 2.0f) & (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
+                for (int i = 0; i < 8 && !mismatch; ++i)
+                    if (inside[i]) tap(c0 + i, cy, weights[i]);
             }
         }
     }
@@ -249,14 +297,8 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pa
         return r;
     }
     const float inv = 1.0f / weightSum;
-    for (int c = 0; c < 4; ++c) {
-        r.values[c] = acc0[c] * inv;
-        r.values[4 + c] = acc1[c] * inv;
-        r.values[8 + c] = acc2[c] * inv;
-    }
-    r.values[12] = acc12 * inv;
-    r.values[13] = acc13 * inv;
-    r.values[14] = acc14 * inv;
+    for (int c = 0; c < 8; ++c) r.values[c] = acc0[c] * inv;
+    for (int c = 0; c < kPackedFloats - 8; ++c) r.values[8 + c] = acc1[c] * inv;
     r.lightsMove = moves & kTapLightsMove;
     r.occludersMove = moves & kTapOccludersMove;
     r.mirroredMove = moves & kTapMirroredMove;
