@@ -1,5 +1,6 @@
 #include "predict.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -49,19 +50,23 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
     const size_t n = frame.pixelCount();
     held.packed.resize(n);
     held.setFlags.resize(n);
-    for (size_t p = 0; p < n; ++p) {
-        held.setFlags[p] = uint8_t((frame.occluders[p].empty() ? 0 : kHasOccluders) |
-                                   (frame.mirrored[p].empty() ? 0 : kHasMirrored));
-        bool usable = true;
-        for (int k = 0; k < kFieldCount; ++k) {
-            const glm::vec3 v =
-                k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
-            usable &= finite(v);
-            for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
-        }
-        held.packed[p].tapId = usable ? frame.id[p] : kUnusableId;
-        if (!usable) held.packed[p].v.fill(0.0f);  // a zero-weight tap may still multiply them
-    }
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
+            for (size_t p = range.begin(); p != range.end(); ++p) {
+                held.setFlags[p] = uint8_t((frame.occluders[p].empty() ? 0 : kHasOccluders) |
+                                           (frame.mirrored[p].empty() ? 0 : kHasMirrored));
+                bool usable = true;
+                for (int k = 0; k < kFieldCount; ++k) {
+                    const glm::vec3 v =
+                        k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
+                    usable &= finite(v);
+                    for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
+                }
+                held.packed[p].tapId = usable ? frame.id[p] : kUnusableId;
+                if (!usable)
+                    held.packed[p].v.fill(0.0f);  // a zero-weight tap may still multiply them
+            }
+        });
     held.frame = std::move(frame);
     return held;
 }
@@ -185,9 +190,17 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
     const float a = options.kernelA;
     const float trace = J[0][0] + J[1][1],
                 skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
-    const bool rotates = !(trace > 0.0f) ||
-                         std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew) ||
-                         glm::determinant(J) <= 0.0f;
+    // |skew| > kUnwarpedTurn hypot(trace, skew), decided in double unless it is too close to
+    // call, then as written (hypotf is a library call).
+    const auto turnsTooMuch = [&] {
+        const double bound =
+            double(kUnwarpedTurn) * std::sqrt(double(trace) * trace + double(skew) * skew);
+        const double sk = std::fabs(double(skew));
+        if (sk > bound * (1.0 + 1e-5)) return true;
+        if (sk < bound * (1.0 - 1e-5)) return false;
+        return std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew);
+    };
+    const bool rotates = !(trace > 0.0f) || turnsTooMuch() || glm::determinant(J) <= 0.0f;
     if (sigma.x <= kUnwarpedMagnification && !rotates) {
         const int bx = floorInt(pj.x - 0.5f) - 1, by = floorInt(pj.y - 0.5f) - 1;
         float wx[4], wy[4];
