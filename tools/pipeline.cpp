@@ -27,11 +27,13 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
             FrameStats stats;
             const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
             const Frame final = mergeSupersampled(d, samples, options.window, spp);
-            s.supersampleSeconds += secondsSince(t);
+            const double seconds = secondsSince(t);
+            s.supersampleSeconds += seconds;
             s.extraRays += stats.rays();
             for (uint32_t e : extra) s.supersampledPixels += e > 0;
             s.pixels += extra.size();
-            if (hooks.finished) hooks.finished(PipelineFrame{d, final, extra, stats.rays()});
+            if (hooks.finished)
+                hooks.finished(PipelineFrame{d, final, extra, stats.rays(), seconds});
         }
     };
     for (int f = range.first; f <= range.last; ++f) {

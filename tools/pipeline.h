@@ -21,6 +21,7 @@ struct PipelineFrame {
     const Frame& final;                         // denoised + supersampled
     const std::vector<uint32_t>& extraSamples;  // camera samples added per pixel
     uint64_t extraRays = 0;
+    double supersampleSeconds = 0;  // choosing, taking and merging the extra samples
 };
 
 struct PipelineHooks {

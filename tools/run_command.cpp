@@ -103,6 +103,7 @@ int run(const RunCommand& cmd) {
             r.final = p.final;
             r.predictable = predictableMask(p.denoised);
             r.extraRays = p.extraRays;
+            r.seconds += p.supersampleSeconds;
             r.extraSamples = p.extraSamples;
         }
     };
