@@ -33,7 +33,7 @@ struct DenoisedFrame {
 };
 
 class Denoiser {
-public:
+  public:
     explicit Denoiser(const DenoiseOptions& options);
 
     // Frames must come in order, each index one more than the last. Returns the frames that
@@ -48,7 +48,7 @@ public:
     const DenoiseOptions& options() const { return options_; }
     size_t framesHeld() const { return window_.size(); }
 
-private:
+  private:
     DenoisedFrame denoise(size_t current) const;
     void emitReady(std::vector<DenoisedFrame>& out, bool ending);
 

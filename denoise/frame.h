@@ -4,10 +4,9 @@
 
 #include <array>
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 namespace mcnr {
 
@@ -60,7 +59,9 @@ struct FrameTransforms {
     // NDC -> pixel coordinates.
     glm::mat4 viewport() const;
     // Model space of object `id` -> (x_pixel, y_pixel, z_ndc, w) before the perspective divide.
-    glm::mat4 objectToScreen(uint32_t id) const { return viewport() * projection * view * model[id]; }
+    glm::mat4 objectToScreen(uint32_t id) const {
+        return viewport() * projection * view * model[id];
+    }
 };
 
 using Image3 = std::vector<glm::vec3>;
@@ -74,8 +75,8 @@ struct Frame {
     std::vector<uint32_t> id;  // object seen through the pixel centre
     std::vector<float> z;      // camera-space depth at the pixel centre; +inf for the background
     Image3 normal;             // world-space shading normal at the pixel centre
-    std::vector<IdSet> occluders;  // objects that blocked any of the pixel's shadow rays
-    std::vector<IdSet> mirrored;   // objects seen along the pixel's mirror reflection path
+    std::vector<IdSet> occluders;     // objects that blocked any of the pixel's shadow rays
+    std::vector<IdSet> mirrored;      // objects seen along the pixel's mirror reflection path
     std::vector<uint32_t> lightMask;  // bit k: light k lit the surface (lights >= 32 share bit 31)
     std::vector<uint32_t> sampleCount;  // camera samples taken per pixel; empty unless adaptive
 

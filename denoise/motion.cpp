@@ -52,7 +52,8 @@ PairMotion::PairMotion(const FrameTransforms& i, const FrameTransforms& j) {
     }
     eyeClass = classify(classes, glm::inverse(j.view) * i.view);
     const size_t lights = std::min(i.light.size(), j.light.size());
-    for (size_t k = 0; k < lights; ++k) lightClass.push_back(classify(classes, j.light[k] * glm::inverse(i.light[k])));
+    for (size_t k = 0; k < lights; ++k)
+        lightClass.push_back(classify(classes, j.light[k] * glm::inverse(i.light[k])));
 
     // Light bits: bit k for light k < 31; bit 31 stands for every light from 31 on, so it is
     // in a class only when all of those are.

@@ -3,9 +3,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "denoise/frame.h"
 
@@ -29,7 +28,8 @@ struct CameraUnprojection {
 // pixel: per object id the map from frame i's world to frame j's screen, and which objects,
 // lights and the eye move together between the two frames.
 struct PairMotion {
-    // world (frame i) -> homogeneous screen (frame j): viewport * P_j * V_j * model_o^j * (model_o^i)^-1
+    // world (frame i) -> homogeneous screen (frame j): viewport * P_j * V_j * model_o^j *
+    // (model_o^i)^-1
     std::vector<glm::mat4> worldToScreen;  // by object id; id 0 (background) has no motion
     // Entities with the same world motion from i to j share a class number.
     std::vector<int> objectClass;  // by object id
@@ -44,7 +44,9 @@ struct PairMotion {
     bool lightsMoveWith(uint32_t id, uint32_t lightMask) const {
         return (lightMask & ~lightBitsInClass[size_t(objectClass[id])]) == 0;
     }
-    bool allLightsMoveWith(uint32_t id) const { return lightClass.empty() || lightsMoveWith(id, allLightBits); }
+    bool allLightsMoveWith(uint32_t id) const {
+        return lightClass.empty() || lightsMoveWith(id, allLightBits);
+    }
     bool eyeMovesWith(uint32_t id) const { return objectClass[id] == eyeClass; }
     // Every id of the set moves with object `id` (an overflowed set never does).
     bool setMovesWith(uint32_t id, const IdSet& set) const {

@@ -6,11 +6,12 @@
 namespace mcnr {
 
 struct DenoiseOptions {
-    int window = 9;             // n, odd: the current frame and n/2 on either side
-    float kernelA = -0.75f;     // a of the Keys cubic (eq. 4)
-    float svThreshold = 1.3f;   // drop a predictor whose M = J^-1 has a singular value above this
+    int window = 9;              // n, odd: the current frame and n/2 on either side
+    float kernelA = -0.75f;      // a of the Keys cubic (eq. 4)
+    float svThreshold = 1.3f;    // drop a predictor whose M = J^-1 has a singular value above this
     ShadowFilterOptions shadow;  // ratio 2.0, 3x3
-    float maxFootprint = 4.0f;  // the warped kernel spans at most this many predictor pixels per current pixel
+    float maxFootprint =
+        4.0f;  // the warped kernel spans at most this many predictor pixels per current pixel
 
     void validate() const;  // throws std::invalid_argument naming the option
 };

@@ -1,8 +1,8 @@
 #include "shadow_filter.h"
 
-#include <cmath>
-
 #include <tbb/parallel_for.h>
+
+#include <cmath>
 
 namespace mcnr {
 
@@ -33,8 +33,9 @@ void filterShadow(const Frame& frame, const ShadowFilterOptions& o, Image3& out)
                     const glm::vec3 n = shadow[q];
                     const float b = n.x + n.y + n.z;
                     // max(a/b, b/a) < ratio, written without dividing by zero.
-                    const bool similar = (a == 0.0f && b == 0.0f) ||
-                                         (a > 0.0f && b > 0.0f && a < o.ratio * b && b < o.ratio * a);
+                    const bool similar =
+                        (a == 0.0f && b == 0.0f) ||
+                        (a > 0.0f && b > 0.0f && a < o.ratio * b && b < o.ratio * a);
                     if (!similar) continue;
                     sum += n;
                     ++count;

@@ -1,7 +1,6 @@
 #include "animation.h"
 
 #include <algorithm>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace mcnr {
@@ -29,8 +28,8 @@ RigidTransform Animation::at(float time) const {
     RigidTransform r;
     r.translation = glm::mix(a.transform.translation, b.transform.translation, u);
     // glm::slerp takes the short way round.
-    r.rotation = glm::normalize(glm::slerp(glm::normalize(a.transform.rotation),
-                                           glm::normalize(b.transform.rotation), u));
+    r.rotation = glm::normalize(
+        glm::slerp(glm::normalize(a.transform.rotation), glm::normalize(b.transform.rotation), u));
     r.scale = a.transform.scale + (b.transform.scale - a.transform.scale) * u;
     return r;
 }

@@ -2,10 +2,9 @@
 // (slerp for rotation). The first key holds before it starts and the last after it ends.
 #pragma once
 
-#include <vector>
-
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <vector>
 
 namespace mcnr {
 
@@ -23,7 +22,7 @@ struct AnimationKey {
 };
 
 class Animation {
-public:
+  public:
     Animation() = default;
     explicit Animation(std::vector<AnimationKey> keys);  // keys sorted by time on construction
 
@@ -32,7 +31,7 @@ public:
     bool isStatic() const { return keys_.size() <= 1; }
     const std::vector<AnimationKey>& keys() const { return keys_; }
 
-private:
+  private:
     std::vector<AnimationKey> keys_;
 };
 

@@ -1,7 +1,6 @@
 #include "camera.h"
 
 #include <cmath>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace mcnr {

@@ -25,15 +25,16 @@ void recordOccluder(const RTCFilterFunctionNArguments* args) {
     auto* ctx = reinterpret_cast<OcclusionContext*>(args->context);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        ctx->blockers[RTCRayN_id(args->ray, args->N, i)] = RTCHitN_instID(args->hit, args->N, i, 0) + 1;
+        ctx->blockers[RTCRayN_id(args->ray, args->N, i)] =
+            RTCHitN_instID(args->hit, args->N, i, 0) + 1;
     }
 }
 
 RTCGeometry makeGeometry(RTCDevice device, const Shape& shape) {
     if (const auto* s = std::get_if<SphereShape>(&shape)) {
         RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-        auto* v = static_cast<float*>(
-            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
         v[0] = v[1] = v[2] = 0.0f;
         v[3] = s->radius;
         return g;
@@ -65,15 +66,15 @@ RTCGeometry makeGeometry(RTCDevice device, const Shape& shape) {
         tri = m.triangles;
     }
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), p.size()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), p.size()));
     for (size_t i = 0; i < p.size(); ++i) {
         v[3 * i] = p[i].x;
         v[3 * i + 1] = p[i].y;
         v[3 * i + 2] = p[i].z;
     }
-    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(uint32_t), tri.size()));
+    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), tri.size()));
     for (size_t i = 0; i < tri.size(); ++i) {
         idx[3 * i] = tri[i].x;
         idx[3 * i + 1] = tri[i].y;
@@ -89,7 +90,9 @@ EmbreeDevice::EmbreeDevice() : device_(rtcNewDevice(nullptr)) {
     rtcSetDeviceErrorFunction(device_, errorCallback, nullptr);
 }
 
-EmbreeDevice::~EmbreeDevice() { rtcReleaseDevice(device_); }
+EmbreeDevice::~EmbreeDevice() {
+    rtcReleaseDevice(device_);
+}
 
 EmbreeScene::EmbreeScene(const EmbreeDevice& device, const Scene& scene)
     : scene_(scene), top_(device.get()) {
@@ -160,7 +163,8 @@ Hit EmbreeScene::intersect(const Ray& ray, RayStats& stats) const {
     return hit;
 }
 
-void EmbreeScene::occluders(std::span<const Ray> rays, std::span<uint32_t> blockers, RayStats& stats) const {
+void EmbreeScene::occluders(std::span<const Ray> rays, std::span<uint32_t> blockers,
+                            RayStats& stats) const {
     const size_t n = rays.size();
     stats.occlusionRays += n;
     if (stats.log) {

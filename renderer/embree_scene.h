@@ -2,31 +2,31 @@
 // space), instanced into a top-level scene whose instance transforms are set per frame.
 #pragma once
 
+#include <embree3/rtcore.h>
+
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <span>
 #include <vector>
-
-#include <embree3/rtcore.h>
-#include <glm/glm.hpp>
 
 #include "renderer/scene.h"
 
 namespace mcnr {
 
 class EmbreeDevice {
-public:
+  public:
     EmbreeDevice();
     ~EmbreeDevice();
     EmbreeDevice(const EmbreeDevice&) = delete;
     EmbreeDevice& operator=(const EmbreeDevice&) = delete;
     RTCDevice get() const { return device_; }
 
-private:
+  private:
     RTCDevice device_;
 };
 
 class EmbreeSceneHandle {
-public:
+  public:
     explicit EmbreeSceneHandle(RTCDevice device) : scene_(rtcNewScene(device)) {}
     ~EmbreeSceneHandle() {
         if (scene_) rtcReleaseScene(scene_);
@@ -36,7 +36,7 @@ public:
     EmbreeSceneHandle& operator=(const EmbreeSceneHandle&) = delete;
     RTCScene get() const { return scene_; }
 
-private:
+  private:
     RTCScene scene_;
 };
 
@@ -72,7 +72,7 @@ struct RayStats {
 inline constexpr int kMaxOcclusionBatch = 64;
 
 class EmbreeScene {
-public:
+  public:
     EmbreeScene(const EmbreeDevice& device, const Scene& scene);
 
     // Sets every instance transform for `time` and commits the top-level scene.
@@ -89,11 +89,11 @@ public:
 
     RTCScene topLevel() const { return top_.get(); }
 
-private:
+  private:
     const Scene& scene_;
     std::vector<EmbreeSceneHandle> objectScenes_;
     EmbreeSceneHandle top_;
-    std::vector<RTCGeometry> instances_;  // owned by top_
+    std::vector<RTCGeometry> instances_;            // owned by top_
     std::vector<glm::mat4> model_, worldToObject_;  // indexed by object id
 };
 

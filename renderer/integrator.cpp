@@ -1,12 +1,12 @@
 #include "integrator.h"
 
+#include <tbb/parallel_for.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-
-#include <tbb/parallel_for.h>
 
 #include "renderer/lights.h"
 #include "renderer/microfacet.h"
@@ -68,14 +68,15 @@ FrameTransforms Renderer::transforms(int frame) const {
 namespace {
 // Offsets secondary rays off the surface they leave, scaled to the magnitude of the point.
 glm::vec3 offsetOrigin(const glm::vec3& p, const glm::vec3& n) {
-    const float scale = 1e-4f * std::max(1.0f, std::max(std::fabs(p.x), std::max(std::fabs(p.y), std::fabs(p.z))));
+    const float scale =
+        1e-4f * std::max(1.0f, std::max(std::fabs(p.x), std::max(std::fabs(p.y), std::fabs(p.z))));
     return p + n * scale;
 }
 }  // namespace
 
-Renderer::FieldSample Renderer::trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth,
-                                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
-                                      RayStats& stats) const {
+Renderer::FieldSample Renderer::trace(const Context& ctx, const Ray& ray, Sampler& sampler,
+                                      int depth, IdSet* occluders, IdSet& mirrored,
+                                      uint32_t* lightMask, RayStats& stats) const {
     const Hit hit = embree_->intersect(ray, stats);
     if (hit.objectId == kBackgroundId) {
         FieldSample f;
@@ -85,9 +86,9 @@ Renderer::FieldSample Renderer::trace(const Context& ctx, const Ray& ray, Sample
     return shade(ctx, ray, hit, sampler, depth, occluders, mirrored, lightMask, stats);
 }
 
-Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler,
-                                      int depth, IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
-                                      RayStats& stats) const {
+Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const Hit& hit,
+                                      Sampler& sampler, int depth, IdSet* occluders,
+                                      IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const {
     const Object& object = scene_.objects[hit.objectId - 1];
     const Material& m = object.material;
     const glm::vec3 p = ray.origin + hit.t * ray.direction;
@@ -111,16 +112,21 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     const bool hasSpot = m.specularColor != glm::vec3(0.0f);
     const CookTorrance brdf(n, v, m.roughness, m.ior);
     auto flush = [&] {
-        embree_->occluders(std::span(rays, size_t(queued)), std::span(blockers, size_t(queued)), stats);
+        embree_->occluders(std::span(rays, size_t(queued)), std::span(blockers, size_t(queued)),
+                           stats);
         for (int i = 0; i < queued; ++i) {
             if (blockers[i] != kBackgroundId) {
-                if (occluders) occluders->insert(blockers[i]);
-                else mirrored.insert(blockers[i]);
+                if (occluders)
+                    occluders->insert(blockers[i]);
+                else
+                    mirrored.insert(blockers[i]);
                 continue;
             }
             // E / pi: albedo * shadow is then the Lambertian radiance.
             f.shadow += queries[i].weight * (queries[i].cosine * float(1.0 / M_PI));
-            if (hasSpot) f.spot += queries[i].weight * m.specularColor * (brdf(rays[i].direction) * queries[i].cosine);
+            if (hasSpot)
+                f.spot += queries[i].weight * m.specularColor *
+                          (brdf(rays[i].direction) * queries[i].cosine);
         }
         queued = 0;
     };
@@ -175,14 +181,15 @@ void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
     out.field(Field::Spot)[pixel] = sum.spot * inv;
 }
 
-void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamples& acc, RayStats& stats,
-                         NanReport& nans) const {
+void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamples& acc,
+                         RayStats& stats, NanReport& nans) const {
     const RenderSettings& rs = scene_.settings;
     const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
     Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, s);
     const glm::vec2 jitter = sampler.get2D();
     const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
-    const FieldSample f = trace(ctx, ray, sampler, 0, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
+    const FieldSample f =
+        trace(ctx, ray, sampler, 0, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
     const glm::vec3 b = f.beauty(rs.ambient);
     if (!(std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z))) {
         if (nans.count++ == 0) nans.first = {x, y, int(s)};
@@ -200,7 +207,8 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamp
     acc.beauty += b;
 }
 
-void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const {
+void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats,
+                          NanReport& nans) const {
     const RenderSettings& rs = scene_.settings;
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
@@ -218,7 +226,8 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
             if (hit.objectId != kBackgroundId) {
                 const glm::vec3 p = centre.origin + hit.t * centre.direction;
                 out.z[pixel] = ctx.camera.depth(p);
-                out.normal[pixel] = glm::dot(hit.normal, centre.direction) > 0.0f ? -hit.normal : hit.normal;
+                out.normal[pixel] =
+                    glm::dot(hit.normal, centre.direction) > 0.0f ? -hit.normal : hit.normal;
             } else {
                 out.z[pixel] = std::numeric_limits<float>::infinity();
                 out.normal[pixel] = glm::vec3(0.0f);
@@ -232,8 +241,10 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 if (s >= a.maxSpp) return false;
                 if (acc.valid < 2) return true;
                 const double mean = acc.lumSum / acc.valid;
-                const double variance = std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
-                return std::sqrt(variance / acc.valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
+                const double variance =
+                    std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
+                return std::sqrt(variance / acc.valid) >
+                       double(a.relError) * std::max(std::fabs(mean), 1e-4);
             };
             int s = 0;
             for (; more(s); ++s) addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
@@ -254,8 +265,8 @@ Renderer::Context Renderer::setFrame(int frame) {
     return ctx;
 }
 
-Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
-                            FrameStats* stats) {
+Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,
+                            uint32_t firstSample, FrameStats* stats) {
     const auto start = std::chrono::steady_clock::now();
     const RenderSettings& rs = scene_.settings;
     const Context ctx = setFrame(frame);
@@ -265,36 +276,40 @@ Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples
     out.ambient = rs.ambient;
     out.sampleCount.assign(out.pixelCount(), 0u);
     std::atomic<uint64_t> intersectRays{0}, occlusionRays{0}, nanSamples{0};
-    tbb::parallel_for(tbb::blocked_range<int>(0, rs.height), [&](const tbb::blocked_range<int>& rows) {
-        RayStats rayStats;
-        NanReport nans;
-        for (int y = rows.begin(); y != rows.end(); ++y)
-            for (int x = 0; x < rs.width; ++x) {
-                const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
-                const uint32_t n = extraSamples[pixel];
-                if (n == 0) continue;
-                PixelSamples acc;
-                for (uint32_t s = firstSample; s < firstSample + n; ++s) addSample(ctx, x, y, s, acc, rayStats, nans);
-                acc.writeMean(out, pixel);
-                out.sampleCount[pixel] = uint32_t(acc.valid);
-                out.occluders[pixel] = acc.occluders;
-                out.mirrored[pixel] = acc.mirrored;
-                out.lightMask[pixel] = acc.lightMask;
-            }
-        intersectRays += rayStats.intersectRays;
-        occlusionRays += rayStats.occlusionRays;
-        nanSamples += nans.count;
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, rs.height),
+                      [&](const tbb::blocked_range<int>& rows) {
+                          RayStats rayStats;
+                          NanReport nans;
+                          for (int y = rows.begin(); y != rows.end(); ++y)
+                              for (int x = 0; x < rs.width; ++x) {
+                                  const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+                                  const uint32_t n = extraSamples[pixel];
+                                  if (n == 0) continue;
+                                  PixelSamples acc;
+                                  for (uint32_t s = firstSample; s < firstSample + n; ++s)
+                                      addSample(ctx, x, y, s, acc, rayStats, nans);
+                                  acc.writeMean(out, pixel);
+                                  out.sampleCount[pixel] = uint32_t(acc.valid);
+                                  out.occluders[pixel] = acc.occluders;
+                                  out.mirrored[pixel] = acc.mirrored;
+                                  out.lightMask[pixel] = acc.lightMask;
+                              }
+                          intersectRays += rayStats.intersectRays;
+                          occlusionRays += rayStats.occlusionRays;
+                          nanSamples += nans.count;
+                      });
     if (stats) {
         stats->intersectRays = intersectRays;
         stats->occlusionRays = occlusionRays;
         stats->nanSamples = nanSamples;
-        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stats->seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     return out;
 }
 
-Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& progress, RayRecording* recording) {
+Frame Renderer::renderFrame(int frame, FrameStats* stats, const TileProgress& progress,
+                            RayRecording* recording) {
     Frame out;
     renderFrame(frame, out, stats, progress, recording);
     return out;
@@ -310,8 +325,10 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
         out = Frame(frame, rs.width, rs.height);
     out.index = frame;
     out.transforms = transforms(frame);
-    if (rs.adaptive) out.sampleCount.assign(out.pixelCount(), 0u);
-    else out.sampleCount.clear();
+    if (rs.adaptive)
+        out.sampleCount.assign(out.pixelCount(), 0u);
+    else
+        out.sampleCount.clear();
     out.ambient = rs.ambient;
 
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
@@ -344,13 +361,17 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
         if (r.count && !first) first = &r;
     }
     if (first)
-        std::fprintf(stderr, "mcnr: frame %d: %llu non-finite samples dropped, the first at pixel (%d, %d) sample %d\n",
-                     frame, (unsigned long long)nanSamples, first->first.x, first->first.y, first->first.sample);
+        std::fprintf(stderr,
+                     "mcnr: frame %d: %llu non-finite samples dropped, the first at pixel (%d, %d) "
+                     "sample %d\n",
+                     frame, (unsigned long long)nanSamples, first->first.x, first->first.y,
+                     first->first.sample);
     if (stats) {
         stats->intersectRays = intersectRays;
         stats->occlusionRays = occlusionRays;
         stats->nanSamples = nanSamples;
-        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stats->seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
 }
 

@@ -33,7 +33,7 @@ struct RayRecording {
 using TileProgress = std::function<void(int, int)>;
 
 class Renderer {
-public:
+  public:
     static constexpr int kTileSize = 16;
 
     explicit Renderer(Scene scene);
@@ -45,8 +45,8 @@ public:
                       RayRecording* recording = nullptr);
     // The same into an existing frame, reusing its buffers when the size matches (every pixel
     // of every buffer is overwritten).
-    void renderFrame(int frame, Frame& out, FrameStats* stats = nullptr, const TileProgress& progress = {},
-                     RayRecording* recording = nullptr);
+    void renderFrame(int frame, Frame& out, FrameStats* stats = nullptr,
+                     const TileProgress& progress = {}, RayRecording* recording = nullptr);
 
     // More camera samples for chosen pixels of a frame: extraSamples[p] samples with indices
     // firstSample, firstSample + 1, ... (pass the base spp so they are independent of the
@@ -72,16 +72,19 @@ public:
         } first;
     };
 
-private:
-    FieldSample shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler, int depth,
-                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
-    FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth, IdSet* occluders,
-                      IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const;
+  private:
+    FieldSample shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler,
+                      int depth, IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
+                      RayStats& stats) const;
+    FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth,
+                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
+                      RayStats& stats) const;
     // Sets the Embree scene to a frame's time and gathers what stays fixed while it renders.
     Context setFrame(int frame);
-    void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats, NanReport& nans) const;
-    void addSample(const Context& ctx, int x, int y, uint32_t sample, PixelSamples& acc, RayStats& stats,
-                   NanReport& nans) const;
+    void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats,
+                    NanReport& nans) const;
+    void addSample(const Context& ctx, int x, int y, uint32_t sample, PixelSamples& acc,
+                   RayStats& stats, NanReport& nans) const;
 
     Scene scene_;
     std::unique_ptr<EmbreeDevice> device_;

@@ -13,13 +13,20 @@ glm::vec2 cosSinTwoPi(float u) {
     const float x = (quarters - q) * float(M_PI / 2);
     const float x2 = x * x;
     // Taylor-minimax coefficients, ample for |x| <= pi/4.
-    const float s = x * (1.0f + x2 * (-1.6666667e-1f + x2 * (8.3333310e-3f + x2 * (-1.9840874e-4f + x2 * 2.7525562e-6f))));
-    const float c = 1.0f + x2 * (-0.5f + x2 * (4.1666638e-2f + x2 * (-1.3888397e-3f + x2 * 2.4760495e-5f)));
+    const float s =
+        x * (1.0f + x2 * (-1.6666667e-1f +
+                          x2 * (8.3333310e-3f + x2 * (-1.9840874e-4f + x2 * 2.7525562e-6f))));
+    const float c =
+        1.0f + x2 * (-0.5f + x2 * (4.1666638e-2f + x2 * (-1.3888397e-3f + x2 * 2.4760495e-5f)));
     switch (int(q) & 3) {
-        case 0: return {c, s};
-        case 1: return {-s, c};
-        case 2: return {-c, -s};
-        default: return {s, -c};
+        case 0:
+            return {c, s};
+        case 1:
+            return {-s, c};
+        case 2:
+            return {-c, -s};
+        default:
+            return {s, -c};
     }
 }
 
@@ -43,8 +50,8 @@ SphereLightCone::SphereLightCone(const WorldSphereLight& light, const glm::vec3&
     t2_ = glm::vec3(b, sign + w_.y * w_.y * a, -w_.y);
 }
 
-glm::vec3 estimateIrradiance(const WorldSphereLight& light, const glm::vec3& point, const glm::vec3& n,
-                             int count, uint64_t seed) {
+glm::vec3 estimateIrradiance(const WorldSphereLight& light, const glm::vec3& point,
+                             const glm::vec3& n, int count, uint64_t seed) {
     const SphereLightCone cone(light, point);
     if (!cone.valid()) return glm::vec3(0.0f);
     double sum = 0.0;

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <glm/glm.hpp>
 
 #include "renderer/scene.h"
@@ -24,14 +23,15 @@ struct LightSample {
 // The cone of directions from one shading point to one light; built once per point and
 // sampled many times.
 class SphereLightCone {
-public:
+  public:
     SphereLightCone(const WorldSphereLight& light, const glm::vec3& point);
 
     // False when the point is inside the light: there is no cap to sample.
     bool valid() const { return valid_; }
     // True when no direction of the cap is above the plane with normal n:
     // n.w <= -sin(theta_max), i.e. n.(c - p) <= -r. Cheap, so it is tested before building a cone.
-    static bool belowHorizon(const WorldSphereLight& light, const glm::vec3& point, const glm::vec3& n) {
+    static bool belowHorizon(const WorldSphereLight& light, const glm::vec3& point,
+                             const glm::vec3& n) {
         return glm::dot(n, light.center - point) <= -light.radius;
     }
     float solidAngle() const { return solidAngle_; }
@@ -49,7 +49,7 @@ public:
         return s;
     }
 
-private:
+  private:
     glm::vec3 toCenter_, w_, t1_, t2_;
     float d2_ = 0, r2_ = 0, oneMinusCosMax_ = 0, solidAngle_ = 0;
     bool valid_ = false;
@@ -57,7 +57,7 @@ private:
 
 // Irradiance at a point with normal n from an unoccluded sphere light, estimated from `count`
 // samples with the estimator above (for tests: the closed form is pi L (r/d)^2 overhead).
-glm::vec3 estimateIrradiance(const WorldSphereLight& light, const glm::vec3& point, const glm::vec3& n,
-                             int count, uint64_t seed);
+glm::vec3 estimateIrradiance(const WorldSphereLight& light, const glm::vec3& point,
+                             const glm::vec3& n, int count, uint64_t seed);
 
 }  // namespace mcnr

@@ -57,9 +57,11 @@ float CookTorrance::operator()(const glm::vec3& l) const {
     const float m2 = m * m;
     const float F = f0_ + (1.0f - f0_) * m2 * m2 * m;
     const float denom = nh * nh * (a2_ - 1.0f) + 1.0f;
-    // D G F / (4 nl nv) with D = a2 / (pi denom^2) and G = 1 / (1 + Lambda_l + Lambda_v): one division.
+    // D G F / (4 nl nv) with D = a2 / (pi denom^2) and G = 1 / (1 + Lambda_l + Lambda_v): one
+    // division.
     return a2_ * F /
-           (float(4.0 * M_PI) * denom * denom * (1.0f + smithLambda(a2_, nl) + lambdaV_) * nl * nv_);
+           (float(4.0 * M_PI) * denom * denom * (1.0f + smithLambda(a2_, nl) + lambdaV_) * nl *
+            nv_);
 }
 
 }  // namespace mcnr

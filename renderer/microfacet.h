@@ -19,17 +19,18 @@ float ggxDistribution(float cosThetaH, float roughness);
 
 // The BRDF at one shading point (n, v fixed), evaluated for many light directions.
 class CookTorrance {
-public:
+  public:
     CookTorrance(const glm::vec3& n, const glm::vec3& v, float roughness, float ior);
     // BRDF value (without the specular colour) for a unit direction l to the light.
     float operator()(const glm::vec3& l) const;
 
-private:
+  private:
     glm::vec3 n_, v_;
     float nv_, a2_, lambdaV_, f0_;
 };
 
-inline float cookTorrance(const glm::vec3& n, const glm::vec3& l, const glm::vec3& v, float roughness, float ior) {
+inline float cookTorrance(const glm::vec3& n, const glm::vec3& l, const glm::vec3& v,
+                          float roughness, float ior) {
     return CookTorrance(n, v, roughness, ior)(l);
 }
 

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-
 #include <glm/vec2.hpp>
 
 namespace mcnr {
@@ -24,7 +23,7 @@ constexpr uint64_t hashCombine(uint64_t h, uint64_t v) {
 }
 
 class Sampler {
-public:
+  public:
     Sampler(uint64_t seed, uint32_t frame, uint64_t pixel, uint32_t sampleIndex)
         : key_(hashCombine(hashCombine(hashCombine(mixBits(seed), frame), pixel), sampleIndex)) {}
 
@@ -39,7 +38,7 @@ public:
     }
     uint32_t dimension() const { return dimension_; }
 
-private:
+  private:
     uint64_t key_;
     uint32_t dimension_ = 0;
 };

@@ -3,12 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "renderer/animation.h"
 
@@ -27,12 +26,12 @@ struct RenderSettings {
     int height = 243;
     int frameCount = 30;
     float framesPerSecond = 30.0f;
-    int samplesPerPixel = 1;    // camera samples, jittered inside the pixel
-    int lightSamples = 2;       // shadow rays per light per camera sample
-    int maxMirrorDepth = 3;     // mirror bounces traced
+    int samplesPerPixel = 1;  // camera samples, jittered inside the pixel
+    int lightSamples = 2;     // shadow rays per light per camera sample
+    int maxMirrorDepth = 3;   // mirror bounces traced
     uint64_t seed = 0;
-    glm::vec3 ambient{0.0f};     // Ia
-    glm::vec3 background{0.0f};  // radiance of rays that leave the scene
+    glm::vec3 ambient{0.0f};                   // Ia
+    glm::vec3 background{0.0f};                // radiance of rays that leave the scene
     std::optional<AdaptiveSampling> adaptive;  // set: samplesPerPixel is ignored
 };
 

@@ -3,13 +3,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
 #include <initializer_list>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <glm/gtc/matrix_transform.hpp>
-#include <nlohmann/json.hpp>
 
 namespace mcnr {
 namespace {
@@ -27,7 +26,7 @@ std::string typeName(const json& j) {
 
 // A JSON value with its path, so every error can say where it is.
 class Node {
-public:
+  public:
     Node(const json& value, std::string path, const std::string& file)
         : value_(value), path_(std::move(path)), file_(file) {}
 
@@ -50,8 +49,8 @@ public:
             if (!keys.count(it.key())) {
                 std::string list;
                 for (const char* k : allowed) list += (list.empty() ? "" : ", ") + std::string(k);
-                throw SceneError(file_ + ": " + path_ + "/" + it.key() + ": unknown key (expected one of: " +
-                                 list + ")");
+                throw SceneError(file_ + ": " + path_ + "/" + it.key() +
+                                 ": unknown key (expected one of: " + list + ")");
             }
         }
     }
@@ -101,7 +100,8 @@ public:
     }
     template <int N>
     glm::vec<N, float> vec() const {
-        if (!value_.is_array() || value_.size() != N) fail("an array of " + std::to_string(N) + " numbers");
+        if (!value_.is_array() || value_.size() != N)
+            fail("an array of " + std::to_string(N) + " numbers");
         glm::vec<N, float> v;
         for (int i = 0; i < N; ++i) v[i] = float((*this)[size_t(i)].number());
         return v;
@@ -112,7 +112,7 @@ public:
         return c;
     }
 
-private:
+  private:
     const json& value_;
     std::string path_;
     const std::string& file_;
@@ -130,7 +130,8 @@ void readTransformFields(const Node& n, RigidTransform& t) {
     if (n.has("axis_angle")) {
         const glm::vec4 aa = n["axis_angle"].vec<4>();  // axis x, y, z, angle in degrees
         const glm::vec3 axis(aa);
-        if (glm::length(axis) < 1e-6f) n["axis_angle"].fail("a non-zero axis and an angle in degrees");
+        if (glm::length(axis) < 1e-6f)
+            n["axis_angle"].fail("a non-zero axis and an angle in degrees");
         t.rotation = glm::angleAxis(glm::radians(aa.w), glm::normalize(axis));
     }
     if (n.has("scale")) t.scale = float(n["scale"].positive());
@@ -154,7 +155,8 @@ Animation readAnimation(const Node& n) {
         if (!k.has("time")) k.failValue("missing key \"time\" (seconds)");
         AnimationKey key;
         key.time = float(k["time"].number());
-        if (!times.insert(key.time).second) k["time"].fail("a time no other key of this animation has");
+        if (!times.insert(key.time).second)
+            k["time"].fail("a time no other key of this animation has");
         readTransformFields(k, key.transform);
         keys.push_back(key);
     }
@@ -167,7 +169,8 @@ Material readMaterial(const Node& n) {
     if (n.has("color")) m.baseColor = n["color"].color();
     if (n.has("wood")) {
         const Node w = n["wood"];
-        w.requireObject({"ring_frequency", "turbulence", "noise_scale", "grain", "colors", "axis", "center"});
+        w.requireObject(
+            {"ring_frequency", "turbulence", "noise_scale", "grain", "colors", "axis", "center"});
         m.hasWood = true;
         WoodTexture& t = m.wood;
         if (w.has("ring_frequency")) t.ringFrequency = float(w["ring_frequency"].positive());
@@ -222,7 +225,8 @@ Shape readShape(const Node& o, const std::string& type, const std::filesystem::p
         BoxShape b;
         if (o.has("size")) {
             b.size = o["size"].vec<3>();
-            if (b.size.x <= 0 || b.size.y <= 0 || b.size.z <= 0) o["size"].fail("three positive sizes");
+            if (b.size.x <= 0 || b.size.y <= 0 || b.size.z <= 0)
+                o["size"].fail("three positive sizes");
         }
         return b;
     }
@@ -263,7 +267,8 @@ MeshShape loadObj(const std::string& path) {
         if (tag == "v") {
             glm::vec3 p;
             if (!(ls >> p.x >> p.y >> p.z))
-                throw SceneError(path + ":" + std::to_string(lineNo) + ": expected three numbers after v");
+                throw SceneError(path + ":" + std::to_string(lineNo) +
+                                 ": expected three numbers after v");
             mesh.positions.push_back(p);
         } else if (tag == "f") {
             std::vector<uint32_t> face;
@@ -274,7 +279,8 @@ MeshShape loadObj(const std::string& path) {
                 try {
                     idx = std::stol(vert.substr(0, vert.find('/')));
                 } catch (...) {
-                    throw SceneError(path + ":" + std::to_string(lineNo) + ": bad face vertex \"" + vert + "\"");
+                    throw SceneError(path + ":" + std::to_string(lineNo) + ": bad face vertex \"" +
+                                     vert + "\"");
                 }
                 const long n = long(mesh.positions.size());
                 const long resolved = idx > 0 ? idx - 1 : n + idx;
@@ -284,8 +290,10 @@ MeshShape loadObj(const std::string& path) {
                 face.push_back(uint32_t(resolved));
             }
             if (face.size() < 3)
-                throw SceneError(path + ":" + std::to_string(lineNo) + ": a face needs at least 3 vertices");
-            for (size_t i = 1; i + 1 < face.size(); ++i) mesh.triangles.push_back({face[0], face[i], face[i + 1]});
+                throw SceneError(path + ":" + std::to_string(lineNo) +
+                                 ": a face needs at least 3 vertices");
+            for (size_t i = 1; i + 1 < face.size(); ++i)
+                mesh.triangles.push_back({face[0], face[i], face[i + 1]});
         }
     }
     if (mesh.triangles.empty()) throw SceneError(path + ": expected at least one face, found none");
@@ -323,8 +331,8 @@ Scene parseScene(const std::string& text, const std::string& file) {
 
     if (r.has("settings")) {
         const Node s = r["settings"];
-        s.requireObject({"width", "height", "frames", "fps", "spp", "light_samples", "max_mirror_depth",
-                         "seed", "ambient", "background"});
+        s.requireObject({"width", "height", "frames", "fps", "spp", "light_samples",
+                         "max_mirror_depth", "seed", "ambient", "background"});
         RenderSettings& rs = scene.settings;
         if (s.has("width")) rs.width = s["width"].positiveInt();
         if (s.has("height")) rs.height = s["height"].positiveInt();
@@ -351,7 +359,8 @@ Scene parseScene(const std::string& text, const std::string& file) {
         if (c.has("up")) cam.up = c["up"].vec<3>();
         if (c.has("fov")) {
             cam.verticalFovDegrees = float(c["fov"].positive());
-            if (cam.verticalFovDegrees >= 179.0f) c["fov"].fail("a vertical field of view below 179 degrees");
+            if (cam.verticalFovDegrees >= 179.0f)
+                c["fov"].fail("a vertical field of view below 179 degrees");
         }
         if (glm::length(cam.lookAt - cam.position) < 1e-6f) c.failValue("look_at equals position");
         if (glm::length(glm::cross(cam.lookAt - cam.position, cam.up)) < 1e-6f)
@@ -372,7 +381,8 @@ Scene parseScene(const std::string& text, const std::string& file) {
         std::set<std::string> names;
         for (size_t i = 0, n = objs.arraySize(); i < n; ++i) {
             const Node o = objs[i];
-            o.requireObject({"name", "type", "radius", "size", "file", "material", "transform", "animation"});
+            o.requireObject(
+                {"name", "type", "radius", "size", "file", "material", "transform", "animation"});
             if (!o.has("type")) o.failValue("missing key \"type\"");
             const std::string type = o["type"].string();
             checkShapeKeys(o, type);

@@ -23,8 +23,12 @@ constexpr std::array<uint8_t, 256> kPermutation = {
     115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,  222, 114, 67,  29,  24,  72,  243,
     141, 128, 195, 78,  66,  215, 61,  156, 180};
 
-inline int perm(int i) { return kPermutation[i & 255]; }
-inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+inline int perm(int i) {
+    return kPermutation[i & 255];
+}
+inline float fade(float t) {
+    return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
+}
 inline float grad(int hash, float x, float y, float z) {
     const int h = hash & 15;
     const float u = h < 8 ? x : y;
@@ -42,11 +46,13 @@ float perlinNoise(const glm::vec3& p) {
     const int A = perm(X) + Y, AA = perm(A) + Z, AB = perm(A + 1) + Z;
     const int B = perm(X + 1) + Y, BA = perm(B) + Z, BB = perm(B + 1) + Z;
     auto lerp = [](float t, float a, float b) { return a + t * (b - a); };
-    return lerp(w,
-                lerp(v, lerp(u, grad(perm(AA), x, y, z), grad(perm(BA), x - 1, y, z)),
-                     lerp(u, grad(perm(AB), x, y - 1, z), grad(perm(BB), x - 1, y - 1, z))),
-                lerp(v, lerp(u, grad(perm(AA + 1), x, y, z - 1), grad(perm(BA + 1), x - 1, y, z - 1)),
-                     lerp(u, grad(perm(AB + 1), x, y - 1, z - 1), grad(perm(BB + 1), x - 1, y - 1, z - 1))));
+    return lerp(
+        w,
+        lerp(v, lerp(u, grad(perm(AA), x, y, z), grad(perm(BA), x - 1, y, z)),
+             lerp(u, grad(perm(AB), x, y - 1, z), grad(perm(BB), x - 1, y - 1, z))),
+        lerp(
+            v, lerp(u, grad(perm(AA + 1), x, y, z - 1), grad(perm(BA + 1), x - 1, y, z - 1)),
+            lerp(u, grad(perm(AB + 1), x, y - 1, z - 1), grad(perm(BB + 1), x - 1, y - 1, z - 1))));
 }
 
 float turbulence(const glm::vec3& p, int octaves) {
@@ -77,7 +83,8 @@ glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint) {
     return glm::mix(wood.lightColor, wood.darkColor, mixAmount);
 }
 
-glm::vec3 reflectanceAt(const Material& m, const glm::mat4& worldToObject, const glm::vec3& worldPoint) {
+glm::vec3 reflectanceAt(const Material& m, const glm::mat4& worldToObject,
+                        const glm::vec3& worldPoint) {
     if (!m.hasWood) return m.baseColor;
     const glm::vec3 q(worldToObject * glm::vec4(worldPoint, 1.0f));
     return woodColor(m.wood, q);

@@ -17,6 +17,7 @@ float turbulence(const glm::vec3& p, int octaves);
 glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint);
 
 // Reflectance (rho) of a material at a world point on an object with the given model matrix.
-glm::vec3 reflectanceAt(const Material& m, const glm::mat4& worldToObject, const glm::vec3& worldPoint);
+glm::vec3 reflectanceAt(const Material& m, const glm::mat4& worldToObject,
+                        const glm::vec3& worldPoint);
 
 }  // namespace mcnr

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <functional>
+#include <glm/gtc/matrix_transform.hpp>
 #include <random>
 #include <vector>
-
-#include <glm/gtc/matrix_transform.hpp>
 
 #include "denoise/frame.h"
 #include "denoise/motion.h"
@@ -39,7 +38,8 @@ inline Frame syntheticFrame(int index, int width, int height, const SyntheticCam
     t.width = width;
     t.height = height;
     t.view = glm::lookAt(cam.eye, cam.target, glm::vec3(0, 1, 0));
-    t.projection = glm::perspective(glm::radians(cam.fovDegrees), float(width) / height, 0.01f, 1000.0f);
+    t.projection =
+        glm::perspective(glm::radians(cam.fovDegrees), float(width) / height, 0.01f, 1000.0f);
     t.model.push_back(glm::mat4(1.0f));
     for (const SyntheticObject& o : objects) t.model.push_back(o.model);
     const CameraUnprojection unproject(t);
@@ -56,7 +56,9 @@ inline Frame syntheticFrame(int index, int width, int height, const SyntheticCam
                 if (dir.z == 0.0f) continue;
                 const float s = -o.z / dir.z;  // d has camera-space z = -1: s is the camera depth
                 const glm::vec2 q = glm::vec2(o + s * dir);
-                if (s <= 0.0f || s >= best || (objects[i].radius > 0.0f && glm::length(q) >= objects[i].radius)) continue;
+                if (s <= 0.0f || s >= best ||
+                    (objects[i].radius > 0.0f && glm::length(q) >= objects[i].radius))
+                    continue;
                 best = s;
                 f.id[p] = uint32_t(i + 1);
                 f.z[p] = s;
@@ -70,8 +72,10 @@ inline Frame syntheticFrame(int index, int width, int height, const SyntheticCam
             if (noise.sigma > 0.0f)
                 for (Field k : {Field::Albedo, Field::Shadow, Field::Spot})
                     if (f.id[p] != kBackgroundId)
-                        f.field(k)[p] += noise.sigma * glm::vec3(gauss(rng), gauss(rng), gauss(rng));
-            f.beauty[p] = f.field(Field::Albedo)[p] * f.field(Field::Shadow)[p] + f.field(Field::Spot)[p];
+                        f.field(k)[p] +=
+                            noise.sigma * glm::vec3(gauss(rng), gauss(rng), gauss(rng));
+            f.beauty[p] =
+                f.field(Field::Albedo)[p] * f.field(Field::Shadow)[p] + f.field(Field::Spot)[p];
         }
     return f;
 }

@@ -5,7 +5,8 @@
 
 using namespace mcnr;
 
-TEST_CASE("projecting the centre hit with the frame's matrices lands on the pixel centre", "[camera]") {
+TEST_CASE("projecting the centre hit with the frame's matrices lands on the pixel centre",
+          "[camera]") {
     Scene scene = test::smallPaperScene("paper-wood.json", 64, 49);
     Renderer renderer(scene);
     for (int frameIndex : {0, 17, 29}) {
@@ -20,9 +21,12 @@ TEST_CASE("projecting the centre hit with the frame's matrices lands on the pixe
                 // Reconstruct the world point from the centre ray and the stored depth.
                 const Ray ray = cam.generateRay(x + 0.5f, y + 0.5f);
                 const glm::vec3 forward = -glm::vec3(cam.cameraToWorld[2]);
-                const glm::vec3 world = ray.origin + ray.direction * (frame.z[i] / glm::dot(ray.direction, forward));
-                // Into model space, then through A_o = viewport * projection * view * model (eq. 3).
-                const glm::vec4 model = glm::inverse(frame.transforms.model[id]) * glm::vec4(world, 1.0f);
+                const glm::vec3 world =
+                    ray.origin + ray.direction * (frame.z[i] / glm::dot(ray.direction, forward));
+                // Into model space, then through A_o = viewport * projection * view * model (eq.
+                // 3).
+                const glm::vec4 model =
+                    glm::inverse(frame.transforms.model[id]) * glm::vec4(world, 1.0f);
                 const glm::vec4 screen = frame.transforms.objectToScreen(id) * model;
                 REQUIRE(screen.w > 0.0f);
                 CHECK(screen.x / screen.w == Approx(x + 0.5f).margin(2e-3));

@@ -5,7 +5,8 @@
 
 using namespace mcnr;
 
-TEST_CASE("beauty = albedo * (ambient + shadow) + emission + reflection + spot at one sample", "[fields]") {
+TEST_CASE("beauty = albedo * (ambient + shadow) + emission + reflection + spot at one sample",
+          "[fields]") {
     for (const char* name : {"paper-wood.json", "paper-gray.json"}) {
         Scene scene = test::smallPaperScene(name, 80, 61);
         scene.settings.samplesPerPixel = 1;
@@ -14,9 +15,10 @@ TEST_CASE("beauty = albedo * (ambient + shadow) + emission + reflection + spot a
         const Frame f = renderer.renderFrame(12);
         int nonzero[kFieldCount] = {};
         for (size_t i = 0; i < f.pixelCount(); ++i) {
-            const glm::vec3 composed = f.field(Field::Albedo)[i] * (ambient + f.field(Field::Shadow)[i]) +
-                                       f.field(Field::Emission)[i] + f.field(Field::Reflection)[i] +
-                                       f.field(Field::Spot)[i];
+            const glm::vec3 composed =
+                f.field(Field::Albedo)[i] * (ambient + f.field(Field::Shadow)[i]) +
+                f.field(Field::Emission)[i] + f.field(Field::Reflection)[i] +
+                f.field(Field::Spot)[i];
             for (int c = 0; c < 3; ++c) {
                 INFO(name << " pixel " << i << " channel " << c);
                 REQUIRE(f.beauty[i][c] == Approx(composed[c]).epsilon(1e-5).margin(1e-6));

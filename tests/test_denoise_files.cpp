@@ -1,9 +1,9 @@
 // The denoiser on real renders: in process and from the files `mcnr render` writes.
-#include <cstring>
-#include <filesystem>
+#include <tbb/global_control.h>
 
 #include <catch2/catch.hpp>
-#include <tbb/global_control.h>
+#include <cstring>
+#include <filesystem>
 
 #include "denoise/denoiser.h"
 #include "renderer/integrator.h"
@@ -47,7 +47,8 @@ TEST_CASE("denoising from files gives the pixels of denoising in process", "[den
         const size_t bytes = a[i].frame.pixelCount() * sizeof(glm::vec3);
         CHECK(std::memcmp(a[i].frame.beauty.data(), b[i].frame.beauty.data(), bytes) == 0);
         for (int k = 0; k < kFieldCount; ++k) {
-            CHECK(std::memcmp(a[i].frame.fields[k].data(), b[i].frame.fields[k].data(), bytes) == 0);
+            CHECK(std::memcmp(a[i].frame.fields[k].data(), b[i].frame.fields[k].data(), bytes) ==
+                  0);
             CHECK(a[i].acceptance[size_t(k)].accepted == b[i].acceptance[size_t(k)].accepted);
         }
     }
@@ -57,7 +58,8 @@ TEST_CASE("denoising from files gives the pixels of denoising in process", "[den
     CHECK(averaged > int(a[2].frame.pixelCount()) / 3);
 }
 
-TEST_CASE("the rolling ball's shadow is not predictable and the static floor's is", "[denoiser][files]") {
+TEST_CASE("the rolling ball's shadow is not predictable and the static floor's is",
+          "[denoiser][files]") {
     Scene scene = test::smallPaperScene("paper-gray.json", 80, 61);
     Renderer renderer(scene);
     DenoiseOptions options;
@@ -74,7 +76,8 @@ TEST_CASE("the rolling ball's shadow is not predictable and the static floor's i
         if (scene.objects[i].name == "red_ball") ballId = uint32_t(i + 1);
         if (scene.objects[i].name == "floor") floorId = uint32_t(i + 1);
     }
-    int ballShadowed = 0, ballShadowUnpredictable = 0, ballShadowFlagged = 0, clearFloor = 0, clearFloorPredictable = 0;
+    int ballShadowed = 0, ballShadowUnpredictable = 0, ballShadowFlagged = 0, clearFloor = 0,
+        clearFloorPredictable = 0;
     for (size_t p = 0; p < mid.frame.pixelCount(); ++p) {
         if (mid.frame.id[p] != floorId) continue;
         const IdSet& occ = mid.frame.occluders[p];

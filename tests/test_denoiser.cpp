@@ -1,7 +1,6 @@
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
-
-#include <catch2/catch.hpp>
 
 #include "denoise/denoiser.h"
 #include "denoise/predict.h"
@@ -35,8 +34,8 @@ SyntheticObject wall(std::function<glm::vec3(glm::vec2)> albedo) {
 TEST_CASE("on a static scene nine frames lower the noise variance at least 8-fold", "[denoiser]") {
     std::vector<Frame> frames;
     for (int i = 0; i < 9; ++i)
-        frames.push_back(test::syntheticFrame(i, 80, 60, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })},
-                                              {0.05f, 3}));
+        frames.push_back(test::syntheticFrame(
+            i, 80, 60, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.05f, 3}));
     const Frame noisy = frames[4];
     const auto out = denoiseAll(std::move(frames), DenoiseOptions{});
     REQUIRE(out.size() == 9);
@@ -53,14 +52,16 @@ TEST_CASE("on a static scene nine frames lower the noise variance at least 8-fol
     CHECK(ratio <= 11.0);  // the mean of 9 independent samples: 9-fold, no more
 }
 
-TEST_CASE("Figure 2: a dark disc moving over a bright background leaves no dark halo", "[denoiser]") {
+TEST_CASE("Figure 2: a dark disc moving over a bright background leaves no dark halo",
+          "[denoiser]") {
     std::vector<Frame> frames;
     for (int i = 0; i < 5; ++i) {
         SyntheticObject background = wall([](glm::vec2) { return glm::vec3(1.0f); });
         SyntheticObject disc;
         disc.radius = 0.35f;
         disc.albedo = [](glm::vec2) { return glm::vec3(0.05f); };
-        disc.model = glm::translate(glm::mat4(1.0f), glm::vec3(0.5f - 0.12f * i, 0.4f - 0.12f * i, 0.5f));
+        disc.model =
+            glm::translate(glm::mat4(1.0f), glm::vec3(0.5f - 0.12f * i, 0.4f - 0.12f * i, 0.5f));
         frames.push_back(test::syntheticFrame(i, 64, 48, {}, {background, disc}));
     }
     const Frame current = frames[2];
@@ -81,18 +82,22 @@ TEST_CASE("Figure 2: a dark disc moving over a bright background leaves no dark 
 }
 
 TEST_CASE("reprojection of a rigidly moving textured plane matches the other frame", "[denoiser]") {
-    auto texture = [](glm::vec2 q) { return glm::vec3(0.5f + 0.4f * std::sin(3.0f * q.x) * std::cos(2.0f * q.y)); };
+    auto texture = [](glm::vec2 q) {
+        return glm::vec3(0.5f + 0.4f * std::sin(3.0f * q.x) * std::cos(2.0f * q.y));
+    };
     auto frameAt = [&](int i) {
         SyntheticObject board = wall(texture);
-        board.model = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.15f * i, -0.1f * i, -0.2f * i)),
-                                  0.08f * i, glm::normalize(glm::vec3(0.3f, 1.0f, 0.2f)));
+        board.model =
+            glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.15f * i, -0.1f * i, -0.2f * i)),
+                        0.08f * i, glm::normalize(glm::vec3(0.3f, 1.0f, 0.2f)));
         SyntheticCamera cam;
         cam.eye = glm::vec3(0.1f * i, 0.05f * i, 5.0f);
         return test::syntheticFrame(i, 64, 48, cam, {board});
     };
     const Frame fi = frameAt(0), fj = frameAt(2);
     const DenoiseOptions options;
-    const PreparedFrame current = prepareFrame(fi, options.shadow), predictor = prepareFrame(fj, options.shadow);
+    const PreparedFrame current = prepareFrame(fi, options.shadow),
+                        predictor = prepareFrame(fj, options.shadow);
     // Mean relative error of the predicted albedo against frame i's own, where accepted.
     auto meanError = [&](const PredictedFrame& predicted, int& accepted) {
         double sum = 0.0;
@@ -100,8 +105,9 @@ TEST_CASE("reprojection of a rigidly moving textured plane matches the other fra
         for (size_t p = 0; p < fi.pixelCount(); ++p) {
             if (predicted.status[p] != PredictStatus::Accepted) continue;
             ++accepted;
-            sum += std::abs(predicted.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
-                   fi.field(Field::Albedo)[p].x;
+            sum +=
+                std::abs(predicted.fields[int(Field::Albedo)][p].x - fi.field(Field::Albedo)[p].x) /
+                fi.field(Field::Albedo)[p].x;
         }
         return sum / std::max(1, accepted);
     };
@@ -115,7 +121,8 @@ TEST_CASE("reprojection of a rigidly moving textured plane matches the other fra
     Frame still = fj;
     still.transforms.model[1] = fi.transforms.model[1];
     int wrongCount = 0;
-    const double wrongError = meanError(predictFrame(current, prepareFrame(still, options.shadow), options), wrongCount);
+    const double wrongError =
+        meanError(predictFrame(current, prepareFrame(still, options.shadow), options), wrongCount);
     CHECK(wrongError > 5 * error);
 }
 
@@ -126,17 +133,21 @@ double sharpness(const Frame& f, const Image3& field) {
     for (int y = 4; y < f.height - 4; ++y)
         for (int x = 4; x < f.width - 4; ++x) {
             const size_t p = size_t(y) * f.width + x;
-            const float gx = field[p + 1].x - field[p - 1].x, gy = field[p + f.width].x - field[p - f.width].x;
+            const float gx = field[p + 1].x - field[p - 1].x,
+                        gy = field[p + f.width].x - field[p - f.width].x;
             e += gx * gx + gy * gy;
         }
     return e;
 }
 }  // namespace
 
-TEST_CASE("zooming in: the singular-value test drops the shrunken predictors and keeps the output sharp",
-          "[denoiser]") {
+TEST_CASE(
+    "zooming in: the singular-value test drops the shrunken predictors and keeps the output sharp",
+    "[denoiser]") {
     // The camera moves towards a finely textured wall, 15% closer each frame.
-    auto texture = [](glm::vec2 q) { return glm::vec3(0.5f + 0.4f * std::sin(25.0f * q.x) * std::sin(21.0f * q.y)); };
+    auto texture = [](glm::vec2 q) {
+        return glm::vec3(0.5f + 0.4f * std::sin(25.0f * q.x) * std::sin(21.0f * q.y));
+    };
     std::vector<Frame> frames;
     for (int i = 0; i < 9; ++i) {
         SyntheticCamera cam;
@@ -158,22 +169,26 @@ TEST_CASE("zooming in: the singular-value test drops the shrunken predictors and
     DenoiseOptions permissive;
     permissive.svThreshold = 100.0f;
     const auto blurred = denoiseAll(frames, permissive);
-    const double blurredSharpness = sharpness(blurred[4].frame, blurred[4].frame.field(Field::Albedo));
-    INFO("sharpness input " << inputSharpness << ", output " << outputSharpness << ", without the test "
-                            << blurredSharpness);
+    const double blurredSharpness =
+        sharpness(blurred[4].frame, blurred[4].frame.field(Field::Albedo));
+    INFO("sharpness input " << inputSharpness << ", output " << outputSharpness
+                            << ", without the test " << blurredSharpness);
     CHECK(outputSharpness >= 0.9 * inputSharpness);
     CHECK(blurredSharpness < 0.97 * outputSharpness);
 }
 
-TEST_CASE("the shadow filter keeps a hard shadow edge sharp and averages either side", "[denoiser]") {
+TEST_CASE("the shadow filter keeps a hard shadow edge sharp and averages either side",
+          "[denoiser]") {
     // Left half in shadow (0.2), right half lit (1.0), with noise well inside the ratio of 2.
-    Frame f = test::syntheticFrame(0, 40, 30, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    Frame f =
+        test::syntheticFrame(0, 40, 30, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
     std::mt19937 rng(5);
     std::normal_distribution<float> g(0.0f, 1.0f);
     for (int y = 0; y < f.height; ++y)
         for (int x = 0; x < f.width; ++x) {
             const float truth = x < 20 ? 0.2f : 1.0f;
-            f.field(Field::Shadow)[size_t(y) * f.width + x] = glm::vec3(truth * (1.0f + 0.08f * g(rng)));
+            f.field(Field::Shadow)[size_t(y) * f.width + x] =
+                glm::vec3(truth * (1.0f + 0.08f * g(rng)));
         }
     Image3 filtered;
     filterShadow(f, ShadowFilterOptions{}, filtered);
@@ -212,8 +227,8 @@ TEST_CASE("the shadow filter keeps a hard shadow edge sharp and averages either 
 TEST_CASE("window ends: the first and last frames come out of a cut-short window", "[denoiser]") {
     std::vector<Frame> frames;
     for (int i = 0; i < 5; ++i)
-        frames.push_back(test::syntheticFrame(i, 24, 16, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })},
-                                              {0.05f, 9}));
+        frames.push_back(test::syntheticFrame(
+            i, 24, 16, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.05f, 9}));
     DenoiseOptions options;  // n = 9: the window is longer than the sequence
     const auto out = denoiseAll(frames, options);
     REQUIRE(out.size() == 5);
@@ -234,7 +249,8 @@ TEST_CASE("frames stream out as soon as their window is full, holding O(n) frame
     Denoiser d(options);
     std::vector<int> emitted;
     for (int i = 10; i < 30; ++i) {  // a sequence need not start at 0
-        for (const DenoisedFrame& r : d.push(test::syntheticFrame(i, 8, 6, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })})))
+        for (const DenoisedFrame& r : d.push(test::syntheticFrame(
+                 i, 8, 6, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })})))
             emitted.push_back(r.frame.index);
         CHECK(d.framesHeld() <= 5);
         // Frame i - 2 is out once frame i is in.
@@ -276,7 +292,8 @@ TEST_CASE("a moving occluder makes the shadow unpredictable, a rigid one does no
         for (int i = 0; i < 3; ++i) {
             SyntheticObject floor = wall([](glm::vec2) { return glm::vec3(0.5f); });
             SyntheticObject blocker;  // off screen: it only casts the recorded shadow
-            blocker.model = glm::translate(glm::mat4(1.0f), glm::vec3(100.0f + (moving ? float(i) : 0.0f), 0, 0));
+            blocker.model = glm::translate(glm::mat4(1.0f),
+                                           glm::vec3(100.0f + (moving ? float(i) : 0.0f), 0, 0));
             blocker.radius = 0.1f;
             Frame f = test::syntheticFrame(i, 16, 12, {}, {floor, blocker}, {0.05f, 2});
             for (IdSet& s : f.occluders) s.insert(2);
@@ -287,15 +304,17 @@ TEST_CASE("a moving occluder makes the shadow unpredictable, a rigid one does no
         INFO("moving " << moving);
         CHECK(out[1].acceptance[int(Field::Shadow)].accepted[p] == (moving ? 1 : 3));
         CHECK(out[1].acceptance[int(Field::Albedo)].accepted[p] == 3);
-        if (moving) CHECK(out[1].frame.field(Field::Shadow)[p] == frames[1].field(Field::Shadow)[p]);
+        if (moving)
+            CHECK(out[1].frame.field(Field::Shadow)[p] == frames[1].field(Field::Shadow)[p]);
     }
 }
 
-TEST_CASE("NaN in a predictor does not spread; NaN in the current pixel stays there", "[denoiser]") {
+TEST_CASE("NaN in a predictor does not spread; NaN in the current pixel stays there",
+          "[denoiser]") {
     std::vector<Frame> frames;
     for (int i = 0; i < 3; ++i)
-        frames.push_back(test::syntheticFrame(i, 16, 12, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })},
-                                              {0.05f, 6}));
+        frames.push_back(test::syntheticFrame(
+            i, 16, 12, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.05f, 6}));
     const size_t hole = 5 * 16 + 7;
     frames[0].field(Field::Albedo)[hole] = glm::vec3(std::nanf(""));
     frames[1].field(Field::Spot)[hole + 3] = glm::vec3(std::numeric_limits<float>::infinity());
@@ -311,7 +330,8 @@ TEST_CASE("NaN in a predictor does not spread; NaN in the current pixel stays th
 }
 
 TEST_CASE("edge sizes: one pixel, one frame, a window of one", "[denoiser]") {
-    const Frame tiny = test::syntheticFrame(0, 1, 1, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    const Frame tiny =
+        test::syntheticFrame(0, 1, 1, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
     const auto one = denoiseAll({tiny}, DenoiseOptions{});
     REQUIRE(one.size() == 1);
     CHECK(one[0].frame.field(Field::Albedo)[0] == tiny.field(Field::Albedo)[0]);
@@ -319,7 +339,8 @@ TEST_CASE("edge sizes: one pixel, one frame, a window of one", "[denoiser]") {
     single.window = 1;
     std::vector<Frame> frames;
     for (int i = 0; i < 3; ++i)
-        frames.push_back(test::syntheticFrame(i, 5, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.1f, 1}));
+        frames.push_back(test::syntheticFrame(
+            i, 5, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.1f, 1}));
     const auto out = denoiseAll(frames, single);
     REQUIRE(out.size() == 3);
     CHECK(out[1].frame.field(Field::Albedo) == frames[1].field(Field::Albedo));
@@ -340,7 +361,9 @@ TEST_CASE("bad options and out-of-order frames are refused", "[denoiser]") {
     CHECK_THROWS_AS(Denoiser(o), std::invalid_argument);
 
     Denoiser d(DenoiseOptions{});
-    auto wallFrame = [](int i, int w) { return test::syntheticFrame(i, w, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}); };
+    auto wallFrame = [](int i, int w) {
+        return test::syntheticFrame(i, w, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    };
     d.push(wallFrame(3, 6));
     CHECK_THROWS_WITH(d.push(wallFrame(5, 6)), Catch::Contains("expected frame 4, found frame 5"));
     CHECK_THROWS_WITH(d.push(wallFrame(4, 7)), Catch::Contains("7x4"));
@@ -355,7 +378,8 @@ TEST_CASE("a light that lights the point only in the predictor frame must not mo
         SyntheticObject o = wall([](glm::vec2) { return glm::vec3(0.5f); });
         o.shadow = glm::vec3(i == 1 ? 0.0f : 1.0f);  // lit in frames 0 and 2 only
         Frame f = test::syntheticFrame(i, 12, 8, {}, {o});
-        f.transforms.light = {glm::translate(glm::mat4(1.0f), glm::vec3(float(i), 5.0f, 0.0f))};  // the light moves
+        f.transforms.light = {
+            glm::translate(glm::mat4(1.0f), glm::vec3(float(i), 5.0f, 0.0f))};  // the light moves
         std::fill(f.lightMask.begin(), f.lightMask.end(), i == 1 ? 0u : 1u);
         frames.push_back(std::move(f));
     }
@@ -365,14 +389,15 @@ TEST_CASE("a light that lights the point only in the predictor frame must not mo
     CHECK(out[1].acceptance[int(Field::Shadow)].unpredictable[p] == 2);
 }
 
-TEST_CASE("silhouettes of a static scene are averaged: zero-weight taps do not test ids", "[denoiser]") {
+TEST_CASE("silhouettes of a static scene are averaged: zero-weight taps do not test ids",
+          "[denoiser]") {
     std::vector<Frame> frames;
     for (int i = 0; i < 5; ++i) {
         SyntheticObject disc;
         disc.radius = 0.6f;
         disc.model = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 0.5f));
-        frames.push_back(test::syntheticFrame(i, 48, 36, {}, {wall([](glm::vec2) { return glm::vec3(0.9f); }), disc},
-                                              {0.05f, 8}));
+        frames.push_back(test::syntheticFrame(
+            i, 48, 36, {}, {wall([](glm::vec2) { return glm::vec3(0.9f); }), disc}, {0.05f, 8}));
     }
     const auto out = denoiseAll(frames, DenoiseOptions{});
     const Frame& f = frames[2];
@@ -380,8 +405,8 @@ TEST_CASE("silhouettes of a static scene are averaged: zero-weight taps do not t
     for (int y = 1; y < f.height - 1; ++y)
         for (int x = 1; x < f.width - 1; ++x) {
             const size_t p = size_t(y) * f.width + x;
-            const bool edge = f.id[p - 1] != f.id[p] || f.id[p + 1] != f.id[p] || f.id[p - f.width] != f.id[p] ||
-                              f.id[p + f.width] != f.id[p];
+            const bool edge = f.id[p - 1] != f.id[p] || f.id[p + 1] != f.id[p] ||
+                              f.id[p - f.width] != f.id[p] || f.id[p + f.width] != f.id[p];
             if (!edge) continue;
             ++edgePixels;
             averaged += out[2].acceptance[int(Field::Albedo)].accepted[p] == 5;
@@ -390,21 +415,25 @@ TEST_CASE("silhouettes of a static scene are averaged: zero-weight taps do not t
     CHECK(averaged == edgePixels);
 }
 
-TEST_CASE("the shadow filter keeps a negative pixel as it is and its neighbours finite", "[denoiser]") {
+TEST_CASE("the shadow filter keeps a negative pixel as it is and its neighbours finite",
+          "[denoiser]") {
     Frame f = test::syntheticFrame(0, 5, 5, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
     f.field(Field::Shadow)[12] = glm::vec3(-0.01f);
     Image3 out;
     filterShadow(f, ShadowFilterOptions{}, out);
     CHECK(out[12] == glm::vec3(-0.01f));
     for (const glm::vec3& v : out) CHECK(std::isfinite(v.x));
-    CHECK(out[11].x == Approx(f.field(Field::Shadow)[11].x));  // the negative pixel is not averaged in
+    CHECK(out[11].x ==
+          Approx(f.field(Field::Shadow)[11].x));  // the negative pixel is not averaged in
 }
 
 TEST_CASE("frame order is checked even when a window of one has emptied", "[denoiser]") {
     DenoiseOptions single;
     single.window = 1;
     Denoiser d(single);
-    auto wallFrame = [](int i) { return test::syntheticFrame(i, 4, 3, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}); };
+    auto wallFrame = [](int i) {
+        return test::syntheticFrame(i, 4, 3, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+    };
     CHECK(d.push(wallFrame(3)).size() == 1);
     CHECK(d.framesHeld() == 0);
     CHECK_THROWS_WITH(d.push(wallFrame(1)), Catch::Contains("expected frame 4, found frame 1"));

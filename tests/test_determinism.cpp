@@ -1,7 +1,7 @@
-#include <cstring>
+#include <tbb/global_control.h>
 
 #include <catch2/catch.hpp>
-#include <tbb/global_control.h>
+#include <cstring>
 
 #include "renderer/integrator.h"
 #include "test_helpers.h"
@@ -11,7 +11,8 @@ using namespace mcnr;
 namespace {
 
 bool bitIdentical(const Image3& a, const Image3& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec3)) == 0;
+    return a.size() == b.size() &&
+           std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec3)) == 0;
 }
 
 void requireIdentical(const Frame& a, const Frame& b) {

@@ -1,9 +1,9 @@
+#include <OpenImageIO/imageio.h>
+
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <random>
 #include <set>
-
-#include <OpenImageIO/imageio.h>
-#include <catch2/catch.hpp>
 
 #include "renderer/integrator.h"
 #include "test_helpers.h"
@@ -47,10 +47,34 @@ TEST_CASE("EXR channel names are the documented ones", "[exr]") {
     auto in = OIIO::ImageInput::open(path);
     REQUIRE(in);
     std::set<std::string> names(in->spec().channelnames.begin(), in->spec().channelnames.end());
-    for (const char* expected : {"R", "G", "B", "albedo.R", "albedo.G", "albedo.B", "emission.R", "emission.G",
-                                 "emission.B", "shadow.R", "shadow.G", "shadow.B", "reflection.R", "reflection.G",
-                                 "reflection.B", "spot.R", "spot.G", "spot.B", "id", "Z", "N.X", "N.Y", "N.Z",
-                                 "occluders.0", "occluders.3", "mirrored.0", "mirrored.3", "lights"}) {
+    for (const char* expected : {"R",
+                                 "G",
+                                 "B",
+                                 "albedo.R",
+                                 "albedo.G",
+                                 "albedo.B",
+                                 "emission.R",
+                                 "emission.G",
+                                 "emission.B",
+                                 "shadow.R",
+                                 "shadow.G",
+                                 "shadow.B",
+                                 "reflection.R",
+                                 "reflection.G",
+                                 "reflection.B",
+                                 "spot.R",
+                                 "spot.G",
+                                 "spot.B",
+                                 "id",
+                                 "Z",
+                                 "N.X",
+                                 "N.Y",
+                                 "N.Z",
+                                 "occluders.0",
+                                 "occluders.3",
+                                 "mirrored.0",
+                                 "mirrored.3",
+                                 "lights"}) {
         INFO(expected);
         CHECK(names.count(expected) == 1);
     }
@@ -70,7 +94,8 @@ TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
     REQUIRE(g.height == f.height);
     CHECK(std::memcmp(g.beauty.data(), f.beauty.data(), f.pixelCount() * sizeof(glm::vec3)) == 0);
     for (int k = 0; k < kFieldCount; ++k)
-        CHECK(std::memcmp(g.fields[k].data(), f.fields[k].data(), f.pixelCount() * sizeof(glm::vec3)) == 0);
+        CHECK(std::memcmp(g.fields[k].data(), f.fields[k].data(),
+                          f.pixelCount() * sizeof(glm::vec3)) == 0);
     CHECK(g.id == f.id);
     CHECK(std::memcmp(g.z.data(), f.z.data(), f.pixelCount() * sizeof(float)) == 0);
     CHECK(std::memcmp(g.normal.data(), f.normal.data(), f.pixelCount() * sizeof(glm::vec3)) == 0);
@@ -78,7 +103,8 @@ TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
     CHECK(g.mirrored == f.mirrored);
     CHECK(g.lightMask == f.lightMask);
     // Nothing left behind under the temporary name.
-    for (const auto& e : std::filesystem::directory_iterator(dir)) CHECK(e.path().filename() == "f.exr");
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        CHECK(e.path().filename() == "f.exr");
 }
 
 TEST_CASE("a rendered frame round-trips through EXR and sequence.json", "[exr]") {
@@ -90,7 +116,8 @@ TEST_CASE("a rendered frame round-trips through EXR and sequence.json", "[exr]")
     writeBeautyPng(framePath(dir.string(), 7, "png"), f);
     CHECK(std::filesystem::exists(dir / "frame_0007.png"));
     const Frame g = readFrameExr((dir / "frame_0007.exr").string());
-    CHECK(std::memcmp(g.field(Field::Shadow).data(), f.field(Field::Shadow).data(), f.pixelCount() * 12) == 0);
+    CHECK(std::memcmp(g.field(Field::Shadow).data(), f.field(Field::Shadow).data(),
+                      f.pixelCount() * 12) == 0);
     CHECK(g.id == f.id);
 
     const Sequence s = sequenceOf(renderer);

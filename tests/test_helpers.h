@@ -7,9 +7,13 @@
 
 namespace mcnr::test {
 
-inline Scene sceneFromJson(const std::string& text) { return parseScene(text, "test.json"); }
+inline Scene sceneFromJson(const std::string& text) {
+    return parseScene(text, "test.json");
+}
 
-inline std::string sourcePath(const std::string& relative) { return std::string(MCNR_SOURCE_DIR) + "/" + relative; }
+inline std::string sourcePath(const std::string& relative) {
+    return std::string(MCNR_SOURCE_DIR) + "/" + relative;
+}
 
 // paper-wood at a small size, for tests that need the real scene but not its full cost.
 inline Scene smallPaperScene(const char* name, int width, int height) {

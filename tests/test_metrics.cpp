@@ -1,6 +1,5 @@
-#include <cmath>
-
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "tools/metrics.h"
 
@@ -13,8 +12,9 @@ TEST_CASE("SNR and PSNR match a hand computation", "[metrics]") {
     CHECK(all.signal == 15.0);  // 3 * 1 + 3 * 4
     CHECK(all.error == 1.0);
     CHECK(all.values == 6u);
-    CHECK(all.snrDb() == Approx(10.0 * std::log10(15.0)));        // 11.761 dB
-    CHECK(all.psnrDb() == Approx(10.0 * std::log10(4.0 / (1.0 / 6.0))));  // peak 2, MSE 1/6: 13.802 dB
+    CHECK(all.snrDb() == Approx(10.0 * std::log10(15.0)));  // 11.761 dB
+    CHECK(all.psnrDb() ==
+          Approx(10.0 * std::log10(4.0 / (1.0 / 6.0))));  // peak 2, MSE 1/6: 13.802 dB
     const std::vector<uint8_t> first = {1, 0};
     CHECK(std::isinf(errorSums(image, reference, &first).snrDb()));
     const std::vector<uint8_t> second = {0, 1};

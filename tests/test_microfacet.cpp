@@ -1,6 +1,5 @@
-#include <cmath>
-
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "renderer/microfacet.h"
 
@@ -16,19 +15,24 @@ TEST_CASE("Fresnel reflectance at normal and grazing incidence", "[microfacet]")
         // Schlick's form (what the renderer evaluates) agrees at both ends and in between.
         CHECK(fresnelSchlick(1.0f, n) == Approx(r0).epsilon(1e-5));
         CHECK(fresnelSchlick(0.0f, n) == Approx(1.0f));
-        for (float c = 0.3f; c <= 1.0f; c += 0.1f) CHECK(fresnelSchlick(c, n) == Approx(fresnelDielectric(c, n)).margin(0.03));
+        for (float c = 0.3f; c <= 1.0f; c += 0.1f)
+            CHECK(fresnelSchlick(c, n) == Approx(fresnelDielectric(c, n)).margin(0.03));
     }
 }
 
 TEST_CASE("Cook-Torrance equals D G F over 4 (N.L) (N.V) written out", "[microfacet]") {
-    const glm::vec3 n(0, 0, 1), l = glm::normalize(glm::vec3(0.3f, 0.1f, 0.9f)), v = glm::normalize(glm::vec3(-0.5f, 0.2f, 0.7f));
+    const glm::vec3 n(0, 0, 1), l = glm::normalize(glm::vec3(0.3f, 0.1f, 0.9f)),
+                                v = glm::normalize(glm::vec3(-0.5f, 0.2f, 0.7f));
     const float roughness = 0.4f, ior = 1.6f, a2 = std::pow(roughness, 4.0f);
     const glm::vec3 h = glm::normalize(l + v);
-    auto lambda = [&](float c) { return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c * c) / (c * c)) - 1.0f); };
+    auto lambda = [&](float c) {
+        return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c * c) / (c * c)) - 1.0f);
+    };
     const float D = ggxDistribution(glm::dot(n, h), roughness);
     const float G = 1.0f / (1.0f + lambda(glm::dot(n, l)) + lambda(glm::dot(n, v)));
     const float F = fresnelSchlick(glm::dot(v, h), ior);
-    CHECK(cookTorrance(n, l, v, roughness, ior) == Approx(D * G * F / (4 * glm::dot(n, l) * glm::dot(n, v))).epsilon(1e-5));
+    CHECK(cookTorrance(n, l, v, roughness, ior) ==
+          Approx(D * G * F / (4 * glm::dot(n, l) * glm::dot(n, v))).epsilon(1e-5));
 }
 
 TEST_CASE("the GGX distribution integrates to one over projected solid angle", "[microfacet]") {
@@ -48,10 +52,12 @@ TEST_CASE("the GGX distribution integrates to one over projected solid angle", "
 TEST_CASE("Cook-Torrance is reciprocal and conserves energy", "[microfacet]") {
     const glm::vec3 n(0, 0, 1);
     auto dir = [](float theta, float phi) {
-        return glm::vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+        return glm::vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                         std::cos(theta));
     };
     const glm::vec3 l = dir(0.7f, 0.3f), v = dir(0.4f, 2.5f);
-    CHECK(cookTorrance(n, l, v, 0.4f, 1.5f) == Approx(cookTorrance(n, v, l, 0.4f, 1.5f)).epsilon(1e-5));
+    CHECK(cookTorrance(n, l, v, 0.4f, 1.5f) ==
+          Approx(cookTorrance(n, v, l, 0.4f, 1.5f)).epsilon(1e-5));
     CHECK(cookTorrance(n, dir(2.0f, 0.0f), v, 0.4f, 1.5f) == 0.0f);  // light below the surface
 
     // Directional albedo: integral of f cos(theta_l) over the hemisphere is at most 1.
@@ -63,7 +69,8 @@ TEST_CASE("Cook-Torrance is reciprocal and conserves energy", "[microfacet]") {
             const float theta = std::acos(c);
             for (int j = 0; j < np; ++j) {
                 const float phi = float(2 * M_PI) * (j + 0.5f) / np;
-                albedo += cookTorrance(n, dir(theta, phi), v, roughness, 1.5f) * c * (2 * M_PI / (double(nt) * np));
+                albedo += cookTorrance(n, dir(theta, phi), v, roughness, 1.5f) * c *
+                          (2 * M_PI / (double(nt) * np));
             }
         }
         CHECK(albedo > 0.01);

@@ -1,6 +1,5 @@
-#include <filesystem>
-
 #include <catch2/catch.hpp>
+#include <filesystem>
 
 #include "renderer/integrator.h"
 #include "test_helpers.h"

@@ -34,7 +34,8 @@ TEST_CASE("the paper scenes load with the paper's set-up", "[scene]") {
     }
 }
 
-TEST_CASE("bad scenes give one line naming the file and the JSON path and what was expected", "[scene]") {
+TEST_CASE("bad scenes give one line naming the file and the JSON path and what was expected",
+          "[scene]") {
     SECTION("malformed JSON gives line and column") {
         CHECK_THROWS_WITH(test::sceneFromJson("{\n  \"settings\": {\"width\": 3,,}\n}"),
                           Contains("test.json:2:") && Contains("malformed JSON"));
@@ -44,36 +45,45 @@ TEST_CASE("bad scenes give one line naming the file and the JSON path and what w
                           Contains("test.json: /settings/widht: unknown key") && Contains("width"));
     }
     SECTION("wrong type") {
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"width": "wide"}})"),
-                          Contains("/settings/width: expected a positive integer, found a string \"wide\""));
+        CHECK_THROWS_WITH(
+            test::sceneFromJson(R"({"settings": {"width": "wide"}})"),
+            Contains("/settings/width: expected a positive integer, found a string \"wide\""));
         CHECK_THROWS_WITH(test::sceneFromJson(R"({"camera": {"position": [1, 2]}})"),
                           Contains("/camera/position: expected an array of 3 numbers"));
     }
     SECTION("negative radius") {
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "sphere", "radius": -1}]})"),
-                          Contains("/objects/0/radius: expected a positive number, found a number -1"));
+        CHECK_THROWS_WITH(
+            test::sceneFromJson(R"({"objects": [{"type": "sphere", "radius": -1}]})"),
+            Contains("/objects/0/radius: expected a positive number, found a number -1"));
         CHECK_THROWS_WITH(test::sceneFromJson(R"({"lights": [{}, {"radius": -0.5}]})"),
                           Contains("/lights/1/radius: expected a positive number"));
     }
     SECTION("zero image size") {
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"height": 0}})"),
-                          Contains("/settings/height: expected a positive integer, found a number 0"));
+        CHECK_THROWS_WITH(
+            test::sceneFromJson(R"({"settings": {"height": 0}})"),
+            Contains("/settings/height: expected a positive integer, found a number 0"));
     }
     SECTION("other checks") {
         CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "cone"}]})"),
                           Contains("/objects/0/type: expected one of"));
         CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "box", "radius": 1}]})"),
                           Contains("/objects/0/radius: only a sphere has a radius"));
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "sphere", "material": "chrome"}]})"),
-                          Contains("/objects/0/material: expected the name of a material"));
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "sphere", "animation": [{"time": 0}, {"time": 0}]}]})"),
-                          Contains("/objects/0/animation/1/time"));
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"objects": [{"type": "mesh", "file": "nope.obj"}]})"),
-                          Contains("nope.obj: cannot open") && Contains("/objects/0/file"));
-        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"fps": 1e999}})"), Contains("malformed JSON"));
+        CHECK_THROWS_WITH(
+            test::sceneFromJson(R"({"objects": [{"type": "sphere", "material": "chrome"}]})"),
+            Contains("/objects/0/material: expected the name of a material"));
+        CHECK_THROWS_WITH(
+            test::sceneFromJson(
+                R"({"objects": [{"type": "sphere", "animation": [{"time": 0}, {"time": 0}]}]})"),
+            Contains("/objects/0/animation/1/time"));
+        CHECK_THROWS_WITH(
+            test::sceneFromJson(R"({"objects": [{"type": "mesh", "file": "nope.obj"}]})"),
+            Contains("nope.obj: cannot open") && Contains("/objects/0/file"));
+        CHECK_THROWS_WITH(test::sceneFromJson(R"({"settings": {"fps": 1e999}})"),
+                          Contains("malformed JSON"));
     }
     SECTION("missing file") {
-        CHECK_THROWS_WITH(loadScene("/no/such/scene.json"), Contains("/no/such/scene.json: cannot open"));
+        CHECK_THROWS_WITH(loadScene("/no/such/scene.json"),
+                          Contains("/no/such/scene.json: cannot open"));
     }
 }
 
@@ -86,7 +96,8 @@ TEST_CASE("frame ranges outside the scene are rejected before rendering", "[scen
     CHECK(range.first == 3);
     CHECK(range.last == 4);
     o.frames = "28-30";
-    CHECK_THROWS_WITH(loadSceneWithOverrides(o, range), Contains("--frames: expected a range within 0-29"));
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, range),
+                      Contains("--frames: expected a range within 0-29"));
     o.frames = "5-2";
     CHECK_THROWS_AS(loadSceneWithOverrides(o, range), InputError);
     o.frames = "-1";

@@ -1,6 +1,5 @@
-#include <cmath>
-
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "renderer/integrator.h"
 #include "renderer/lights.h"
@@ -20,12 +19,14 @@ TEST_CASE("sphere-light irradiance matches pi L (r/d)^2 overhead", "[lights]") {
     }
 }
 
-TEST_CASE("tilted receiver: E = pi L (r/d)^2 cos(tilt) while the cap stays above the horizon", "[lights]") {
+TEST_CASE("tilted receiver: E = pi L (r/d)^2 cos(tilt) while the cap stays above the horizon",
+          "[lights]") {
     const WorldSphereLight light{{0.0f, 4.0f, 0.0f}, 0.5f, glm::vec3(2.0f)};
     for (float tilt : {0.3f, 0.8f, 1.2f}) {
         const glm::vec3 n(std::sin(tilt), std::cos(tilt), 0.0f);
         const glm::vec3 e = estimateIrradiance(light, glm::vec3(0.0f), n, 100000, 5);
-        CHECK(e.x == Approx(float(M_PI) * 2.0f * (0.5f / 4.0f) * (0.5f / 4.0f) * std::cos(tilt)).epsilon(3e-3));
+        CHECK(e.x == Approx(float(M_PI) * 2.0f * (0.5f / 4.0f) * (0.5f / 4.0f) * std::cos(tilt))
+                         .epsilon(3e-3));
     }
 }
 
@@ -48,7 +49,8 @@ TEST_CASE("light samples lie on the sphere inside the visible cap", "[lights]") 
     const glm::vec3 o(0.0f);
     CHECK(SphereLightCone::belowHorizon(overhead, o, {0, -1, 0}));
     CHECK_FALSE(SphereLightCone::belowHorizon(overhead, o, {1, 0, 0}));
-    // theta_max = asin(1/4) = 14.5 degrees: tilting the horizon by 11.3 keeps part of the cap, 16.7 does not.
+    // theta_max = asin(1/4) = 14.5 degrees: tilting the horizon by 11.3 keeps part of the cap, 16.7
+    // does not.
     CHECK_FALSE(SphereLightCone::belowHorizon(overhead, o, glm::normalize(glm::vec3(1, -0.2f, 0))));
     CHECK(SphereLightCone::belowHorizon(overhead, o, glm::normalize(glm::vec3(1, -0.3f, 0))));
 }
@@ -73,13 +75,14 @@ TEST_CASE("the rendered shadow field is E over pi and a blocker is recorded", "[
         const Frame f = renderer.renderFrame(0);
         const size_t centre = 4;
         // shadow = E / pi = L (r/d)^2, so albedo * shadow is the Lambertian radiance.
-        CHECK(f.field(Field::Shadow)[centre].x == Approx(5.0f * (0.5f / 3.0f) * (0.5f / 3.0f)).epsilon(5e-3));
+        CHECK(f.field(Field::Shadow)[centre].x ==
+              Approx(5.0f * (0.5f / 3.0f) * (0.5f / 3.0f)).epsilon(5e-3));
         CHECK(f.occluders[centre].empty());
         CHECK(f.lightMask[centre] == 1u);
     }
     SECTION("a box between the floor and the light") {
-        Renderer renderer(test::sceneFromJson(
-            withBlocker(R"(, {"name": "lid", "type": "box", "size": [2, 0.1, 2], "transform": {"translation": [0, 1.5, 0]}})")));
+        Renderer renderer(test::sceneFromJson(withBlocker(
+            R"(, {"name": "lid", "type": "box", "size": [2, 0.1, 2], "transform": {"translation": [0, 1.5, 0]}})")));
         const Frame f = renderer.renderFrame(0);
         // The camera sees the lid, not the floor; the lid's top is lit and unoccluded.
         CHECK(f.id[4] == 2u);
@@ -102,7 +105,8 @@ TEST_CASE("the polynomial cos and sin of 2 pi u match libm", "[lights]") {
     for (int i = 0; i <= 100000; ++i) {
         const float u = std::min(float(i) / 100000.0f, 0.99999994f);
         const glm::vec2 cs = cosSinTwoPi(u);
-        worst = std::max({worst, std::abs(cs.x - std::cos(2 * M_PI * u)), std::abs(cs.y - std::sin(2 * M_PI * u))});
+        worst = std::max({worst, std::abs(cs.x - std::cos(2 * M_PI * u)),
+                          std::abs(cs.y - std::sin(2 * M_PI * u))});
     }
     CHECK(worst < 1e-6);
 }

@@ -1,7 +1,6 @@
-#include <random>
-
 #include <catch2/catch.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+#include <random>
 
 #include "renderer/integrator.h"
 #include "renderer/wood.h"
@@ -19,7 +18,8 @@ Material woodMaterial() {
 }
 }  // namespace
 
-TEST_CASE("wood at a surface point is unchanged when the object and the point move together", "[wood]") {
+TEST_CASE("wood at a surface point is unchanged when the object and the point move together",
+          "[wood]") {
     const Material m = woodMaterial();
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> u(-2.0f, 2.0f);
@@ -27,7 +27,8 @@ TEST_CASE("wood at a surface point is unchanged when the object and the point mo
         const glm::vec3 p(u(rng), u(rng), u(rng));
         RigidTransform motion;
         motion.translation = {u(rng) * 3, u(rng) * 3, u(rng) * 3};
-        motion.rotation = glm::angleAxis(u(rng), glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + 0.01f));
+        motion.rotation =
+            glm::angleAxis(u(rng), glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + 0.01f));
         motion.scale = 1.0f + 0.2f * u(rng);
         const glm::mat4 model = motion.matrix();
         const glm::vec3 moved(model * glm::vec4(p, 1.0f));
@@ -49,7 +50,8 @@ TEST_CASE("wood is not constant: rings and grain vary across the surface", "[woo
     CHECK(perlinNoise({1.0f, 2.0f, 3.0f}) == 0.0f);  // gradient noise vanishes at lattice points
 }
 
-TEST_CASE("a rendered wood floor moved together with the camera renders the same albedo", "[wood]") {
+TEST_CASE("a rendered wood floor moved together with the camera renders the same albedo",
+          "[wood]") {
     // Two scenes: the floor and camera at rest, and both moved by the same rigid motion.
     // Same frame, same seed, so the same jitter: the albedo must agree to float rounding.
     const char* text = R"({
@@ -64,13 +66,15 @@ TEST_CASE("a rendered wood floor moved together with the camera renders the same
         std::snprintf(buf, sizeof buf, text, motion, motion);
         return test::sceneFromJson(buf);
     };
-    Renderer rest(make("")), moved(make(R"(, "translation": [1.5, 0.2, -0.7], "axis_angle": [0, 1, 0, 35])"));
+    Renderer rest(make("")),
+        moved(make(R"(, "translation": [1.5, 0.2, -0.7], "axis_angle": [0, 1, 0, 35])"));
     const Frame a = rest.renderFrame(0), b = moved.renderFrame(0);
     float varied = 0.0f;
     for (size_t i = 0; i < a.pixelCount(); ++i) {
         CHECK(glm::length(a.field(Field::Albedo)[i] - b.field(Field::Albedo)[i]) < 2e-3f);
         CHECK(a.z[i] == Approx(b.z[i]).epsilon(1e-4));
-        varied = std::max(varied, std::abs(a.field(Field::Albedo)[i].r - a.field(Field::Albedo)[0].r));
+        varied =
+            std::max(varied, std::abs(a.field(Field::Albedo)[i].r - a.field(Field::Albedo)[0].r));
     }
     CHECK(varied > 0.1f);  // the rings are in the picture
 }
