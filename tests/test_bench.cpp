@@ -111,7 +111,12 @@ std::vector<BenchPoint> syntheticPoints() {
 }  // namespace
 
 TEST_CASE("the bench sweep writes a row for every method spp and region", "[bench]") {
-    const BenchResult result = runBench(tinyScene(8, 6), tinyConfig({1, 2}));
+    std::vector<size_t> partialSizes;  // the points handed over after each spp
+    const BenchResult result =
+        runBench(tinyScene(8, 6), tinyConfig({1, 2}),
+                 [&](const BenchResult& sofar) { partialSizes.push_back(sofar.points.size()); });
+    CHECK(partialSizes == std::vector<size_t>{6, 12});  // 2 methods x 3 regions per spp
+    CHECK(result.points.size() == 12);
     const auto dir = std::filesystem::temp_directory_path() / "mcnr_test_bench_sweep";
     std::filesystem::remove_all(dir);
     writeBenchResults(dir.string(), result, {"test"});

@@ -76,7 +76,8 @@ const BenchPoint* find(const std::vector<BenchPoint>& points, const std::string&
 
 }  // namespace
 
-BenchResult runBench(const Scene& scene, const BenchConfig& config) {
+BenchResult runBench(const Scene& scene, const BenchConfig& config,
+                     const std::function<void(const BenchResult&)>& partial) {
     const int frameCount = scene.settings.frameCount;
     if (config.frames.empty() || config.spps.empty())
         throw InputError("bench: expected at least one frame and one spp");
@@ -168,6 +169,12 @@ BenchResult runBench(const Scene& scene, const BenchConfig& config) {
         mcnr.seconds = render * mcnr.frames + shares;
         brute.appendTo(brutePoints, "brute", spp);
         mcnr.appendTo(mcnrPoints, "mcnr", spp);
+        if (partial) {
+            BenchResult sofar = result;
+            sofar.points = brutePoints;
+            sofar.points.insert(sofar.points.end(), mcnrPoints.begin(), mcnrPoints.end());
+            partial(sofar);
+        }
         say(format("spp %d (%.1f s): brute %.2f dB in %.3f s, mcnr %.2f dB in %.3f s per frame",
                    spp, secondsSince(t), brute.sums[0].snrDb(), brute.seconds / brute.frames,
                    mcnr.sums[0].snrDb(), mcnr.seconds / mcnr.frames));

@@ -45,7 +45,10 @@ struct BenchResult {
     double referenceSeconds = 0;
 };
 
-BenchResult runBench(const Scene& scene, const BenchConfig& config);
+// `partial`, when set, gets the points measured so far after each spp (so an interrupted run
+// leaves its results behind).
+BenchResult runBench(const Scene& scene, const BenchConfig& config,
+                     const std::function<void(const BenchResult&)>& partial = {});
 
 // For each brute-force point (whole frame), the SNR mcnr reaches in the same seconds,
 // interpolated linearly in log(seconds) between its two nearest measured points; empty when

@@ -54,23 +54,32 @@ int run(const BenchCommand& cmd) {
         };
     const auto threads = limitThreads(cmd.options.threads);
 
-    const BenchResult result = runBench(scene, config);
     std::string frames;
     for (int f : config.frames) frames += (frames.empty() ? "" : ", ") + std::to_string(f);
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    char refs[160], total[160];
-    std::snprintf(
-        refs, sizeof refs,
-        "References: adaptive, relative error %.3g, %d to %d spp, their own seed; %.1f s.",
-        double(config.reference.relError), config.reference.minSpp, config.reference.maxSpp,
-        result.referenceSeconds);
-    std::snprintf(total, sizeof total, "Wall time of the whole bench: %.1f s%s.", wall,
-                  cmd.quick ? " (--quick)" : "");
-    writeBenchResults(cmd.outDir, result,
-                      {"Scene: " + scene.path + ", measured frames " + frames +
-                           ", window n = " + std::to_string(cmd.denoise.window) + ".",
-                       refs, total});
+    auto summary = [&](const BenchResult& r, const std::string& status) {
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        char refs[160], total[200];
+        std::snprintf(
+            refs, sizeof refs,
+            "References: adaptive, relative error %.3g, %d to %d spp, their own seed; %.1f s.",
+            double(config.reference.relError), config.reference.minSpp, config.reference.maxSpp,
+            r.referenceSeconds);
+        std::snprintf(total, sizeof total, "Wall time of the whole bench: %.1f s%s%s.", wall,
+                      cmd.quick ? " (--quick)" : "", status.c_str());
+        return std::vector<std::string>{"Scene: " + scene.path + ", measured frames " + frames +
+                                            ", window n = " + std::to_string(cmd.denoise.window) +
+                                            ".",
+                                        refs, total};
+    };
+    // The results so far are written after every spp, so an interrupted run leaves them.
+    const BenchResult result = runBench(scene, config, [&](const BenchResult& sofar) {
+        const int last = sofar.points.empty() ? 0 : sofar.points.back().spp;
+        writeBenchResults(
+            cmd.outDir, sofar,
+            summary(sofar, " so far; partial: up to " + std::to_string(last) + " spp"));
+    });
+    writeBenchResults(cmd.outDir, result, summary(result, ""));
     std::fputs(snrCsv(result.points).c_str(), stdout);
     std::printf("\nequal time (whole frame):\n%s",
                 equalTimeMarkdown(equalTime(result.points)).c_str());
