@@ -41,16 +41,19 @@ void writeSideBySide(const std::string& path, const ReportFrame& r) {
     const int w = r.reference->width, h = r.reference->height, gap = 2, panels = 5;
     const int stripW = panels * w + (panels - 1) * gap;
     std::vector<uint8_t> px(size_t(stripW) * h * 3, 40);
-    // The error heat map is |final - reference| in luminance, scaled to the frame's 99th
-    // percentile.
-    std::vector<float> err(size_t(w) * h);
+    // The error heat map is |final - reference| in luminance, scaled to the 99th percentile of
+    // the noisy frame's error: white is as bad as the worst of the noise was, and a frame
+    // whose error came down looks darker (scaled to its own error, every map would look alike).
+    std::vector<float> err(size_t(w) * h), noisyErr(size_t(w) * h);
     for (size_t i = 0; i < err.size(); ++i) {
         const glm::vec3 d = r.final->beauty[i] - r.reference->beauty[i];
+        const glm::vec3 dn = r.noisy->beauty[i] - r.reference->beauty[i];
         err[i] = std::fabs(d.x + d.y + d.z) / 3.0f;
+        noisyErr[i] = std::fabs(dn.x + dn.y + dn.z) / 3.0f;
     }
-    std::vector<float> sorted = err;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() * 99 / 100, sorted.end());
-    const float scale = std::max(sorted[sorted.size() * 99 / 100], 1e-6f);
+    std::nth_element(noisyErr.begin(), noisyErr.begin() + noisyErr.size() * 99 / 100,
+                     noisyErr.end());
+    const float scale = std::max(noisyErr[noisyErr.size() * 99 / 100], 1e-6f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const size_t i = size_t(y) * w + x;
@@ -168,8 +171,10 @@ void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
         html << "</tr>\n";
         header = false;
     }
-    html << "</table>\n<h2>Frames</h2>\n<p>noisy | final | reference | error |final - reference| | "
-            "supersampled pixels</p>\n";
+    html
+        << "</table>\n<h2>Frames</h2>\n<p>noisy | final | reference | error |final - reference| | "
+           "supersampled pixels; the error map's white is the 99th percentile of the noisy frame's "
+           "error</p>\n";
     for (const ReportFrame& r : frames)
         html << "<h3>frame " << r.frame << "</h3>\n<img src=\"" << sideBySideName(r.frame)
              << "\" alt=\"frame " << r.frame << "\" width=\"" << 2 * (5 * r.reference->width + 8)
