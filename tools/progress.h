@@ -1,5 +1,6 @@
-// A progress bar on stderr (frames done, rays per second, time left), drawn only when stderr
-// is a terminal and not silenced. Safe to update from several threads.
+// Progress on stderr (frames done, rays per second, time left) unless silenced: a bar redrawn
+// in place when stderr is a terminal, otherwise (a log file, a farm's job output) a line at
+// most every 10 seconds and one at the end. Safe to update from several threads.
 #pragma once
 
 #include <atomic>
@@ -21,11 +22,12 @@ class ProgressBar {
     void done();
 
   private:
-    void draw(double framesDone);
+    void draw(double framesDone, bool line);
 
     std::string label_;
     int total_;
-    bool enabled_;
+    bool enabled_;   // not silenced
+    bool terminal_;  // stderr is a terminal: redraw in place
     std::atomic<uint64_t> rays_{0};
     std::chrono::steady_clock::time_point start_;
     std::chrono::steady_clock::time_point lastDraw_;
