@@ -79,6 +79,10 @@ struct Frame {
     std::vector<IdSet> mirrored;      // objects seen along the pixel's mirror reflection path
     std::vector<uint32_t> lightMask;  // bit k: light k lit the surface (lights >= 32 share bit 31)
     std::vector<uint32_t> sampleCount;  // camera samples taken per pixel; empty unless adaptive
+    // Adaptive renders (references): per pixel and channel, the estimated variance of the
+    // beauty's mean (sample variance / samples), so a comparison can take the reference's own
+    // noise out of the error (ALGORITHM.md §7). Empty otherwise.
+    Image3 beautyVariance;
 
     FrameTransforms transforms;
     glm::vec3 ambient{0.0f};  // Ia, to recompose the beauty from the fields

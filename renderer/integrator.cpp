@@ -30,6 +30,7 @@ struct Renderer::PixelSamples {
     uint32_t lightMask = 0;
     int valid = 0;
     double lumSum = 0.0, lumSum2 = 0.0;  // beauty luminance, for adaptive sampling
+    glm::dvec3 beauty2{0.0};             // sum of squares, for the reference's variance
 };
 
 // What stays fixed while a frame renders.
@@ -199,6 +200,7 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamp
     const double lum = (double(b.x) + b.y + b.z) / 3.0;
     acc.lumSum += lum;
     acc.lumSum2 += lum * lum;
+    acc.beauty2 += glm::dvec3(b) * glm::dvec3(b);
     acc.sum.albedo += f.albedo;
     acc.sum.emission += f.emission;
     acc.sum.shadow += f.shadow;
@@ -252,7 +254,14 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
             out.occluders[pixel] = acc.occluders;
             out.mirrored[pixel] = acc.mirrored;
             out.lightMask[pixel] = acc.lightMask;
-            if (rs.adaptive) out.sampleCount[pixel] = uint32_t(s);
+            if (rs.adaptive) {
+                out.sampleCount[pixel] = uint32_t(s);
+                const double n = acc.valid;
+                const glm::dvec3 mean = glm::dvec3(acc.beauty) / std::max(n, 1.0);
+                out.beautyVariance[pixel] =
+                    n > 1 ? glm::vec3(glm::max((acc.beauty2 - n * mean * mean) / (n - 1), 0.0) / n)
+                          : glm::vec3(0.0f);
+            }
         }
     }
 }
@@ -325,10 +334,13 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
         out = Frame(frame, rs.width, rs.height);
     out.index = frame;
     out.transforms = transforms(frame);
-    if (rs.adaptive)
+    if (rs.adaptive) {
         out.sampleCount.assign(out.pixelCount(), 0u);
-    else
+        out.beautyVariance.assign(out.pixelCount(), glm::vec3(0.0f));
+    } else {
         out.sampleCount.clear();
+        out.beautyVariance.clear();
+    }
     out.ambient = rs.ambient;
 
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;

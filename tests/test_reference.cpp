@@ -1,9 +1,11 @@
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 
 #include "renderer/integrator.h"
 #include "test_helpers.h"
 #include "tools/frame_io.h"
+#include "tools/metrics.h"
 #include "tools/render_options.h"
 
 using namespace mcnr;
@@ -68,4 +70,41 @@ TEST_CASE("frame lists for references", "[reference]") {
     CHECK_THROWS_WITH(parseFrameList("3,30", 30, "s.json"), Catch::Contains("within 0-29"));
     CHECK_THROWS_AS(parseFrameList("3,,4", 30, "s.json"), InputError);
     CHECK_THROWS_AS(parseFrameList("a", 30, "s.json"), InputError);
+}
+
+TEST_CASE("a reference's variance channel predicts how far two references differ", "[reference]") {
+    // Two references of one frame with different seeds differ by their two noises: the
+    // expected sum of (R1 - R2)^2 is the sum of both variances of the mean. Adaptive stopping
+    // makes the estimate a little low (a pixel stops when its estimate happens to be small).
+    Scene scene = penumbraScene();
+    scene.settings.adaptive = AdaptiveSampling{0.05f, 16, 256};
+    Scene other = scene;
+    other.settings.seed += 1000;
+    const Frame a = Renderer(scene).renderFrame(0), b = Renderer(other).renderFrame(0);
+    REQUIRE(a.beautyVariance.size() == a.pixelCount());
+    double squared = 0.0, predicted = 0.0;
+    for (size_t p = 0; p < a.pixelCount(); ++p)
+        for (int c = 0; c < 3; ++c) {
+            const double d = double(a.beauty[p][c]) - b.beauty[p][c];
+            squared += d * d;
+            predicted += double(a.beautyVariance[p][c]) + b.beautyVariance[p][c];
+            CHECK(a.beautyVariance[p][c] >= 0.0f);
+        }
+    INFO("sum of squared differences " << squared << ", of the variances " << predicted);
+    REQUIRE(predicted > 0.0);
+    CHECK(squared / predicted > 0.8);
+    CHECK(squared / predicted < 1.6);
+
+    // The channel round-trips, and the corrected SNR of one reference against the other is
+    // higher than the plain one (the other's noise is taken out).
+    const auto dir = std::filesystem::temp_directory_path() / "mcnr_test_reference_variance";
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / "frame_0000.exr").string();
+    writeFrameExr(path, b);
+    const Frame back = readFrameExr(path);
+    CHECK(back.beautyVariance == b.beautyVariance);
+    const ErrorSums e = errorSums(a.beauty, back.beauty, nullptr, &back.beautyVariance);
+    CHECK(e.snrDbCorrected() > e.snrDb());
+    CHECK(std::isnan(errorSums(a.beauty, back.beauty).snrDbCorrected()));
+    std::filesystem::remove_all(dir);
 }

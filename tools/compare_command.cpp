@@ -33,10 +33,17 @@ int run(const CompareCommand& cmd) {
                          ": expected the denoiser's acceptance channels, found none");
     size_t predictable = 0;
     for (uint8_t m : mask) predictable += m;
-    std::printf("%-16s %-12s %10s %10s\n", "region", "channel", "snr_db", "psnr_db");
-    for (const Comparison& c : compareFrames(a, b, mask.empty() ? nullptr : &mask))
-        std::printf("%-16s %-12s %10.3f %10.3f\n", regionName(c.region), c.channel.c_str(),
+    // A reference with a variance channel (from `mcnr reference`) also gives the SNR with its
+    // own noise taken out of the error, for the beauty.
+    const bool corrected = !b.beautyVariance.empty();
+    std::printf("%-16s %-12s %10s %10s%s\n", "region", "channel", "snr_db", "psnr_db",
+                corrected ? " snr_refcorr_db" : "");
+    for (const Comparison& c : compareFrames(a, b, mask.empty() ? nullptr : &mask)) {
+        std::printf("%-16s %-12s %10.3f %10.3f", regionName(c.region), c.channel.c_str(),
                     c.sums.snrDb(), c.sums.psnrDb());
+        if (corrected && c.channel == "beauty") std::printf(" %14.3f", c.sums.snrDbCorrected());
+        std::printf("\n");
+    }
     if (!mask.empty())
         std::printf("predictable pixels: %zu of %zu (%.1f%%)\n", predictable, mask.size(),
                     100.0 * predictable / mask.size());

@@ -72,6 +72,12 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
                    const std::string& renderKey) {
     const size_t n = f.pixelCount();
     if (!f.sampleCount.empty()) extra.push_back({"spp", f.sampleCount});
+    if (!f.beautyVariance.empty())
+        for (int c = 0; c < 3; ++c) {
+            ExtraChannel v{std::string("variance.") + "RGB"[c], std::vector<uint32_t>(n), true};
+            for (size_t i = 0; i < n; ++i) v.values[i] = floatBits(f.beautyVariance[i][c]);
+            extra.push_back(std::move(v));
+        }
     const size_t total = kChannelCount + extra.size();
     std::vector<uint32_t> data(n * total);
     for (size_t i = 0; i < n; ++i) {
@@ -95,6 +101,8 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
     spec.channelformats.assign(total, OIIO::TypeDesc::UINT32);
     for (int c = 0; c < kChannelCount; ++c)
         if (!isUintChannel(c)) spec.channelformats[size_t(c)] = OIIO::TypeDesc::FLOAT;
+    for (size_t e = 0; e < extra.size(); ++e)
+        if (extra[e].isFloat) spec.channelformats[kChannelCount + e] = OIIO::TypeDesc::FLOAT;
     // zip at level 1: a quarter faster to write than the default level, 5% larger.
     spec.attribute("compression", "zip:1");
     spec.attribute("mcnr:frame", f.index);
@@ -188,6 +196,22 @@ Frame readFrameExr(const std::string& path) {
             std::memcpy(&f.sampleCount[i],
                         native.data() + i * pixelBytes + offset[size_t(sppChannel)],
                         sizeof(uint32_t));
+    }
+    // A reference's variance of the beauty's mean.
+    int varianceChannel[3];
+    bool hasVariance = true;
+    for (int c = 0; c < 3; ++c) {
+        varianceChannel[c] = spec.channelindex(std::string("variance.") + "RGB"[c]);
+        hasVariance = hasVariance && varianceChannel[c] >= 0 &&
+                      spec.channelformat(varianceChannel[c]) == OIIO::TypeDesc::FLOAT;
+    }
+    if (hasVariance) {
+        f.beautyVariance.resize(f.pixelCount());
+        for (size_t i = 0; i < f.pixelCount(); ++i)
+            for (int c = 0; c < 3; ++c)
+                std::memcpy(&f.beautyVariance[i][c],
+                            native.data() + i * pixelBytes + offset[size_t(varianceChannel[c])],
+                            sizeof(float));
     }
     return f;
 }

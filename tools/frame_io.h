@@ -23,9 +23,11 @@ std::vector<std::string> frameChannelNames();
 struct ExtraChannel {
     std::string name;
     std::vector<uint32_t> values;
+    bool isFloat = false;  // the values are a float's bits, written as a float channel
 };
 
-// A frame with sample counts (a reference) also gets an `spp` channel. A non-empty renderKey
+// A frame with sample counts (a reference) also gets an `spp` channel, and one with a beauty
+// variance `variance.R`, `variance.G`, `variance.B` (float). A non-empty renderKey
 // (see renderKey in render_options.h) is stored as the attribute mcnr:render_key.
 void writeFrameExr(const std::string& path, const Frame& frame,
                    std::vector<ExtraChannel> extra = {}, const std::string& renderKey = {});

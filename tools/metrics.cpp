@@ -23,13 +23,22 @@ double ErrorSums::snrDb() const {
     return 10.0 * std::log10(signal / error);
 }
 
+double ErrorSums::snrDbCorrected() const {
+    if (!(referenceNoise > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+    const double left = error - referenceNoise;
+    if (!(left > 0.0)) return std::numeric_limits<double>::infinity();
+    return 10.0 * std::log10(signal / left);
+}
+
 double ErrorSums::psnrDb() const {
     if (error == 0.0) return std::numeric_limits<double>::infinity();
     return 10.0 * std::log10(peak * peak / (error / double(values)));
 }
 
-ErrorSums errorSums(const Image3& image, const Image3& reference,
-                    const std::vector<uint8_t>* mask) {
+ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vector<uint8_t>* mask,
+                    const Image3* referenceVariance) {
+    if (referenceVariance && referenceVariance->size() != reference.size())
+        referenceVariance = nullptr;  // none (a reference without the channels)
     ErrorSums s;
     for (size_t i = 0; i < reference.size(); ++i) {
         if (mask && !(*mask)[i]) continue;
@@ -38,6 +47,7 @@ ErrorSums errorSums(const Image3& image, const Image3& reference,
             s.signal += r * r;
             s.error += e * e;
             s.peak = std::max(s.peak, r);
+            if (referenceVariance) s.referenceNoise += (*referenceVariance)[i][c];
             ++s.values;
         }
     }
@@ -85,7 +95,8 @@ std::vector<Comparison> compareFrames(const Frame& image, const Frame& reference
         const std::vector<uint8_t>* mask = region == Region::All           ? nullptr
                                            : region == Region::Predictable ? predictable
                                                                            : &notPredictable;
-        out.push_back({region, "beauty", errorSums(image.beauty, reference.beauty, mask)});
+        out.push_back({region, "beauty",
+                       errorSums(image.beauty, reference.beauty, mask, &reference.beautyVariance)});
         for (int k = 0; k < kFieldCount; ++k)
             out.push_back(
                 {region, kFieldNames[k], errorSums(image.fields[k], reference.fields[k], mask)});

@@ -16,17 +16,23 @@ enum class Region { All, Predictable, NotPredictable };
 const char* regionName(Region r);
 
 struct ErrorSums {
-    double signal = 0.0;  // sum R^2
-    double error = 0.0;   // sum (X - R)^2
-    double peak = 0.0;    // max R
-    size_t values = 0;    // channel values summed
+    double signal = 0.0;          // sum R^2
+    double error = 0.0;           // sum (X - R)^2
+    double peak = 0.0;            // max R
+    size_t values = 0;            // channel values summed
+    double referenceNoise = 0.0;  // sum of the reference's estimated variance, when it has one
     double snrDb() const;
     double psnrDb() const;
+    // The SNR with the reference's own noise taken out of the error (ALGORITHM.md §7): the
+    // expected squared error against a noisy reference is the true one plus its variance.
+    // NaN when the reference has no variance; +inf when what is left is not positive.
+    double snrDbCorrected() const;
 };
 
 // Sums over the pixels where mask is set (all pixels with no mask), over R, G, B of `image`.
 ErrorSums errorSums(const Image3& image, const Image3& reference,
-                    const std::vector<uint8_t>* mask = nullptr);
+                    const std::vector<uint8_t>* mask = nullptr,
+                    const Image3* referenceVariance = nullptr);
 
 // A pixel is predictable when every field was averaged over every frame of its window: no
 // predictor dropped for any reason. Window ends count as full (the window is cut short).

@@ -104,8 +104,9 @@ struct KeyHash {
 
 std::string renderKey(const Scene& scene, int frame) {
     if (scene.path.empty()) return {};
-    // Bump when a change to the renderer changes its pixels.
-    constexpr std::string_view kRendererVersion = "mcnr-renderer-1";
+    // Bump when a change to the renderer changes its pixels or what a reference file holds
+    // (2: the variance channels).
+    constexpr std::string_view kRendererVersion = "mcnr-renderer-2";
     KeyHash key;
     key.add(kRendererVersion);
     key.addFile(scene.path);

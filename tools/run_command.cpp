@@ -115,7 +115,8 @@ int run(const RunCommand& cmd) {
     int referencesReused = 0;
     const std::string csvPath = (dir / "metrics.csv").string();
     std::string csv =
-        "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds\n";
+        "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds,"
+        "snr_final_refcorr_db\n";
     std::vector<Frame> references;
     std::vector<ReportFrame> report;
     if (!referenceFrames.empty()) {
@@ -156,12 +157,14 @@ int run(const RunCommand& cmd) {
                                                        : &notPredictable;
                 const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
                 const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
-                const ErrorSums fin = errorSums(r.final.beauty, ref.beauty, mask);
+                // The final SNR also with the reference's own noise taken out of the error.
+                const ErrorSums fin =
+                    errorSums(r.final.beauty, ref.beauty, mask, &ref.beautyVariance);
                 char line[256];
-                std::snprintf(line, sizeof line, "%d,%s,%.3f,%.3f,%.3f,%.3f,%llu,%.3f\n", f,
+                std::snprintf(line, sizeof line, "%d,%s,%.3f,%.3f,%.3f,%.3f,%llu,%.3f,%.3f\n", f,
                               regionName(region), noisy.snrDb(), den.snrDb(), fin.snrDb(),
                               fin.psnrDb(), (unsigned long long)(r.baseRays + r.extraRays),
-                              r.seconds);
+                              r.seconds, fin.snrDbCorrected());
                 csv += line;
                 if (region == Region::All)
                     report.push_back({f, &r.noisy, &r.final, nullptr, r.extraSamples, noisy.snrDb(),
