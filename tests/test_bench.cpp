@@ -123,7 +123,7 @@ TEST_CASE("the bench sweep writes a row for every method spp and region", "[benc
     std::istringstream csv(readText(dir / "snr_vs_spp.csv"));
     std::string line;
     std::getline(csv, line);
-    CHECK(line == "method,spp,region,snr_db,rays,seconds");
+    CHECK(line == "method,spp,region,snr_db,rays,seconds,snr_refcorr_db");
     std::set<std::string> rows;
     while (std::getline(csv, line)) {
         // method,spp,region: the first three fields.

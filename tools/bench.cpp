@@ -36,8 +36,10 @@ struct Tally {
         for (size_t p = 0; p < predictable.size(); ++p) notPredictable[p] = !predictable[p];
         const std::vector<uint8_t>* masks[3] = {nullptr, &predictable, &notPredictable};
         for (int r = 0; r < 3; ++r) {
-            const ErrorSums e = errorSums(image.beauty, reference.beauty, masks[r]);
+            const ErrorSums e =
+                errorSums(image.beauty, reference.beauty, masks[r], &reference.beautyVariance);
             sums[r].signal += e.signal;
+            sums[r].referenceNoise += e.referenceNoise;
             sums[r].error += e.error;
             sums[r].peak = std::max(sums[r].peak, e.peak);
             sums[r].values += e.values;
@@ -47,8 +49,8 @@ struct Tally {
     }
     void appendTo(std::vector<BenchPoint>& points, const char* method, int spp) const {
         for (int r = 0; r < 3; ++r)
-            points.push_back(
-                {method, spp, kRegions[r], sums[r].snrDb(), rays / frames, seconds / frames});
+            points.push_back({method, spp, kRegions[r], sums[r].snrDb(), rays / frames,
+                              seconds / frames, sums[r].snrDbCorrected()});
     }
 };
 
@@ -215,10 +217,10 @@ std::vector<EqualTimeRow> equalTime(const std::vector<BenchPoint>& points) {
 }
 
 std::string snrCsv(const std::vector<BenchPoint>& points) {
-    std::string csv = "method,spp,region,snr_db,rays,seconds\n";
+    std::string csv = "method,spp,region,snr_db,rays,seconds,snr_refcorr_db\n";
     for (const BenchPoint& p : points)
-        csv += format("%s,%d,%s,%.3f,%.0f,%.4f\n", p.method.c_str(), p.spp, regionName(p.region),
-                      p.snrDb, p.rays, p.seconds);
+        csv += format("%s,%d,%s,%.3f,%.0f,%.4f,%.3f\n", p.method.c_str(), p.spp,
+                      regionName(p.region), p.snrDb, p.rays, p.seconds, p.snrRefCorrDb);
     return csv;
 }
 

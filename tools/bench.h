@@ -38,6 +38,8 @@ struct BenchPoint {
     Region region = Region::All;
     double snrDb = 0;
     double rays = 0, seconds = 0;  // per measured frame
+    // snrDb with the references' own noise taken out of the error (NaN without their variance).
+    double snrRefCorrDb = 0;
 };
 
 struct BenchResult {
