@@ -22,6 +22,15 @@ struct Renderer::FieldSample {
     }
 };
 
+namespace {
+FrameStats frameStats(uint64_t intersectRays, uint64_t occlusionRays, uint64_t nanSamples,
+                      std::chrono::steady_clock::time_point start) {
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return {intersectRays, occlusionRays, nanSamples, seconds};
+}
+}  // namespace
+
 struct Renderer::PixelSamples {
     void writeMean(Frame& out, size_t pixel) const;
     FieldSample sum;
@@ -307,13 +316,7 @@ Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples
                           occlusionRays += rayStats.occlusionRays;
                           nanSamples += nans.count;
                       });
-    if (stats) {
-        stats->intersectRays = intersectRays;
-        stats->occlusionRays = occlusionRays;
-        stats->nanSamples = nanSamples;
-        stats->seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
+    if (stats) *stats = frameStats(intersectRays, occlusionRays, nanSamples, start);
     return out;
 }
 
@@ -378,13 +381,7 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
                      "sample %d\n",
                      frame, (unsigned long long)nanSamples, first->first.x, first->first.y,
                      first->first.sample);
-    if (stats) {
-        stats->intersectRays = intersectRays;
-        stats->occlusionRays = occlusionRays;
-        stats->nanSamples = nanSamples;
-        stats->seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
+    if (stats) *stats = frameStats(intersectRays, occlusionRays, nanSamples, start);
 }
 
 }  // namespace mcnr

@@ -105,18 +105,10 @@ BenchResult runBench(const Scene& scene, const BenchConfig& config,
         for (int f : config.frames) {
             const auto t = Clock::now();
             // One already on disk for the same scene, settings and seed is reused.
-            const std::string path =
-                config.referenceDir.empty() ? "" : framePath(config.referenceDir, f, "exr");
-            const std::string key = renderKey(refScene, f);
-            const bool reuse = !path.empty() && !key.empty() && readRenderKey(path) == key;
-            Frame& ref = references[f] = reuse ? readFrameExr(path) : renderer.renderFrame(f);
+            bool reuse = false;
+            references[f] = reuseOrRender(renderer, f, config.referenceDir, reuse);
             const double s = secondsSince(t);
             result.referenceSeconds += s;
-            if (!path.empty() && !reuse) {
-                std::filesystem::create_directories(config.referenceDir);
-                writeFrameExr(path, ref, {}, key);
-                writeBeautyPng(framePath(config.referenceDir, f, "png"), ref);
-            }
             say(format("reference frame %d: %.1f s%s", f, s, reuse ? " (reused)" : ""));
         }
     }

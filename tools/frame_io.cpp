@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "tools/render_options.h"
+
 namespace mcnr {
 namespace {
 
@@ -273,6 +275,21 @@ std::string readRenderKey(const std::string& path) {
         return {};
     }
     return in->spec().get_string_attribute("mcnr:render_key");
+}
+
+Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
+                    FrameStats* stats, const TileProgress& progress) {
+    const std::string path = dir.empty() ? "" : framePath(dir, frame, "exr");
+    const std::string key = renderKey(renderer.scene(), frame);
+    reused = !path.empty() && !key.empty() && readRenderKey(path) == key;
+    if (reused) return readFrameExr(path);
+    Frame f = renderer.renderFrame(frame, stats, progress);
+    if (!path.empty()) {
+        std::filesystem::create_directories(dir);
+        writeFrameExr(path, f, {}, key);
+        writeBeautyPng(framePath(dir, frame, "png"), f);
+    }
+    return f;
 }
 
 void writeBeautyPng(const std::string& path, const Frame& f) {

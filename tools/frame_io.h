@@ -33,6 +33,12 @@ void writeFrameExr(const std::string& path, const Frame& frame,
                    std::vector<ExtraChannel> extra = {}, const std::string& renderKey = {});
 // The mcnr:render_key of an EXR; empty when the file is missing, unreadable or has none.
 std::string readRenderKey(const std::string& path);
+
+// Frame `frame` of the renderer's scene: read from DIR/frame_NNNN.exr when that file's
+// render key matches (the same scene, settings and seed), else rendered and written there
+// (the EXR with its key, and the PNG). An empty `dir` only renders. `reused` says which.
+Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
+                    FrameStats* stats = nullptr, const TileProgress& progress = {});
 // Reads every channel back (transforms are not in the EXR: see readSequence). Throws
 // std::runtime_error naming the file and the missing channel.
 Frame readFrameExr(const std::string& path);

@@ -86,8 +86,7 @@ std::string svgPlot(const std::vector<ReportFrame>& frames) {
     return svgLinePlot(series, axes);
 }
 
-}  // namespace
-
+// The full path of an executable found on PATH, or empty.
 std::string findOnPath(const std::string& program) {
     const char* path = std::getenv("PATH");
     std::istringstream dirs(path ? path : "");
@@ -100,7 +99,6 @@ std::string findOnPath(const std::string& program) {
     return {};
 }
 
-namespace {
 // One argument for /bin/sh, single-quoted.
 std::string shellQuote(const std::string& s) {
     std::string out = "'";

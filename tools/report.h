@@ -27,9 +27,6 @@ void writeReport(const std::string& dir, const std::vector<ReportFrame>& frames,
                  const std::string& csv, const std::vector<std::string>& summary,
                  const std::string& video = {});
 
-// The full path of an executable found on PATH, or empty.
-std::string findOnPath(const std::string& program);
-
 // DIR/noisy_vs_final.mp4 (H.264): DIR/noisy/frame_NNNN.png beside DIR/final/frame_NNNN.png
 // for frames first..last at `fps`, encoded by ffmpeg. Returns the file's name in DIR, or
 // empty with the reason in `why` (no ffmpeg on PATH, or ffmpeg failed).

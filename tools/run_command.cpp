@@ -128,22 +128,15 @@ int run(const RunCommand& cmd) {
             const int f = referenceFrames[k];
             const auto tr = std::chrono::steady_clock::now();
             // A reference already on disk for the same scene, settings and seed is reused.
-            const std::string path = framePath((dir / "reference").string(), f, "exr");
-            const std::string key = renderKey(refScene, f);
-            if (!key.empty() && readRenderKey(path) == key) {
-                references.push_back(readFrameExr(path));
-                ++referencesReused;
-            } else {
-                FrameStats refStats;
-                references.push_back(
-                    refRenderer.renderFrame(f, &refStats, [&](int tiles, int total) {
-                        refBar.frameProgress(int(k), double(tiles) / total);
-                    }));
-                refBar.addRays(refStats.rays());
-                writeFrameExr(path, references.back(), {}, key);
-                writeBeautyPng(framePath((dir / "reference").string(), f, "png"),
-                               references.back());
-            }
+            bool reused = false;
+            FrameStats refStats;
+            references.push_back(reuseOrRender(refRenderer, f, (dir / "reference").string(), reused,
+                                               &refStats, [&](int tiles, int total) {
+                                                   refBar.frameProgress(int(k),
+                                                                        double(tiles) / total);
+                                               }));
+            referencesReused += reused;
+            refBar.addRays(refStats.rays());
             const Frame& ref = references.back();
             referenceSeconds += secondsSince(tr);
             const FrameRecord& r = kept.at(f);
