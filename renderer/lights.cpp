@@ -6,30 +6,6 @@
 
 namespace mcnr {
 
-glm::vec2 cosSinTwoPi(float u) {
-    // Reduce to x in [-pi/4, pi/4] around the nearest quarter turn q, then rotate by q.
-    const float quarters = u * 4.0f;
-    const float q = std::floor(quarters + 0.5f);
-    const float x = (quarters - q) * float(M_PI / 2);
-    const float x2 = x * x;
-    // Taylor-minimax coefficients, ample for |x| <= pi/4.
-    const float s =
-        x * (1.0f + x2 * (-1.6666667e-1f +
-                          x2 * (8.3333310e-3f + x2 * (-1.9840874e-4f + x2 * 2.7525562e-6f))));
-    const float c =
-        1.0f + x2 * (-0.5f + x2 * (4.1666638e-2f + x2 * (-1.3888397e-3f + x2 * 2.4760495e-5f)));
-    switch (int(q) & 3) {
-        case 0:
-            return {c, s};
-        case 1:
-            return {-s, c};
-        case 2:
-            return {-c, -s};
-        default:
-            return {s, -c};
-    }
-}
-
 SphereLightCone::SphereLightCone(const WorldSphereLight& light, const glm::vec3& point) {
     toCenter_ = light.center - point;
     d2_ = glm::dot(toCenter_, toCenter_);

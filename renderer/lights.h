@@ -12,8 +12,26 @@
 namespace mcnr {
 
 // (cos 2 pi u, sin 2 pi u) for u in [0, 1), by odd/even minimax polynomials on a quarter
-// turn: absolute error below 2e-7, no libm call, the same bits on every platform.
-glm::vec2 cosSinTwoPi(float u);
+// turn: absolute error below 2e-7, no libm call, the same bits on every platform. Inline and
+// branch-free: it runs once per shadow ray, in loops that vectorise.
+inline glm::vec2 cosSinTwoPi(float u) {
+    // Reduce to x in [-pi/4, pi/4] around the nearest quarter turn q, then rotate by q.
+    const float quarters = u * 4.0f;
+    const float q = std::floor(quarters + 0.5f);
+    const float x = (quarters - q) * float(M_PI / 2);
+    const float x2 = x * x;
+    // Taylor-minimax coefficients, ample for |x| <= pi/4.
+    const float s =
+        x * (1.0f + x2 * (-1.6666667e-1f +
+                          x2 * (8.3333310e-3f + x2 * (-1.9840874e-4f + x2 * 2.7525562e-6f))));
+    const float c =
+        1.0f + x2 * (-0.5f + x2 * (4.1666638e-2f + x2 * (-1.3888397e-3f + x2 * 2.4760495e-5f)));
+    // Quarter turns 0 to 3 give (c, s), (-s, c), (-c, -s), (s, -c).
+    const int quarter = int(q) & 3;
+    const bool odd = quarter & 1;
+    const float a = odd ? s : c, b = odd ? c : s;
+    return {quarter == 1 || quarter == 2 ? -a : a, quarter >= 2 ? -b : b};
+}
 
 struct LightSample {
     glm::vec3 direction;  // unit, from the shading point towards the light
