@@ -163,36 +163,23 @@ Hit EmbreeScene::intersect(const Ray& ray, RayStats& stats) const {
     return hit;
 }
 
-void EmbreeScene::occluders(std::span<const Ray> rays, std::span<uint32_t> blockers,
+void EmbreeScene::occluders(std::span<RTCRay> rays, std::span<uint32_t> blockers,
                             RayStats& stats) const {
     const size_t n = rays.size();
     stats.occlusionRays += n;
     if (stats.log) {
-        stats.log->occlusion.insert(stats.log->occlusion.end(), rays.begin(), rays.end());
+        for (const RTCRay& r : rays) stats.log->occlusion.push_back(toRay(r));
         stats.log->occlusionBatchEnds.push_back(uint32_t(stats.log->occlusion.size()));
     }
-    alignas(16) RTCRay r[kMaxOcclusionBatch];
     for (size_t i = 0; i < n; ++i) {
-        const Ray& ray = rays[i];
-        r[i].org_x = ray.origin.x;
-        r[i].org_y = ray.origin.y;
-        r[i].org_z = ray.origin.z;
-        r[i].tnear = ray.tnear;
-        r[i].dir_x = ray.direction.x;
-        r[i].dir_y = ray.direction.y;
-        r[i].dir_z = ray.direction.z;
-        r[i].time = 0.0f;
-        r[i].tfar = ray.tfar;
-        r[i].mask = 0xffffffffu;
-        r[i].id = unsigned(i);
-        r[i].flags = 0;
+        rays[i].id = unsigned(i);
         blockers[i] = 0;
     }
     OcclusionContext ctx;
     rtcInitIntersectContext(&ctx.context);
     ctx.context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     ctx.blockers = blockers.data();
-    rtcOccluded1M(top_.get(), &ctx.context, r, unsigned(n), sizeof(RTCRay));
+    rtcOccluded1M(top_.get(), &ctx.context, rays.data(), unsigned(n), sizeof(RTCRay));
 }
 
 }  // namespace mcnr

@@ -53,6 +53,28 @@ struct Hit {
     glm::vec3 normal{0.0f};  // unit world-space geometric normal (not flipped)
 };
 
+// The Embree form of a ray, as EmbreeScene::occluders takes them (id and blocker are set there).
+inline RTCRay toRTCRay(const Ray& ray) {
+    RTCRay r;
+    r.org_x = ray.origin.x;
+    r.org_y = ray.origin.y;
+    r.org_z = ray.origin.z;
+    r.tnear = ray.tnear;
+    r.dir_x = ray.direction.x;
+    r.dir_y = ray.direction.y;
+    r.dir_z = ray.direction.z;
+    r.time = 0.0f;
+    r.tfar = ray.tfar;
+    r.mask = 0xffffffffu;
+    r.id = 0;
+    r.flags = 0;
+    return r;
+}
+
+inline Ray toRay(const RTCRay& r) {
+    return {{r.org_x, r.org_y, r.org_z}, {r.dir_x, r.dir_y, r.dir_z}, r.tnear, r.tfar};
+}
+
 // Every ray cast, in the calls that cast them: the benchmark replays them to measure the
 // ray-cast floor.
 struct RayLog {
@@ -84,8 +106,9 @@ class EmbreeScene {
     Hit intersect(const Ray& ray, RayStats& stats) const;
     // For each segment the id of an object blocking it, or 0 when it is clear. Casts them
     // together (Embree's stream API: they share an origin, so they are coherent).
-    // At most kMaxOcclusionBatch rays.
-    void occluders(std::span<const Ray> rays, std::span<uint32_t> blockers, RayStats& stats) const;
+    // At most kMaxOcclusionBatch rays, given in Embree's form so that the caller writes each
+    // once; they are used up (Embree sets the tfar of the blocked ones).
+    void occluders(std::span<RTCRay> rays, std::span<uint32_t> blockers, RayStats& stats) const;
 
     RTCScene topLevel() const { return top_.get(); }
 

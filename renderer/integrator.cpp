@@ -42,11 +42,108 @@ struct Renderer::PixelSamples {
     glm::dvec3 beauty2{0.0};             // sum of squares, for the reference's variance
 };
 
+namespace {
+
+// The light samples a shading point draws, one lane per (light, sample) in the order they are
+// drawn (light-major), in blocks whose loops vectorise: the frame's lights copied into lanes.
+struct LightLanes {
+    static constexpr int kWidth = 16;
+    int used = 0;  // lanes holding a light sample; the others are padding
+    float centerX[kWidth]{}, centerY[kWidth]{}, centerZ[kWidth]{}, radius[kWidth]{};
+    float radianceR[kWidth]{}, radianceG[kWidth]{}, radianceB[kWidth]{};
+    float sampleIndex[kWidth]{};  // of the lane among its light's samples
+    uint32_t light[kWidth]{};     // index of the lane's light
+
+    WorldSphereLight at(int lane) const {
+        return {{centerX[lane], centerY[lane], centerZ[lane]}, radius[lane], glm::vec3(0.0f)};
+    }
+};
+
+std::vector<LightLanes> makeLightLanes(const std::vector<WorldSphereLight>& lights, int samples) {
+    std::vector<LightLanes> blocks;
+    for (size_t k = 0; k < lights.size(); ++k) {
+        for (int s = 0; s < samples; ++s) {
+            if (blocks.empty() || blocks.back().used == LightLanes::kWidth) blocks.emplace_back();
+            LightLanes& b = blocks.back();
+            const int i = b.used++;
+            b.centerX[i] = lights[k].center.x;
+            b.centerY[i] = lights[k].center.y;
+            b.centerZ[i] = lights[k].center.z;
+            b.radius[i] = lights[k].radius;
+            b.radianceR[i] = lights[k].radiance.x;
+            b.radianceG[i] = lights[k].radiance.y;
+            b.radianceB[i] = lights[k].radiance.z;
+            b.sampleIndex[i] = float(s);
+            b.light[i] = uint32_t(k);
+        }
+    }
+    return blocks;
+}
+
+// One block of light samples drawn at a shading point.
+struct LightSamples {
+    static constexpr int kWidth = LightLanes::kWidth;
+    int32_t lit[kWidth];  // the light is above the horizon and the point outside it
+    float directionX[kWidth], directionY[kWidth], directionZ[kWidth];
+    float tfar[kWidth];    // the shadow ray's, short of the light
+    float cosine[kWidth];  // n . direction
+    float weightR[kWidth], weightG[kWidth], weightB[kWidth];  // radiance * Omega / samples
+    float brdf[kWidth];                                       // Cook-Torrance, when wanted
+};
+
+// Samples one block of lanes at p (normal n): the same operations per sample, in the same order,
+// as sampling each light in turn with SphereLightCone and Sampler::get2D, so the same bits, but
+// 8 lanes at a time with AVX2 (no FMA: products and sums stay separately rounded). `drawn` counts
+// the samples drawn so far at this point (lit lanes), which gives each lit lane its dimensions.
+// The BRDF and the sampler are copied so that the compiler knows the stores to `out` leave them.
+__attribute__((target_clones("avx2", "default"))) void sampleLights(
+    const LightLanes& lanes, const glm::vec3& p, const glm::vec3& n, int samples,
+    const CookTorrance* brdfOrNull, const Sampler sampler, uint32_t& drawn,
+    LightSamples& __restrict out) {
+    constexpr int kWidth = LightLanes::kWidth;
+    for (int i = 0; i < kWidth; ++i) {
+        const WorldSphereLight light = lanes.at(i);
+        // Not && : no branches, so the loop vectorises.
+        const bool lit = !SphereLightCone::belowHorizon(light, p, n) &
+                         SphereLightCone(light, p).valid() & (i < lanes.used);
+        out.lit[i] = lit ? -1 : 0;
+    }
+    // Lit lanes draw their two dimensions in lane order, as get2D would.
+    uint32_t dimension[kWidth];
+    for (int i = 0; i < kWidth; ++i) {
+        dimension[i] = sampler.dimension() + 2 * drawn + 1;
+        if (out.lit[i]) ++drawn;
+    }
+    const float count = float(samples);
+    for (int i = 0; i < kWidth; ++i) {
+        const SphereLightCone cone(lanes.at(i), p);
+        // Stratified over the cap's polar angle: still unbiased, less noise.
+        glm::vec2 u(sampler.at(dimension[i]), sampler.at(dimension[i] + 1));
+        u.x = (lanes.sampleIndex[i] + u.x) / count;
+        const LightSample ls = cone.sample(u);
+        out.directionX[i] = ls.direction.x;
+        out.directionY[i] = ls.direction.y;
+        out.directionZ[i] = ls.direction.z;
+        out.tfar[i] = ls.distance * (1.0f - 1e-4f);
+        out.cosine[i] = glm::dot(n, ls.direction);
+        const float share = cone.solidAngle() / count;
+        out.weightR[i] = lanes.radianceR[i] * share;
+        out.weightG[i] = lanes.radianceG[i] * share;
+        out.weightB[i] = lanes.radianceB[i] * share;
+    }
+    if (!brdfOrNull) return;
+    const CookTorrance brdf = *brdfOrNull;
+    for (int i = 0; i < kWidth; ++i)
+        out.brdf[i] = brdf(glm::vec3(out.directionX[i], out.directionY[i], out.directionZ[i]));
+}
+
+}  // namespace
+
 // What stays fixed while a frame renders.
 struct Renderer::Context {
     int frame;
     CameraFrame camera;
-    std::vector<WorldSphereLight> lights;
+    std::vector<LightLanes> lightLanes;
 };
 
 Renderer::Renderer(Scene scene)
@@ -114,9 +211,10 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     struct ShadowQuery {
         glm::vec3 weight;  // radiance * Omega / samples
         float cosine;
+        float brdf;
     };
     ShadowQuery queries[kMaxOcclusionBatch];
-    Ray rays[kMaxOcclusionBatch];
+    alignas(16) RTCRay rays[kMaxOcclusionBatch];
     uint32_t blockers[kMaxOcclusionBatch];
     int queued = 0;
     const bool hasSpot = m.specularColor != glm::vec3(0.0f);
@@ -135,33 +233,30 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
             // E / pi: albedo * shadow is then the Lambertian radiance.
             f.shadow += queries[i].weight * (queries[i].cosine * float(1.0 / M_PI));
             if (hasSpot)
-                f.spot += queries[i].weight * m.specularColor *
-                          (brdf(rays[i].direction) * queries[i].cosine);
+                f.spot +=
+                    queries[i].weight * m.specularColor * (queries[i].brdf * queries[i].cosine);
         }
         queued = 0;
     };
 
-    const int samples = scene_.settings.lightSamples;
-    for (size_t k = 0; k < ctx.lights.size(); ++k) {
-        const WorldSphereLight& light = ctx.lights[k];
-        if (SphereLightCone::belowHorizon(light, p, n)) continue;
-        const SphereLightCone cone(light, p);
-        if (!cone.valid()) continue;
-        if (lightMask) *lightMask |= 1u << std::min<size_t>(k, 31);
-        const glm::vec3 weight = light.radiance * (cone.solidAngle() / float(samples));
-        for (int s = 0; s < samples; ++s) {
-            // Stratified over the cap's polar angle: still unbiased, less noise.
-            glm::vec2 u = sampler.get2D();
-            u.x = (float(s) + u.x) / float(samples);
-            const LightSample ls = cone.sample(u);
-            const float cosine = glm::dot(n, ls.direction);
-            if (cosine <= 0.0f) continue;
-            rays[queued] = Ray{origin, ls.direction, 0.0f, ls.distance * (1.0f - 1e-4f)};
-            queries[queued] = {weight, cosine};
+    uint32_t drawn = 0;
+    LightSamples ls;
+    for (const LightLanes& lanes : ctx.lightLanes) {
+        sampleLights(lanes, p, n, scene_.settings.lightSamples, hasSpot ? &brdf : nullptr, sampler,
+                     drawn, ls);
+        for (int i = 0; i < lanes.used; ++i) {
+            if (!ls.lit[i]) continue;
+            if (lightMask) *lightMask |= 1u << std::min<uint32_t>(lanes.light[i], 31);
+            if (ls.cosine[i] <= 0.0f) continue;
+            const glm::vec3 direction(ls.directionX[i], ls.directionY[i], ls.directionZ[i]);
+            rays[queued] = toRTCRay(Ray{origin, direction, 0.0f, ls.tfar[i]});
+            queries[queued] = {glm::vec3(ls.weightR[i], ls.weightG[i], ls.weightB[i]), ls.cosine[i],
+                               hasSpot ? ls.brdf[i] : 0.0f};
             if (++queued == kMaxOcclusionBatch) flush();
         }
     }
     if (queued) flush();
+    sampler.skip(2 * drawn);
 
     if (m.mirror > 0.0f && depth < scene_.settings.maxMirrorDepth) {
         const glm::vec3 r = glm::reflect(ray.direction, n);
@@ -278,9 +373,9 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
 Renderer::Context Renderer::setFrame(int frame) {
     const float time = scene_.timeOfFrame(frame);
     embree_->setTime(time);
-    Context ctx{frame, camera(frame), {}};
-    for (const SphereLight& l : scene_.lights) ctx.lights.push_back(placeLight(l, time));
-    return ctx;
+    std::vector<WorldSphereLight> lights;
+    for (const SphereLight& l : scene_.lights) lights.push_back(placeLight(l, time));
+    return {frame, camera(frame), makeLightLanes(lights, scene_.settings.lightSamples)};
 }
 
 Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,

@@ -39,13 +39,31 @@ struct LightSample {
 };
 
 // The cone of directions from one shading point to one light; built once per point and
-// sampled many times.
+// sampled many times. Inline and branch-free, so that the integrator's loops over the samples
+// of all lights vectorise.
 class SphereLightCone {
   public:
-    SphereLightCone(const WorldSphereLight& light, const glm::vec3& point);
+    SphereLightCone(const WorldSphereLight& light, const glm::vec3& point)
+        : toCenter_(light.center - point),
+          d2_(glm::dot(toCenter_, toCenter_)),
+          r2_(light.radius * light.radius) {
+        w_ = toCenter_ / std::sqrt(d2_);
+        // 1 - cos(theta_max) written as sin^2 / (1 + cos) keeps precision for small lights.
+        const float sin2Max = r2_ / d2_;
+        const float cosMax = std::sqrt(std::max(0.0f, 1.0f - sin2Max));
+        oneMinusCosMax_ = sin2Max / (1.0f + cosMax);
+        solidAngle_ = 2.0f * float(M_PI) * oneMinusCosMax_;
+        // Orthonormal basis around w (Duff et al. 2017).
+        const float sign = std::copysign(1.0f, w_.z);
+        const float a = -1.0f / (sign + w_.z);
+        const float b = w_.x * w_.y * a;
+        t1_ = glm::vec3(1.0f + sign * w_.x * w_.x * a, sign * b, -sign * w_.x);
+        t2_ = glm::vec3(b, sign + w_.y * w_.y * a, -w_.y);
+    }
 
-    // False when the point is inside the light: there is no cap to sample.
-    bool valid() const { return valid_; }
+    // False when the point is inside the light: there is no cap to sample (and the rest of the
+    // cone is meaningless).
+    bool valid() const { return !(d2_ <= r2_); }
     // True when no direction of the cap is above the plane with normal n:
     // n.w <= -sin(theta_max), i.e. n.(c - p) <= -r. Cheap, so it is tested before building a cone.
     static bool belowHorizon(const WorldSphereLight& light, const glm::vec3& point,
@@ -53,7 +71,6 @@ class SphereLightCone {
         return glm::dot(n, light.center - point) <= -light.radius;
     }
     float solidAngle() const { return solidAngle_; }
-    // Inline: it runs once per shadow ray, and the caller's loop hides its latency.
     LightSample sample(const glm::vec2& u) const {
         const float oneMinusCos = u.x * oneMinusCosMax_;
         const float cosTheta = 1.0f - oneMinusCos;
@@ -68,9 +85,10 @@ class SphereLightCone {
     }
 
   private:
-    glm::vec3 toCenter_, w_, t1_, t2_;
-    float d2_ = 0, r2_ = 0, oneMinusCosMax_ = 0, solidAngle_ = 0;
-    bool valid_ = false;
+    glm::vec3 toCenter_;
+    float d2_, r2_;
+    glm::vec3 w_, t1_, t2_;
+    float oneMinusCosMax_, solidAngle_;
 };
 
 // Irradiance at a point with normal n from an unoccluded sphere light, estimated from `count`

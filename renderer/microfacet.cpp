@@ -3,15 +3,6 @@
 #include <cmath>
 
 namespace mcnr {
-namespace {
-// Smith's Lambda for GGX, from cos^2 of the angle to the normal.
-inline float smithLambda(float a2, float c) {
-    if (c <= 0.0f) return 0.0f;
-    const float c2 = c * c;
-    return 0.5f * (std::sqrt(1.0f + a2 * (1.0f - c2) / c2) - 1.0f);
-}
-}  // namespace
-
 float fresnelDielectric(float cosThetaI, float ior) {
     cosThetaI = glm::clamp(cosThetaI, 0.0f, 1.0f);
     const float sin2T = (1.0f - cosThetaI * cosThetaI) / (ior * ior);
@@ -45,23 +36,6 @@ CookTorrance::CookTorrance(const glm::vec3& n, const glm::vec3& v, float roughne
     lambdaV_ = smithLambda(a2_, nv_);
     const float r = (ior - 1.0f) / (ior + 1.0f);
     f0_ = r * r;
-}
-
-float CookTorrance::operator()(const glm::vec3& l) const {
-    const float nl = glm::dot(n_, l);
-    if (nl <= 0.0f || nv_ <= 0.0f) return 0.0f;
-    const glm::vec3 h = glm::normalize(l + v_);
-    const float nh = glm::dot(n_, h);
-    if (nh <= 0.0f) return 0.0f;
-    const float m = 1.0f - glm::clamp(glm::dot(v_, h), 0.0f, 1.0f);
-    const float m2 = m * m;
-    const float F = f0_ + (1.0f - f0_) * m2 * m2 * m;
-    const float denom = nh * nh * (a2_ - 1.0f) + 1.0f;
-    // D G F / (4 nl nv) with D = a2 / (pi denom^2) and G = 1 / (1 + Lambda_l + Lambda_v): one
-    // division.
-    return a2_ * F /
-           (float(4.0 * M_PI) * denom * denom * (1.0f + smithLambda(a2_, nl) + lambdaV_) * nl *
-            nv_);
 }
 
 }  // namespace mcnr

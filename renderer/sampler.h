@@ -28,15 +28,21 @@ class Sampler {
         : key_(hashCombine(hashCombine(hashCombine(mixBits(seed), frame), pixel), sampleIndex)) {}
 
     // Uniform in [0, 1): 24 random bits, so the result is never rounded up to 1.
-    float get1D() {
-        const uint64_t h = mixBits(key_ ^ (0x632be59bd9b4e019ull * ++dimension_));
-        return float(h >> 40) * 0x1p-24f;
-    }
+    float get1D() { return at(++dimension_); }
     glm::vec2 get2D() {
         const float u = get1D();
         return {u, get1D()};
     }
     uint32_t dimension() const { return dimension_; }
+
+    // The number get1D returns for a dimension (the first is 1), without moving on: for loops
+    // that draw many dimensions at once, then skip() them.
+    float at(uint32_t dimension) const {
+        const uint64_t h = mixBits(key_ ^ (0x632be59bd9b4e019ull * dimension));
+        // Through int32 (exact: 24 bits), which vectorises where uint64 -> float does not.
+        return float(int32_t(h >> 40)) * 0x1p-24f;
+    }
+    void skip(uint32_t dimensions) { dimension_ += dimensions; }
 
   private:
     uint64_t key_;

@@ -61,6 +61,7 @@ void BM_RayCastFloor(benchmark::State& state) {
             tbb::blocked_range<size_t>(0, rec.tiles.size(), 1),
             [&](const tbb::blocked_range<size_t>& range) {
                 RayStats stats;
+                alignas(16) RTCRay rays[kMaxOcclusionBatch];
                 uint32_t blockers[kMaxOcclusionBatch];
                 for (size_t t = range.begin(); t != range.end(); ++t) {
                     const RayLog& log = rec.tiles[t];
@@ -68,7 +69,10 @@ void BM_RayCastFloor(benchmark::State& state) {
                     for (const Ray& r : log.intersect) sink += embree.intersect(r, stats).objectId;
                     uint32_t begin = 0;
                     for (uint32_t end : log.occlusionBatchEnds) {
-                        embree.occluders(std::span(log.occlusion).subspan(begin, end - begin),
+                        // Each ray written once in Embree's form, as the renderer writes them.
+                        for (uint32_t i = begin; i < end; ++i)
+                            rays[i - begin] = toRTCRay(log.occlusion[i]);
+                        embree.occluders(std::span(rays, end - begin),
                                          std::span(blockers, end - begin), stats);
                         sink += blockers[0];
                         begin = end;
