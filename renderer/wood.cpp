@@ -23,25 +23,32 @@ constexpr std::array<uint8_t, 256> kPermutation = {
     115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,  222, 114, 67,  29,  24,  72,  243,
     141, 128, 195, 78,  66,  215, 61,  156, 180};
 
+// The permutation widened to 32 bits, as the vectorised lookups load it.
+constexpr std::array<int32_t, 256> kPermutation32 = [] {
+    std::array<int32_t, 256> p{};
+    for (int i = 0; i < 256; ++i) p[i] = kPermutation[i];
+    return p;
+}();
+
 inline int perm(int i) {
-    return kPermutation[i & 255];
+    return kPermutation32[i & 255];
 }
 inline float fade(float t) {
     return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
 }
+// Branch-free (| rather than ||), so that loops over noise points vectorise.
 inline float grad(int hash, float x, float y, float z) {
     const int h = hash & 15;
     const float u = h < 8 ? x : y;
-    const float v = h < 4 ? y : (h == 12 || h == 14 ? x : z);
+    const float v = h < 4 ? y : ((h == 12) | (h == 14) ? x : z);
     return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
 }
 
-}  // namespace
-
-float perlinNoise(const glm::vec3& p) {
-    const glm::vec3 f = glm::floor(p);
-    const int X = int(f.x) & 255, Y = int(f.y) & 255, Z = int(f.z) & 255;
-    const float x = p.x - f.x, y = p.y - f.y, z = p.z - f.z;
+// Always inline: the loop over noise points vectorises only with it inside.
+[[gnu::always_inline]] inline float noiseAt(float px, float py, float pz) {
+    const float fx = std::floor(px), fy = std::floor(py), fz = std::floor(pz);
+    const int X = int(fx) & 255, Y = int(fy) & 255, Z = int(fz) & 255;
+    const float x = px - fx, y = py - fy, z = pz - fz;
     const float u = fade(x), v = fade(y), w = fade(z);
     const int A = perm(X) + Y, AA = perm(A) + Z, AB = perm(A + 1) + Z;
     const int B = perm(X + 1) + Y, BA = perm(B) + Z, BB = perm(B + 1) + Z;
@@ -55,14 +62,38 @@ float perlinNoise(const glm::vec3& p) {
             lerp(u, grad(perm(AB + 1), x, y - 1, z - 1), grad(perm(BB + 1), x - 1, y - 1, z - 1))));
 }
 
-float turbulence(const glm::vec3& p, int octaves) {
+// Noise at kNoiseLanes points at once, the same bits as perlinNoise at each: the wood's
+// turbulence octaves and grain in one go, 8 lanes with AVX2 (no FMA: see the CMake file).
+constexpr int kNoiseLanes = 8;
+struct NoisePoints {
+    float x[kNoiseLanes]{}, y[kNoiseLanes]{}, z[kNoiseLanes]{};
+    void set(int lane, const glm::vec3& p) {
+        x[lane] = p.x;
+        y[lane] = p.y;
+        z[lane] = p.z;
+    }
+};
+
+__attribute__((target_clones("avx2", "default"))) void noiseAtPoints(const NoisePoints& points,
+                                                                     float (&noise)[kNoiseLanes]) {
+    for (int i = 0; i < kNoiseLanes; ++i) noise[i] = noiseAt(points.x[i], points.y[i], points.z[i]);
+}
+
+// Sum of |noise| over octaves, from the noise at p * 2^i, i < octaves: turbulence in [0, ~1].
+float turbulenceFrom(const float* noise, int octaves) {
     float sum = 0.0f, scale = 1.0f, norm = 0.0f;
     for (int i = 0; i < octaves; ++i) {
-        sum += std::fabs(perlinNoise(p * scale)) / scale;
+        sum += std::fabs(noise[i]) / scale;
         norm += 1.0f / scale;
         scale *= 2.0f;
     }
     return sum / norm;
+}
+
+}  // namespace
+
+float perlinNoise(const glm::vec3& p) {
+    return noiseAt(p.x, p.y, p.z);
 }
 
 glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint) {
@@ -70,15 +101,27 @@ glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint) {
     // Distance from the ring axis, displaced by turbulence so rings wander like real growth.
     const float along = glm::dot(q, wood.axis);
     const float radius = glm::length(q - along * wood.axis);
-    const float displaced =
-        radius + wood.turbulence * turbulence(q * wood.noiseScale + glm::vec3(17.3f), 4);
+    // Fine grain: noise stretched along the axis.
+    const glm::vec3 grainPoint = q * 60.0f - along * wood.axis * 55.0f;
+    // The noise of the turbulence octaves and of the grain, together.
+    constexpr int kOctaves = 4, kGrainLane = kOctaves;
+    static_assert(kGrainLane < kNoiseLanes);
+    NoisePoints points;
+    const glm::vec3 turbulencePoint = q * wood.noiseScale + glm::vec3(17.3f);
+    float scale = 1.0f;
+    for (int i = 0; i < kOctaves; ++i) {
+        points.set(i, turbulencePoint * scale);
+        scale *= 2.0f;
+    }
+    points.set(kGrainLane, grainPoint);
+    float noise[kNoiseLanes];
+    noiseAtPoints(points, noise);
+    const float displaced = radius + wood.turbulence * turbulenceFrom(noise, kOctaves);
     const float ring = displaced * wood.ringFrequency;
     // Sharpen the rings: light early wood, a narrower dark late wood band.
     float t = ring - std::floor(ring);
     t = glm::smoothstep(0.0f, 0.75f, t) * (1.0f - glm::smoothstep(0.8f, 1.0f, t));
-    // Fine grain: noise stretched along the axis.
-    const glm::vec3 grainPoint = q * 60.0f - along * wood.axis * 55.0f;
-    const float grain = wood.grain * perlinNoise(grainPoint);
+    const float grain = wood.grain * noise[kGrainLane];
     const float mixAmount = glm::clamp(1.0f - t + grain, 0.0f, 1.0f);
     return glm::mix(wood.lightColor, wood.darkColor, mixAmount);
 }

@@ -10,8 +10,6 @@ namespace mcnr {
 
 // Ken Perlin's improved gradient noise, in [-1, 1] roughly.
 float perlinNoise(const glm::vec3& p);
-// Sum of |noise| over octaves: turbulence in [0, ~1].
-float turbulence(const glm::vec3& p, int octaves);
 
 // Colour of the wood at an object-space point.
 glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint);
