@@ -87,11 +87,25 @@ void BM_RayCastFloor(benchmark::State& state) {
     state.counters["rays_per_frame"] = double(raysPerFrame);
 }
 
-BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
-BENCHMARK(BM_RayCastFloor)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
-BENCHMARK(BM_RenderFrameOneThread)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+// CPU times are of the whole process (all worker threads): on a machine shared with other work
+// they change less than the real times, so the ratio is printed for both.
+BENCHMARK(BM_RenderFrame)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_RayCastFloor)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_RenderFrameOneThread)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(2.0);
 
-// Prints the results as usual and remembers each benchmark's median (or only) real time.
+// Prints the results as usual and remembers each benchmark's median (or only) real and CPU time.
 class RatioReporter : public benchmark::ConsoleReporter {
   public:
     void ReportRuns(const std::vector<Run>& runs) override {
@@ -99,11 +113,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
         for (const Run& r : runs) {
             const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
             if (median ||
-                (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name)))
+                (r.run_type == Run::RT_Iteration && !medians_.count(r.run_name.function_name))) {
                 medians_[r.run_name.function_name] = r.GetAdjustedRealTime();
+                cpuMedians_[r.run_name.function_name] = r.GetAdjustedCPUTime();
+            }
         }
     }
-    std::map<std::string, double> medians_;
+    std::map<std::string, double> medians_, cpuMedians_;
 };
 
 }  // namespace
@@ -120,6 +136,11 @@ int main(int argc, char** argv) {
             "ms / %.2f ms)\n",
             m.at("BM_RenderFrame") / m.at("BM_RayCastFloor"), m.at("BM_RenderFrame"),
             m.at("BM_RayCastFloor"));
+    const auto& cpu = reporter.cpuMedians_;
+    if (cpu.count("BM_RenderFrame") && cpu.count("BM_RayCastFloor"))
+        std::printf("the same in CPU time of all threads: %.3f (%.2f ms / %.2f ms)\n",
+                    cpu.at("BM_RenderFrame") / cpu.at("BM_RayCastFloor"), cpu.at("BM_RenderFrame"),
+                    cpu.at("BM_RayCastFloor"));
     if (m.count("BM_RenderFrame") && m.count("BM_RenderFrameOneThread"))
         std::printf("render scaling from 1 thread to all cores: %.2fx (%.2f ms / %.2f ms)\n",
                     m.at("BM_RenderFrameOneThread") / m.at("BM_RenderFrame"),
