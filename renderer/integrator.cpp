@@ -93,11 +93,12 @@ struct LightSamples {
 
 // Samples one block of lanes at p (normal n): the same operations per sample, in the same order,
 // as sampling each light in turn with SphereLightCone and Sampler::get2D, so the same bits, but
-// 16 lanes at a time with AVX-512, 8 with AVX2 (no FMA: the renderer is built with
-// -ffp-contract=off, so products and sums stay separately rounded). `drawn` counts
-// the samples drawn so far at this point (lit lanes), which gives each lit lane its dimensions.
-// The BRDF and the sampler are copied so that the compiler knows the stores to `out` leave them.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void sampleLights(
+// 16 lanes at a time with AVX-512 (x86-64-v4, for its 64-bit multiply in the sampler's hash), 8
+// with AVX2 (no FMA: the renderer is built with -ffp-contract=off, so products and sums stay
+// separately rounded). `drawn` counts the samples drawn so far at this point (lit lanes), which
+// gives each lit lane its dimensions. The BRDF and the sampler are copied so that the compiler
+// knows the stores to `out` leave them.
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void sampleLights(
     const LightLanes& lanes, const glm::vec3& p, const glm::vec3& n, int samples,
     const CookTorrance* brdfOrNull, const Sampler sampler, uint32_t& drawn,
     LightSamples& __restrict out) {
