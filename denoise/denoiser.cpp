@@ -126,86 +126,41 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     // 16x16 blocks: the kernels of a block's pixels read about 20x20 pixels of each of the n - 1
     // predictor frames, which stay in cache together (a whole row of them would not).
     constexpr int kBlock = 16;
-    tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock),
-        [&](const tbb::blocked_range2d<int>& block) {
-            for (int y = block.rows().begin(); y != block.rows().end(); ++y)
-                for (int x = block.cols().begin(); x != block.cols().end(); ++x) {
-                    const size_t p = size_t(y) * w + x;
-                    const uint32_t id = f.id[p];
-
-                    const PixelPoint point = pixelPoint(cur, camera, x, y);
-                    std::array<glm::vec3, kFieldCount> current;
-                    for (int k = 0; k < kFieldCount; ++k) current[k] = f.fields[k][p];
-                    std::array<glm::vec3, kFieldCount> sum;
-                    for (int k = 0; k < kFieldCount; ++k) sum[k] = current[k];
-                    sum[int(Field::Shadow)] = cur.filteredShadow[p];
-                    std::array<int, kFieldCount> count;
-                    count.fill(1);
-                    std::array<int, kFieldCount> unpredictable{};
-                    int offscreen = 0, idMismatch = 0, singular = 0;
-
-                    for (size_t j = 0; j < predictors.size(); ++j) {
-                        const Prediction pr = predict(point, id, predictors[j], options_);
-                        if (pr.status != PredictStatus::Accepted) {
-                            offscreen += pr.status == PredictStatus::Offscreen;
-                            idMismatch += pr.status == PredictStatus::IdMismatch;
-                            singular += pr.status == PredictStatus::Singular;
-                            continue;
-                        }
-                        const PairMotion& m = predictors[j].motion;
-
-                        // rbm-predictability of each field between frames i and j (ALGORITHM.md
-                        // §2). The lights that lit the point in either frame must move with it.
-                        const bool lightsMove =
-                            pr.lightsMove && m.lightsMoveWith(id, f.lightMask[p]);
-                        const bool eyeMoves = m.eyeMovesWith(id);
-                        std::array<bool, kFieldCount> ok;
-                        ok[int(Field::Albedo)] = true;  // reflectance is evaluated in object space
-                        ok[int(Field::Emission)] = true;
-                        ok[int(Field::Shadow)] =
-                            lightsMove && pr.occludersMove && m.setMovesWith(id, f.occluders[p]);
-                        ok[int(Field::Spot)] = lightsMove && eyeMoves;
-                        ok[int(Field::Reflection)] = eyeMoves && m.allLightsMoveWith(id) &&
-                                                     pr.mirroredMove &&
-                                                     m.setMovesWith(id, f.mirrored[p]);
-                        for (int k = 0; k < kFieldCount; ++k) {
-                            const glm::vec3 v(pr.values[3 * k], pr.values[3 * k + 1],
-                                              pr.values[3 * k + 2]);
-                            // A field absent here and in the prediction averages to zero either
-                            // way.
-                            const bool absent =
-                                current[k] == glm::vec3(0.0f) && v == glm::vec3(0.0f);
-                            if (ok[k] || absent) {
-                                sum[k] += v;
-                                ++count[k];
-                            } else {
-                                ++unpredictable[k];
-                            }
-                        }
-                    }
-
-                    std::array<glm::vec3, kFieldCount> result;
-                    for (int k = 0; k < kFieldCount; ++k) result[k] = sum[k] / float(count[k]);
-                    // The shadow field's spatial filter belongs to its filtering: where no other
-                    // frame could be averaged the field passes through as rendered.
-                    if (count[int(Field::Shadow)] == 1)
-                        result[int(Field::Shadow)] = current[int(Field::Shadow)];
-                    for (int k = 0; k < kFieldCount; ++k) {
-                        out.frame.fields[k][p] = result[k];
-                        FieldAcceptance& acc = out.acceptance[size_t(k)];
-                        acc.accepted[p] = uint8_t(count[k]);
-                        acc.idMismatch[p] = uint8_t(idMismatch);
-                        acc.offscreen[p] = uint8_t(offscreen);
-                        acc.singular[p] = uint8_t(singular);
-                        acc.unpredictable[p] = uint8_t(unpredictable[k]);
-                    }
-                    // Recompose: exact at one sample per pixel; with more it keeps the rendered
-                    // beauty's correlation between albedo and shadow.
-                    out.frame.beauty[p] =
-                        f.beauty[p] + compose(result, f.ambient) - compose(current, f.ambient);
-                }
-        });
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock),
+                      [&](const tbb::blocked_range2d<int>& block) {
+                          for (int y = block.rows().begin(); y != block.rows().end(); ++y)
+                              for (int x = block.cols().begin(); x != block.cols().end(); ++x) {
+                                  const size_t p = size_t(y) * w + x;
+                                  PixelSums sums;
+                                  sumPredictions(cur, pixelPoint(cur, camera, x, y), p, predictors,
+                                                 options_, sums);
+                                  std::array<glm::vec3, kFieldCount> current;
+                                  for (int k = 0; k < kFieldCount; ++k) current[k] = f.fields[k][p];
+                                  const auto& sum = sums.sum;
+                                  const auto& count = sums.count;
+                                  std::array<glm::vec3, kFieldCount> result;
+                                  for (int k = 0; k < kFieldCount; ++k)
+                                      result[k] = sum[k] / float(count[k]);
+                                  // The shadow field's spatial filter belongs to its filtering:
+                                  // where no other frame could be averaged the field passes through
+                                  // as rendered.
+                                  if (count[int(Field::Shadow)] == 1)
+                                      result[int(Field::Shadow)] = current[int(Field::Shadow)];
+                                  for (int k = 0; k < kFieldCount; ++k) {
+                                      out.frame.fields[k][p] = result[k];
+                                      FieldAcceptance& acc = out.acceptance[size_t(k)];
+                                      acc.accepted[p] = uint8_t(count[k]);
+                                      acc.idMismatch[p] = uint8_t(sums.idMismatch);
+                                      acc.offscreen[p] = uint8_t(sums.offscreen);
+                                      acc.singular[p] = uint8_t(sums.singular);
+                                      acc.unpredictable[p] = uint8_t(sums.unpredictable[k]);
+                                  }
+                                  // Recompose: exact at one sample per pixel; with more it keeps
+                                  // the rendered beauty's correlation between albedo and shadow.
+                                  out.frame.beauty[p] = f.beauty[p] + compose(result, f.ambient) -
+                                                        compose(current, f.ambient);
+                              }
+                      });
     return out;
 }
 

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -26,6 +27,9 @@ int ceilInt(T x) {
 // SSE operations.
 using Float8 = float __attribute__((vector_size(32)));
 using Int8 = int32_t __attribute__((vector_size(32)));
+using UInt8 = uint32_t __attribute__((vector_size(32)));
+using Float4 = float __attribute__((vector_size(16)));
+using UInt4 = uint32_t __attribute__((vector_size(16)));
 // Out-parameters rather than vector arguments and results, whose ABI differs with AVX.
 inline void abs8(const Float8& x, Float8& out) {
     out = Float8(Int8(x) & 0x7fffffff);
@@ -39,6 +43,15 @@ inline void keysCubic8(const Float8& in, float a, Float8& out) {
     const Float8 v = x < 1.0f ? inner : outer;
     out = x < 2.0f ? v : Float8{};
 }
+// S * X as glm computes it, (S0 x + S1 y) + (S2 z + S3 w), with the columns as vectors.
+inline glm::vec4 toScreen(const glm::mat4& S, const glm::vec4& X) {
+    Float4 c[4];
+    std::memcpy(c, &S, sizeof c);
+    const Float4 r = (c[0] * X.x + c[1] * X.y) + (c[2] * X.z + c[3] * X.w);
+    glm::vec4 out;
+    std::memcpy(&out, &r, sizeof out);
+    return out;
+}
 bool finite(const glm::vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
@@ -49,6 +62,7 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
     filterShadow(frame, shadow, held.filteredShadow);
     const size_t n = frame.pixelCount();
     held.packed.resize(n);
+    held.tapIds.resize(n);
     held.setFlags.resize(n);
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& range) {
@@ -62,7 +76,7 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
                     usable &= finite(v);
                     for (int c = 0; c < 3; ++c) held.packed[p][3 * k + c] = v[c];
                 }
-                held.packed[p].tapId = usable ? frame.id[p] : kUnusableId;
+                held.tapIds[p] = usable ? frame.id[p] : kUnusableId;
                 if (!usable)
                     held.packed[p].v.fill(0.0f);  // a zero-weight tap may still multiply them
             }
@@ -77,7 +91,7 @@ PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera
     const uint32_t id = f.id[p];
     const float depth = f.z[p];
     PixelPoint pt;
-    if (id >= f.transforms.model.size() || cur.packed[p].tapId == kUnusableId) return pt;
+    if (id >= f.transforms.model.size() || cur.tapIds[p] == kUnusableId) return pt;
     const glm::vec3 d = camera.direction(x + 0.5f, y + 0.5f);
     const glm::vec3 d1 = camera.direction(x + 1.5f, y + 0.5f);
     const glm::vec3 d2 = camera.direction(x + 0.5f, y + 1.5f);
@@ -102,41 +116,39 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
     const Frame& f = pred.frame;
     const PairMotion& m = motion;
-    tapMoves.resize(f.pixelCount());
+    tapKeys.assign(f.pixelCount() + 8, tapKeyOf(kNoTapId));
     tbb::parallel_for(0, f.height, [&](int y) {
         for (size_t q = size_t(y) * f.width, end = q + size_t(f.width); q < end; ++q) {
-            const uint32_t id = pred.packed[q].tapId;
-            if (!m.hasId(id)) {  // no point has this id: the tap never passes the id test
-                tapMoves[q] = 0;
-                continue;
-            }
-            uint8_t bits = m.lightsMoveWith(id, f.lightMask[q]) ? kTapLightsMove : 0;
+            const uint32_t id = pred.tapIds[q];
+            if (!m.hasId(id)) continue;  // no point has this id: the tap never passes the id test
+            uint32_t bits = m.lightsMoveWith(id, f.lightMask[q]) ? kTapLightsMove : 0;
             const uint8_t flags = pred.setFlags[q];
             if (!(flags & kHasOccluders) || m.setMovesWith(id, f.occluders[q]))
                 bits |= kTapOccludersMove;
             if (!(flags & kHasMirrored) || m.setMovesWith(id, f.mirrored[q]))
                 bits |= kTapMirroredMove;
-            tapMoves[q] = bits;
+            tapKeys[q] = tapKeyOf(id) | bits;
         }
     });
 }
 
-// With AVX where the processor has it: the same operations on 8 lanes at once, so the same
-// result (no FMA: multiply and add stay separately rounded).
-__attribute__((target_clones("avx", "default"))) Prediction predict(const PixelPoint& point,
-                                                                    uint32_t id,
-                                                                    const PairPredictor& pair,
-                                                                    const DenoiseOptions& options) {
+namespace {
+// One prediction, inlined into the callers below so that each of their AVX clones carries it.
+__attribute__((always_inline)) inline void predictInto(const PixelPoint& point, uint32_t id,
+                                                       const PairPredictor& pair,
+                                                       const DenoiseOptions& options,
+                                                       Prediction& r) {
     const PairMotion& m = pair.motion;
     const PreparedFrame& pred = *pair.predictor;
-    Prediction r;
-    if (!point.valid || !m.hasId(id)) return r;  // Offscreen: nothing to place
+    r.status = PredictStatus::Offscreen;
+    if (!point.valid || !m.hasId(id)) return;  // Offscreen: nothing to place
     const int w = pred.frame.width, h = pred.frame.height;
-    const glm::mat4& S = m.worldToScreen[id];
-    const glm::vec4 s = S * point.X, s1 = S * point.X1, s2 = S * point.X2;
-    if (!(s.w > 0.0f) || !(s1.w > 0.0f) || !(s2.w > 0.0f)) return r;  // behind the eye
+    const glm::vec4 s = toScreen(m.worldToScreen[id], point.X),
+                    s1 = toScreen(m.worldToScreen[id], point.X1),
+                    s2 = toScreen(m.worldToScreen[id], point.X2);
+    if (!(s.w > 0.0f) || !(s1.w > 0.0f) || !(s2.w > 0.0f)) return;  // behind the eye
     const glm::vec2 pj = glm::vec2(s) / s.w;
-    if (!(pj.x >= 0.0f && pj.x < float(w) && pj.y >= 0.0f && pj.y < float(h))) return r;
+    if (!(pj.x >= 0.0f && pj.x < float(w) && pj.y >= 0.0f && pj.y < float(h))) return;
 
     // J maps the current frame's pixel vectors to the predictor's (eq. 6, 7).
     const glm::mat2 J(glm::vec2(s1) / s1.w - pj, glm::vec2(s2) / s2.w - pj);
@@ -145,23 +157,23 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
     // frequencies here and would blur the result.
     if (!(sigma.y >= 1.0f / options.svThreshold)) {
         r.status = PredictStatus::Singular;
-        return r;
+        return;
     }
 
-    // The weighted sum of the taps' 15 floats as two 8-wide vectors, the id's lane masked off
-    // (GCC vector extensions; the auto-vectoriser does not see through the tap loop). Each
-    // float is summed on its own lane in tap order, whichever instructions carry the lanes.
-    constexpr Int8 kValueLanes = {-1, -1, -1, -1, -1, -1, -1, 0};
+    // The weighted sum of the taps' 15 floats as two 8-wide vectors (GCC vector extensions;
+    // the auto-vectoriser does not see through the tap loop). Each float is summed on its own
+    // lane in tap order, whichever instructions carry the lanes.
     static_assert(sizeof(PackedFields) == 2 * sizeof(Float8));
     Float8 acc0{}, acc1{};
     float weightSum = 0.0f;
     bool mismatch = false;
-    uint8_t moves = kTapLightsMove | kTapOccludersMove | kTapMirroredMove;
+    const uint32_t* keys = pair.tapKeys.data();
+    const uint32_t idKey = tapKeyOf(id);
+    uint32_t moves = kTapMoveBits;
     auto accumulate = [&](const PackedFields& v, float weight) __attribute__((always_inline)) {
         Float8 x0, x1;
         std::memcpy(&x0, &v, sizeof x0);
         std::memcpy(&x1, reinterpret_cast<const char*>(&v) + sizeof x0, sizeof x1);
-        x1 = Float8(Int8(x1) & kValueLanes);  // the id's bits would be a denormal float
         acc0 += weight * x0;
         acc1 += weight * x1;
         weightSum += weight;
@@ -172,13 +184,12 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
         // float rounding of the predicted position; such a tap would add at most 0.01%.
         if (std::fabs(weight) < 1e-4f) return;
         const size_t q = size_t(cy) * w + cx;
-        const PackedFields& v = pred.packed[q];
-        if (v.tapId != id) {  // the transformation-number test (delta of eq. 5)
+        if ((keys[q] & ~kTapMoveBits) != idKey) {  // the transformation-number test (eq. 5)
             mismatch = true;
             return;
         }
-        accumulate(v, weight);
-        moves &= pair.tapMoves[q];
+        accumulate(pred.packed[q], weight);
+        moves &= keys[q];
     };
 
     // The warped kernel is J with each axis clamped to at least one pixel (and at most
@@ -203,34 +214,36 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
     const bool rotates = !(trace > 0.0f) || turnsTooMuch() || glm::determinant(J) <= 0.0f;
     if (sigma.x <= kUnwarpedMagnification && !rotates) {
         const int bx = floorInt(pj.x - 0.5f) - 1, by = floorInt(pj.y - 0.5f) - 1;
-        float wx[4], wy[4];
-        for (int i = 0; i < 4; ++i) {
-            wx[i] = keysCubic(pj.x - (float(bx + i) + 0.5f), a);
-            wy[i] = keysCubic(pj.y - (float(by + i) + 0.5f), a);
-        }
+        // H at the four column and the four row offsets, as keysCubic() computes them.
+        const Float8 offsets =
+            Float8{pj.x, pj.x, pj.x, pj.x, pj.y, pj.y, pj.y, pj.y} -
+            ((Float8{0, 1, 2, 3, 0, 1, 2, 3} + Float8{float(bx), float(bx), float(bx), float(bx),
+                                                      float(by), float(by), float(by), float(by)}) +
+             0.5f);
+        Float8 h8;
+        keysCubic8(offsets, a, h8);
+        const Float4 wx = {h8[0], h8[1], h8[2], h8[3]};
+        const float wy[4] = {h8[4], h8[5], h8[6], h8[7]};
         if (bx >= 0 && by >= 0 && bx + 3 < w && by + 3 < h) {
             // Inside the image, without a branch per tap: a tap of (nearly) zero weight adds
             // exactly zero (the sums never hold -0, and unusable pixels hold zeros) and takes
-            // no part in the id test, as in tap().
-            float weights[16];
-            for (int j = 0; j < 4; ++j)
-                for (int i = 0; i < 4; ++i) {
-                    const float weight = wx[i] * wy[j];
-                    weights[4 * j + i] = std::fabs(weight) < 1e-4f ? 0.0f : weight;
-                }
-            uint32_t bad = 0;
+            // no part in the id test, as in tap(). The id test and the move bits of a row of
+            // four taps at once.
+            UInt4 bad{}, rowMoves = ~UInt4{};
             for (int j = 0; j < 4; ++j) {
                 const size_t row = size_t(by + j) * w + size_t(bx);
-                for (int i = 0; i < 4; ++i) {
-                    const float weight = weights[4 * j + i];
-                    const PackedFields& v = pred.packed[row + size_t(i)];
-                    const uint32_t used = weight != 0.0f;
-                    bad |= used & uint32_t(v.tapId != id);
-                    moves &= used ? pair.tapMoves[row + size_t(i)] : uint8_t(0xff);
-                    accumulate(v, weight);
-                }
+                const Float4 product = wx * wy[j];
+                const Float4 magnitude = Float4(UInt4(product) & 0x7fffffffu);
+                const Float4 rowWeights = Float4(UInt4(product) & ~UInt4(magnitude < 1e-4f));
+                const UInt4 used = UInt4(rowWeights != 0.0f);
+                UInt4 rowKeys;
+                std::memcpy(&rowKeys, keys + row, sizeof rowKeys);
+                bad |= used & UInt4((rowKeys & ~kTapMoveBits) != idKey);
+                rowMoves &= rowKeys | ~used;
+                for (int i = 0; i < 4; ++i) accumulate(pred.packed[row + size_t(i)], rowWeights[i]);
             }
-            mismatch = bad != 0;
+            mismatch = (bad[0] | bad[1] | bad[2] | bad[3]) != 0;
+            moves &= rowMoves[0] & rowMoves[1] & rowMoves[2] & rowMoves[3];
         } else {
             for (int j = 0; j < 4 && !mismatch; ++j) {
                 const int cy = by + j;
@@ -271,7 +284,11 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
             centreScale[axis] = -inv;
             halfWidth[axis] = 2.01f * std::fabs(inv) + 0.01f;
         }
-        for (int cy = y0; cy <= y1 && !mismatch; ++cy) {
+        // Branch-free over the candidates, as in the interior 4x4 above: a tap outside the
+        // parallelogram or of (nearly) zero weight adds exactly zero and takes no part in the
+        // id test, so the sums are those of tap() in the same order.
+        UInt8 bad{}, laneMoves = ~UInt8{};
+        for (int cy = y0; cy <= y1; ++cy) {
             const float dy = float(cy) + 0.5f - pj.y;
             float lo = float(x0), hi = float(x1);
             for (int axis = 0; axis < 2; ++axis) {
@@ -285,7 +302,8 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
             // Eight columns at a time: uv = Kinv (centre - pj) and H(u) H(v), each lane with the
             // scalar code's operations in its order, so the same floats.
             const float rowU = Kinv[1][0] * dy, rowV = Kinv[1][1] * dy;
-            for (int c0 = cx0; c0 <= cx1 && !mismatch; c0 += 8) {
+            const size_t row = size_t(cy) * w;
+            for (int c0 = cx0; c0 <= cx1; c0 += 8) {
                 const Float8 dx = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(c0)) + 0.5f - pj.x;
                 const Float8 u = Kinv[0][0] * dx + rowU, v = Kinv[0][1] * dx + rowV;
                 Float8 hu, hv, au, av;
@@ -294,20 +312,36 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
                 abs8(u, au);
                 abs8(v, av);
                 const Float8 weights = hu * hv;
-                const Int8 inside =
-                    (au < 2.0f) & (av < 2.0f) & (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
-                for (int i = 0; i < 8 && !mismatch; ++i)
-                    if (inside[i]) tap(c0 + i, cy, weights[i]);
+                Float8 absWeights;
+                abs8(weights, absWeights);
+                const Int8 used = (au < 2.0f) & (av < 2.0f) & !(absWeights < 1e-4f) &
+                                  (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
+                alignas(32) float laneWeights[8];
+                const Float8 usedWeights = Float8(Int8(weights) & used);
+                std::memcpy(laneWeights, &usedWeights, sizeof laneWeights);
+                UInt8 laneKeys;
+                std::memcpy(&laneKeys, keys + row + size_t(c0), sizeof laneKeys);
+                bad |= UInt8(used) & UInt8((laneKeys & ~kTapMoveBits) != idKey);
+                laneMoves &= laneKeys | ~UInt8(used);
+                const int lanes = std::min(8, cx1 - c0 + 1);
+                for (int i = 0; i < lanes; ++i)
+                    accumulate(pred.packed[row + size_t(c0 + i)], laneWeights[i]);
             }
         }
+        uint32_t anyBad = 0;
+        for (int i = 0; i < 8; ++i) {
+            anyBad |= bad[i];
+            moves &= laneMoves[i];
+        }
+        mismatch = anyBad != 0;
     }
     if (mismatch) {
         r.status = PredictStatus::IdMismatch;
-        return r;
+        return;
     }
     if (!(weightSum > 1e-3f)) {
         r.status = PredictStatus::Singular;
-        return r;
+        return;
     }
     const float inv = 1.0f / weightSum;
     for (int c = 0; c < 8; ++c) r.values[c] = acc0[c] * inv;
@@ -316,7 +350,112 @@ __attribute__((target_clones("avx", "default"))) Prediction predict(const PixelP
     r.occludersMove = moves & kTapOccludersMove;
     r.mirroredMove = moves & kTapMirroredMove;
     r.status = PredictStatus::Accepted;
+}
+}  // namespace
+
+// With AVX where the processor has it: the same operations on 8 lanes at once, so the same
+// result (no FMA: multiply and add stay separately rounded).
+__attribute__((target_clones("avx2", "avx", "default"))) Prediction predict(
+    const PixelPoint& point, uint32_t id, const PairPredictor& pair,
+    const DenoiseOptions& options) {
+    Prediction r;
+    predictInto(point, id, pair, options, r);
     return r;
+}
+
+namespace {
+// Lane masks of the packed floats by the set of fields they belong to (bit k: field k).
+struct FieldLaneMasks {
+    Int8 lanes[1 << kFieldCount][2];
+    FieldLaneMasks() {
+        for (int set = 0; set < (1 << kFieldCount); ++set)
+            for (int lane = 0; lane < 16; ++lane)
+                lanes[set][lane / 8][lane % 8] =
+                    lane < kPackedFloats && (set >> (lane / 3) & 1) ? -1 : 0;
+    }
+};
+const FieldLaneMasks kFieldLanes;
+// A set of fields as one byte per field (byte k: 1 if field k is in the set), so per-field
+// counts add up as the bytes of one integer (a window holds at most 255 frames).
+struct FieldBytes {
+    uint64_t bytes[1 << kFieldCount];
+    FieldBytes() {
+        for (int set = 0; set < (1 << kFieldCount); ++set) {
+            bytes[set] = 0;
+            for (int k = 0; k < kFieldCount; ++k)
+                if (set >> k & 1) bytes[set] |= uint64_t(1) << (8 * k);
+        }
+    }
+};
+const FieldBytes kFieldBytes;
+}  // namespace
+
+__attribute__((target_clones("avx2", "avx", "default"))) void sumPredictions(
+    const PreparedFrame& current, const PixelPoint& point, size_t pixel,
+    std::span<const PairPredictor> pairs, const DenoiseOptions& options, PixelSums& out) {
+    const Frame& f = current.frame;
+    const uint32_t id = f.id[pixel];
+    // The pixel's own values: as rendered for the "absent" test, with the spatially filtered
+    // shadow as the first term of the sums.
+    alignas(32) float own[16] = {};
+    for (int k = 0; k < kFieldCount; ++k)
+        for (int c = 0; c < 3; ++c) own[3 * k + c] = f.fields[k][pixel][c];
+    unsigned ownZero = 0;  // bit k: field k is zero here
+    for (int k = 0; k < kFieldCount; ++k)
+        if (f.fields[k][pixel] == glm::vec3(0.0f)) ownZero |= 1u << k;
+    for (int c = 0; c < 3; ++c) own[3 * int(Field::Shadow) + c] = current.filteredShadow[pixel][c];
+    Float8 sum0, sum1;
+    std::memcpy(&sum0, own, sizeof sum0);
+    std::memcpy(&sum1, own + 8, sizeof sum1);
+
+    uint64_t counts = kFieldBytes.bytes[(1u << kFieldCount) - 1], unpredictable = 0;
+    out = PixelSums{};
+    Prediction pr;
+    for (const PairPredictor& pair : pairs) {
+        predictInto(point, id, pair, options, pr);
+        if (pr.status != PredictStatus::Accepted) {
+            out.offscreen += pr.status == PredictStatus::Offscreen;
+            out.idMismatch += pr.status == PredictStatus::IdMismatch;
+            out.singular += pr.status == PredictStatus::Singular;
+            continue;
+        }
+        const PairMotion& m = pair.motion;
+        // rbm-predictability of each field between frames i and j (ALGORITHM.md §2). The
+        // lights that lit the point in either frame must move with it.
+        const bool lightsMove = pr.lightsMove && m.lightsMoveWith(id, f.lightMask[pixel]);
+        const bool eyeMoves = m.eyeMovesWith(id);
+        unsigned take = 1u << int(Field::Albedo) | 1u << int(Field::Emission);
+        if (lightsMove && pr.occludersMove && m.setMovesWith(id, f.occluders[pixel]))
+            take |= 1u << int(Field::Shadow);
+        if (lightsMove && eyeMoves) take |= 1u << int(Field::Spot);
+        if (eyeMoves && m.allLightsMoveWith(id) && pr.mirroredMove &&
+            m.setMovesWith(id, f.mirrored[pixel]))
+            take |= 1u << int(Field::Reflection);
+        Float8 v0, v1;
+        std::memcpy(&v0, &pr.values, sizeof v0);
+        std::memcpy(&v1, reinterpret_cast<const char*>(&pr.values) + sizeof v0, sizeof v1);
+        // A field absent here and in the prediction averages to zero either way.
+        for (unsigned absent = ownZero & ~take; absent; absent &= absent - 1) {
+            const int k = __builtin_ctz(absent), l = 3 * k;
+            if (pr.values[l] == 0.0f && pr.values[l + 1] == 0.0f && pr.values[l + 2] == 0.0f)
+                take |= 1u << k;
+        }
+        const Int8 m0 = kFieldLanes.lanes[take][0], m1 = kFieldLanes.lanes[take][1];
+        const Float8 added0 = sum0 + v0, added1 = sum1 + v1;
+        sum0 = Float8((Int8(added0) & m0) | (Int8(sum0) & ~m0));
+        sum1 = Float8((Int8(added1) & m1) | (Int8(sum1) & ~m1));
+        counts += kFieldBytes.bytes[take];
+        unpredictable += kFieldBytes.bytes[~take & ((1u << kFieldCount) - 1)];
+    }
+    for (int k = 0; k < kFieldCount; ++k) {
+        out.count[size_t(k)] = int(counts >> (8 * k) & 0xff);
+        out.unpredictable[size_t(k)] = int(unpredictable >> (8 * k) & 0xff);
+    }
+    alignas(32) float sums[16];
+    std::memcpy(sums, &sum0, sizeof sum0);
+    std::memcpy(sums + 8, &sum1, sizeof sum1);
+    for (int k = 0; k < kFieldCount; ++k)
+        out.sum[size_t(k)] = glm::vec3(sums[3 * k], sums[3 * k + 1], sums[3 * k + 2]);
 }
 
 PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor,

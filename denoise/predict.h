@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "denoise/frame.h"
@@ -14,12 +15,11 @@
 namespace mcnr {
 
 // The fields of one pixel packed so a kernel tap reads one cache line: albedo, emission,
-// shadow (spatially filtered), reflection, spot, and the id the tap is tested against.
+// shadow (spatially filtered), reflection, spot, and a zero that pads them to 16 floats.
 inline constexpr int kPackedFloats = 3 * kFieldCount;
-static_assert(kPackedFloats == 15, "predict() sums the packed floats as 3 x 4 + 3");
+static_assert(kPackedFloats == 15, "predict() sums the packed floats as two 8-float vectors");
 struct alignas(64) PackedFields {
-    std::array<float, kPackedFloats> v{};
-    uint32_t tapId = 0;  // the pixel's id, or kUnusableId
+    std::array<float, 16> v{};
     float operator[](int i) const { return v[size_t(i)]; }
     float& operator[](int i) { return v[size_t(i)]; }
 };
@@ -35,6 +35,7 @@ struct PreparedFrame {
     Frame frame;
     Image3 filteredShadow;
     std::vector<PackedFields> packed;
+    std::vector<uint32_t> tapIds;   // the pixel's id, or kUnusableId
     std::vector<uint8_t> setFlags;  // kHasOccluders | kHasMirrored
 };
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
@@ -53,15 +54,23 @@ enum class PredictStatus : uint8_t { Accepted, Offscreen, Singular, IdMismatch }
 // Per-tap bits of a predictor pixel q for one pair of frames, for a tap whose id test passed
 // (the point's id is then q's id): the lights that lit q, its shadow occluders and the objects
 // in its mirror all move with q's object between the two frames.
-inline constexpr uint8_t kTapLightsMove = 1, kTapOccludersMove = 2, kTapMirroredMove = 4;
+inline constexpr uint32_t kTapLightsMove = 1, kTapOccludersMove = 2, kTapMirroredMove = 4;
+inline constexpr uint32_t kTapMoveBits = 7;
+// A tap key: q's id above the three bits, so one load serves the id test and the bits. Pixels
+// no point can match (unusable, or an id the pair does not know) carry this id part.
+inline constexpr uint32_t kTapKeyShift = 3, kNoTapId = 0xffffffffu >> kTapKeyShift;
+inline constexpr uint32_t tapKeyOf(uint32_t id) {
+    return id << kTapKeyShift;
+}
 
 // Predicting the current frame from one other frame of the window: the pair's motion and the
-// per-pixel bits above, worked out once for the pair rather than per kernel tap.
+// per-pixel tap keys above, worked out once for the pair rather than per kernel tap.
 struct PairPredictor {
     const PreparedFrame* predictor = nullptr;
     PairMotion motion;
-    std::vector<uint8_t>
-        tapMoves;  // by predictor pixel: kTapLightsMove | kTapOccludersMove | kTapMirroredMove
+    // By predictor pixel, with 8 more at the end so a row of 8 taps may be read past the last
+    // pixel (their weights are zero).
+    std::vector<uint32_t> tapKeys;
 
     PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor);
 };
@@ -77,6 +86,20 @@ struct Prediction {
 
 Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pair,
                    const DenoiseOptions& options);
+
+// The temporal filter's sums at one pixel of the current frame (paper §3): every predictor
+// of the window tried, and per field the pixel's own value (the shadow spatially filtered)
+// plus the accepted predictions of the fields that are rbm-predictable from that frame
+// (ALGORITHM.md §2), with the reasons the others were dropped.
+struct PixelSums {
+    std::array<glm::vec3, kFieldCount> sum{};
+    std::array<int, kFieldCount> count{};          // values summed, the pixel's own included
+    std::array<int, kFieldCount> unpredictable{};  // accepted, but the field moves otherwise
+    int offscreen = 0, idMismatch = 0, singular = 0;
+};
+void sumPredictions(const PreparedFrame& current, const PixelPoint& point, size_t pixel,
+                    std::span<const PairPredictor> pairs, const DenoiseOptions& options,
+                    PixelSums& out);
 
 // Every pixel of `current` predicted from `predictor` (for tests and inspection).
 struct PredictedFrame {
