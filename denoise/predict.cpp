@@ -29,6 +29,9 @@ using Float8 = float __attribute__((vector_size(32)));
 using Int8 = int32_t __attribute__((vector_size(32)));
 using UInt8 = uint32_t __attribute__((vector_size(32)));
 using Float4 = float __attribute__((vector_size(16)));
+// The 16 packed floats of a tap: one AVX-512 register, two AVX or four SSE ones.
+using Float16 = float __attribute__((vector_size(64)));
+using Int16 = int32_t __attribute__((vector_size(64)));
 using UInt4 = uint32_t __attribute__((vector_size(16)));
 // Out-parameters rather than vector arguments and results, whose ABI differs with AVX.
 inline void abs8(const Float8& x, Float8& out) {
@@ -164,18 +167,16 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
     // the auto-vectoriser does not see through the tap loop). Each float is summed on its own
     // lane in tap order, whichever instructions carry the lanes.
     static_assert(sizeof(PackedFields) == 2 * sizeof(Float8));
-    Float8 acc0{}, acc1{};
+    Float16 acc{};
     float weightSum = 0.0f;
     bool mismatch = false;
     const uint32_t* keys = pair.tapKeys.data();
     const uint32_t idKey = tapKeyOf(id);
     uint32_t moves = kTapMoveBits;
     auto accumulate = [&](const PackedFields& v, float weight) __attribute__((always_inline)) {
-        Float8 x0, x1;
-        std::memcpy(&x0, &v, sizeof x0);
-        std::memcpy(&x1, reinterpret_cast<const char*>(&v) + sizeof x0, sizeof x1);
-        acc0 += weight * x0;
-        acc1 += weight * x1;
+        Float16 x;
+        std::memcpy(&x, &v, sizeof x);
+        acc += weight * x;
         weightSum += weight;
     };
     auto tap = [&](int cx, int cy, float weight) __attribute__((always_inline)) {
@@ -344,8 +345,8 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
         return;
     }
     const float inv = 1.0f / weightSum;
-    for (int c = 0; c < 8; ++c) r.values[c] = acc0[c] * inv;
-    for (int c = 0; c < kPackedFloats - 8; ++c) r.values[8 + c] = acc1[c] * inv;
+    const Float16 values = acc * inv;
+    std::memcpy(r.values.v.data(), &values, sizeof values);
     r.lightsMove = moves & kTapLightsMove;
     r.occludersMove = moves & kTapOccludersMove;
     r.mirroredMove = moves & kTapMirroredMove;
@@ -355,7 +356,7 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
 
 // With AVX where the processor has it: the same operations on 8 lanes at once, so the same
 // result (no FMA: multiply and add stay separately rounded).
-__attribute__((target_clones("avx2", "avx", "default"))) Prediction predict(
+__attribute__((target_clones("avx512f", "avx2", "avx", "default"))) Prediction predict(
     const PixelPoint& point, uint32_t id, const PairPredictor& pair,
     const DenoiseOptions& options) {
     Prediction r;
@@ -366,12 +367,11 @@ __attribute__((target_clones("avx2", "avx", "default"))) Prediction predict(
 namespace {
 // Lane masks of the packed floats by the set of fields they belong to (bit k: field k).
 struct FieldLaneMasks {
-    Int8 lanes[1 << kFieldCount][2];
+    Int16 lanes[1 << kFieldCount];
     FieldLaneMasks() {
         for (int set = 0; set < (1 << kFieldCount); ++set)
             for (int lane = 0; lane < 16; ++lane)
-                lanes[set][lane / 8][lane % 8] =
-                    lane < kPackedFloats && (set >> (lane / 3) & 1) ? -1 : 0;
+                lanes[set][lane] = lane < kPackedFloats && (set >> (lane / 3) & 1) ? -1 : 0;
     }
 };
 const FieldLaneMasks kFieldLanes;
@@ -390,23 +390,22 @@ struct FieldBytes {
 const FieldBytes kFieldBytes;
 }  // namespace
 
-__attribute__((target_clones("avx2", "avx", "default"))) void sumPredictions(
+__attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPredictions(
     const PreparedFrame& current, const PixelPoint& point, size_t pixel,
     std::span<const PairPredictor> pairs, const DenoiseOptions& options, PixelSums& out) {
     const Frame& f = current.frame;
     const uint32_t id = f.id[pixel];
     // The pixel's own values: as rendered for the "absent" test, with the spatially filtered
     // shadow as the first term of the sums.
-    alignas(32) float own[16] = {};
+    alignas(64) float own[16] = {};
     for (int k = 0; k < kFieldCount; ++k)
         for (int c = 0; c < 3; ++c) own[3 * k + c] = f.fields[k][pixel][c];
     unsigned ownZero = 0;  // bit k: field k is zero here
     for (int k = 0; k < kFieldCount; ++k)
         if (f.fields[k][pixel] == glm::vec3(0.0f)) ownZero |= 1u << k;
     for (int c = 0; c < 3; ++c) own[3 * int(Field::Shadow) + c] = current.filteredShadow[pixel][c];
-    Float8 sum0, sum1;
-    std::memcpy(&sum0, own, sizeof sum0);
-    std::memcpy(&sum1, own + 8, sizeof sum1);
+    Float16 sum;
+    std::memcpy(&sum, own, sizeof sum);
 
     uint64_t counts = kFieldBytes.bytes[(1u << kFieldCount) - 1], unpredictable = 0;
     out = PixelSums{};
@@ -431,19 +430,16 @@ __attribute__((target_clones("avx2", "avx", "default"))) void sumPredictions(
         if (eyeMoves && m.allLightsMoveWith(id) && pr.mirroredMove &&
             m.setMovesWith(id, f.mirrored[pixel]))
             take |= 1u << int(Field::Reflection);
-        Float8 v0, v1;
-        std::memcpy(&v0, &pr.values, sizeof v0);
-        std::memcpy(&v1, reinterpret_cast<const char*>(&pr.values) + sizeof v0, sizeof v1);
         // A field absent here and in the prediction averages to zero either way.
         for (unsigned absent = ownZero & ~take; absent; absent &= absent - 1) {
             const int k = __builtin_ctz(absent), l = 3 * k;
             if (pr.values[l] == 0.0f && pr.values[l + 1] == 0.0f && pr.values[l + 2] == 0.0f)
                 take |= 1u << k;
         }
-        const Int8 m0 = kFieldLanes.lanes[take][0], m1 = kFieldLanes.lanes[take][1];
-        const Float8 added0 = sum0 + v0, added1 = sum1 + v1;
-        sum0 = Float8((Int8(added0) & m0) | (Int8(sum0) & ~m0));
-        sum1 = Float8((Int8(added1) & m1) | (Int8(sum1) & ~m1));
+        Float16 v;
+        std::memcpy(&v, pr.values.v.data(), sizeof v);
+        const Int16 lanes = kFieldLanes.lanes[take];
+        sum = Float16((Int16(sum + v) & lanes) | (Int16(sum) & ~lanes));
         counts += kFieldBytes.bytes[take];
         unpredictable += kFieldBytes.bytes[~take & ((1u << kFieldCount) - 1)];
     }
@@ -451,9 +447,8 @@ __attribute__((target_clones("avx2", "avx", "default"))) void sumPredictions(
         out.count[size_t(k)] = int(counts >> (8 * k) & 0xff);
         out.unpredictable[size_t(k)] = int(unpredictable >> (8 * k) & 0xff);
     }
-    alignas(32) float sums[16];
-    std::memcpy(sums, &sum0, sizeof sum0);
-    std::memcpy(sums + 8, &sum1, sizeof sum1);
+    alignas(64) float sums[16];
+    std::memcpy(sums, &sum, sizeof sum);
     for (int k = 0; k < kFieldCount; ++k)
         out.sum[size_t(k)] = glm::vec3(sums[3 * k], sums[3 * k + 1], sums[3 * k + 2]);
 }
