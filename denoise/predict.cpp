@@ -34,17 +34,21 @@ using Float16 = float __attribute__((vector_size(64)));
 using Int16 = int32_t __attribute__((vector_size(64)));
 using UInt4 = uint32_t __attribute__((vector_size(16)));
 // Out-parameters rather than vector arguments and results, whose ABI differs with AVX.
-inline void abs8(const Float8& x, Float8& out) {
-    out = Float8(Int8(x) & 0x7fffffff);
+// V is any of the float vectors above (its comparisons give the int vector of its size).
+template <typename V>
+inline void absV(const V& x, V& out) {
+    using I = decltype(x < x);
+    out = V(I(x) & 0x7fffffff);
 }
-// keysCubic() on eight lanes, the same operations per lane.
-inline void keysCubic8(const Float8& in, float a, Float8& out) {
-    Float8 x;
-    abs8(in, x);
-    const Float8 inner = ((a + 2.0f) * x - (a + 3.0f)) * x * x + 1.0f;
-    const Float8 outer = ((a * x - 5.0f * a) * x + 8.0f * a) * x - 4.0f * a;
-    const Float8 v = x < 1.0f ? inner : outer;
-    out = x < 2.0f ? v : Float8{};
+// keysCubic() on every lane, the same operations per lane.
+template <typename V>
+inline void keysCubicV(const V& in, float a, V& out) {
+    V x;
+    absV(in, x);
+    const V inner = ((a + 2.0f) * x - (a + 3.0f)) * x * x + 1.0f;
+    const V outer = ((a * x - 5.0f * a) * x + 8.0f * a) * x - 4.0f * a;
+    const V v = x < 1.0f ? inner : outer;
+    out = x < 2.0f ? v : V{};
 }
 // S * X as glm computes it, (S0 x + S1 y) + (S2 z + S3 w), with the columns as vectors.
 inline glm::vec4 toScreen(const glm::mat4& S, const glm::vec4& X) {
@@ -222,7 +226,7 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
                                                       float(by), float(by), float(by), float(by)}) +
              0.5f);
         Float8 h8;
-        keysCubic8(offsets, a, h8);
+        keysCubicV(offsets, a, h8);
         const Float4 wx = {h8[0], h8[1], h8[2], h8[3]};
         const float wy[4] = {h8[4], h8[5], h8[6], h8[7]};
         if (bx >= 0 && by >= 0 && bx + 3 < w && by + 3 < h) {
@@ -289,6 +293,9 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
         // parallelogram or of (nearly) zero weight adds exactly zero and takes no part in the
         // id test, so the sums are those of tap() in the same order.
         UInt8 bad{}, laneMoves = ~UInt8{};
+        const float k00 = Kinv[0][0], k01 = Kinv[0][1];
+        const Float16 kinvRow0 = {k00, k00, k00, k00, k00, k00, k00, k00,
+                                  k01, k01, k01, k01, k01, k01, k01, k01};
         for (int cy = y0; cy <= y1; ++cy) {
             const float dy = float(cy) + 0.5f - pj.y;
             float lo = float(x0), hi = float(x1);
@@ -304,19 +311,27 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
             // scalar code's operations in its order, so the same floats.
             const float rowU = Kinv[1][0] * dy, rowV = Kinv[1][1] * dy;
             const size_t row = size_t(cy) * w;
+            const Float16 rowUV = {rowU, rowU, rowU, rowU, rowU, rowU, rowU, rowU,
+                                   rowV, rowV, rowV, rowV, rowV, rowV, rowV, rowV};
             for (int c0 = cx0; c0 <= cx1; c0 += 8) {
+                // u in the low eight lanes, v in the high eight: one AVX-512 pass for both.
                 const Float8 dx = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(c0)) + 0.5f - pj.x;
-                const Float8 u = Kinv[0][0] * dx + rowU, v = Kinv[0][1] * dx + rowV;
-                Float8 hu, hv, au, av;
-                keysCubic8(u, a, hu);
-                keysCubic8(v, a, hv);
-                abs8(u, au);
-                abs8(v, av);
+                const Float16 uv = kinvRow0 * __builtin_shufflevector(dx, dx, 0, 1, 2, 3, 4, 5, 6,
+                                                                      7, 0, 1, 2, 3, 4, 5, 6, 7) +
+                                   rowUV;
+                Float16 huv, auv;
+                keysCubicV(uv, a, huv);
+                absV(uv, auv);
+                const Int16 inUV = auv < 2.0f;
+                const Float8 hu = __builtin_shufflevector(huv, huv, 0, 1, 2, 3, 4, 5, 6, 7),
+                             hv = __builtin_shufflevector(huv, huv, 8, 9, 10, 11, 12, 13, 14, 15);
                 const Float8 weights = hu * hv;
                 Float8 absWeights;
-                abs8(weights, absWeights);
-                const Int8 used = (au < 2.0f) & (av < 2.0f) & !(absWeights < 1e-4f) &
-                                  (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
+                absV(weights, absWeights);
+                const Int8 used =
+                    __builtin_shufflevector(inUV, inUV, 0, 1, 2, 3, 4, 5, 6, 7) &
+                    __builtin_shufflevector(inUV, inUV, 8, 9, 10, 11, 12, 13, 14, 15) &
+                    !(absWeights < 1e-4f) & (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
                 alignas(32) float laneWeights[8];
                 const Float8 usedWeights = Float8(Int8(weights) & used);
                 std::memcpy(laneWeights, &usedWeights, sizeof laneWeights);
