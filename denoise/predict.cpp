@@ -23,8 +23,8 @@ int ceilInt(T x) {
     const int i = int(x);
     return i + int(T(i) < x);
 }
-// Eight floats (GCC vector extensions): AVX where predict() runs its AVX clone, else pairs of
-// SSE operations.
+// Float vectors (GCC vector extensions): each clone of the functions below carries them in its
+// own registers (AVX-512, AVX2/AVX, or several SSE ones), with the same operations per lane.
 using Float8 = float __attribute__((vector_size(32)));
 using Int8 = int32_t __attribute__((vector_size(32)));
 using UInt8 = uint32_t __attribute__((vector_size(32)));
@@ -167,10 +167,10 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
         return;
     }
 
-    // The weighted sum of the taps' 15 floats as two 8-wide vectors (GCC vector extensions;
-    // the auto-vectoriser does not see through the tap loop). Each float is summed on its own
-    // lane in tap order, whichever instructions carry the lanes.
-    static_assert(sizeof(PackedFields) == 2 * sizeof(Float8));
+    // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector (GCC vector
+    // extensions; the auto-vectoriser does not see through the tap loop). Each float is summed
+    // on its own lane in tap order, whichever instructions carry the lanes.
+    static_assert(sizeof(PackedFields) == sizeof(Float16));
     Float16 acc{};
     float weightSum = 0.0f;
     bool mismatch = false;

@@ -17,7 +17,7 @@ namespace mcnr {
 // The fields of one pixel packed so a kernel tap reads one cache line: albedo, emission,
 // shadow (spatially filtered), reflection, spot, and a zero that pads them to 16 floats.
 inline constexpr int kPackedFloats = 3 * kFieldCount;
-static_assert(kPackedFloats == 15, "predict() sums the packed floats as two 8-float vectors");
+static_assert(kPackedFloats == 15, "predict() sums the packed floats as one 16-float vector");
 struct alignas(64) PackedFields {
     std::array<float, 16> v{};
     float operator[](int i) const { return v[size_t(i)]; }
