@@ -123,43 +123,44 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
         acc.unpredictable.assign(n, 0);
     }
 
+    // One pixel: the temporal filter's sums, the averages, the acceptance channels and the
+    // recomposed beauty.
+    auto denoisePixel = [&](int x, int y) {
+        const size_t p = size_t(y) * w + x;
+        PixelSums sums;
+        sumPredictions(cur, pixelPoint(cur, camera, x, y), p, predictors, options_, sums);
+        std::array<glm::vec3, kFieldCount> current, result;
+        for (int k = 0; k < kFieldCount; ++k) {
+            current[k] = f.fields[k][p];
+            result[k] = sums.sum[k] / float(sums.count[k]);
+        }
+        // The shadow field's spatial filter belongs to its filtering: where no other frame
+        // could be averaged the field passes through as rendered.
+        if (sums.count[int(Field::Shadow)] == 1)
+            result[int(Field::Shadow)] = current[int(Field::Shadow)];
+        for (int k = 0; k < kFieldCount; ++k) {
+            out.frame.fields[k][p] = result[k];
+            FieldAcceptance& acc = out.acceptance[size_t(k)];
+            acc.accepted[p] = uint8_t(sums.count[k]);
+            acc.idMismatch[p] = uint8_t(sums.idMismatch);
+            acc.offscreen[p] = uint8_t(sums.offscreen);
+            acc.singular[p] = uint8_t(sums.singular);
+            acc.unpredictable[p] = uint8_t(sums.unpredictable[k]);
+        }
+        // Recompose: exact at one sample per pixel; with more it keeps the rendered beauty's
+        // correlation between albedo and shadow.
+        out.frame.beauty[p] =
+            f.beauty[p] + compose(result, f.ambient) - compose(current, f.ambient);
+    };
+
     // 16x16 blocks: the kernels of a block's pixels read about 20x20 pixels of each of the n - 1
     // predictor frames, which stay in cache together (a whole row of them would not).
     constexpr int kBlock = 16;
     tbb::parallel_for(tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock),
                       [&](const tbb::blocked_range2d<int>& block) {
                           for (int y = block.rows().begin(); y != block.rows().end(); ++y)
-                              for (int x = block.cols().begin(); x != block.cols().end(); ++x) {
-                                  const size_t p = size_t(y) * w + x;
-                                  PixelSums sums;
-                                  sumPredictions(cur, pixelPoint(cur, camera, x, y), p, predictors,
-                                                 options_, sums);
-                                  std::array<glm::vec3, kFieldCount> current;
-                                  for (int k = 0; k < kFieldCount; ++k) current[k] = f.fields[k][p];
-                                  const auto& sum = sums.sum;
-                                  const auto& count = sums.count;
-                                  std::array<glm::vec3, kFieldCount> result;
-                                  for (int k = 0; k < kFieldCount; ++k)
-                                      result[k] = sum[k] / float(count[k]);
-                                  // The shadow field's spatial filter belongs to its filtering:
-                                  // where no other frame could be averaged the field passes through
-                                  // as rendered.
-                                  if (count[int(Field::Shadow)] == 1)
-                                      result[int(Field::Shadow)] = current[int(Field::Shadow)];
-                                  for (int k = 0; k < kFieldCount; ++k) {
-                                      out.frame.fields[k][p] = result[k];
-                                      FieldAcceptance& acc = out.acceptance[size_t(k)];
-                                      acc.accepted[p] = uint8_t(count[k]);
-                                      acc.idMismatch[p] = uint8_t(sums.idMismatch);
-                                      acc.offscreen[p] = uint8_t(sums.offscreen);
-                                      acc.singular[p] = uint8_t(sums.singular);
-                                      acc.unpredictable[p] = uint8_t(sums.unpredictable[k]);
-                                  }
-                                  // Recompose: exact at one sample per pixel; with more it keeps
-                                  // the rendered beauty's correlation between albedo and shadow.
-                                  out.frame.beauty[p] = f.beauty[p] + compose(result, f.ambient) -
-                                                        compose(current, f.ambient);
-                              }
+                              for (int x = block.cols().begin(); x != block.cols().end(); ++x)
+                                  denoisePixel(x, y);
                       });
     return out;
 }

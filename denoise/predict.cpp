@@ -123,7 +123,7 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
     const Frame& f = pred.frame;
     const PairMotion& m = motion;
-    tapKeys.assign(f.pixelCount() + 8, tapKeyOf(kNoTapId));
+    tapKeys.assign(f.pixelCount() + kTapKeyPadding, tapKeyOf(kNoTapId));
     tbb::parallel_for(0, f.height, [&](int y) {
         for (size_t q = size_t(y) * f.width, end = q + size_t(f.width); q < end; ++q) {
             const uint32_t id = pred.tapIds[q];
@@ -335,7 +335,8 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
                 alignas(32) float laneWeights[8];
                 const Float8 usedWeights = Float8(Int8(weights) & used);
                 std::memcpy(laneWeights, &usedWeights, sizeof laneWeights);
-                UInt8 laneKeys;
+                UInt8 laneKeys;  // may read into the padding past the last pixel
+                static_assert(sizeof laneKeys / sizeof(uint32_t) <= PairPredictor::kTapKeyPadding);
                 std::memcpy(&laneKeys, keys + row + size_t(c0), sizeof laneKeys);
                 bad |= UInt8(used) & UInt8((laneKeys & ~kTapMoveBits) != idKey);
                 laneMoves &= laneKeys | ~UInt8(used);

@@ -68,8 +68,9 @@ inline constexpr uint32_t tapKeyOf(uint32_t id) {
 struct PairPredictor {
     const PreparedFrame* predictor = nullptr;
     PairMotion motion;
-    // By predictor pixel, with 8 more at the end so a row of 8 taps may be read past the last
-    // pixel (their weights are zero).
+    // By predictor pixel, with kTapKeyPadding more at the end so a row of 8 taps may be read
+    // past the last pixel (their weights are zero).
+    static constexpr size_t kTapKeyPadding = 8;
     std::vector<uint32_t> tapKeys;
 
     PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor);
