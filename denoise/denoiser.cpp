@@ -111,6 +111,7 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     const size_t last = std::min(window_.size() - 1, current + size_t(half));
     for (size_t j = first; j <= last; ++j)
         if (j != current) predictors.emplace_back(cur, window_[j]);
+    const PairLanes lanes(predictors);
     const CameraUnprojection camera(f.transforms);
 
     DenoisedFrame out;
@@ -128,7 +129,7 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     auto denoisePixel = [&](int x, int y) {
         const size_t p = size_t(y) * w + x;
         PixelSums sums;
-        sumPredictions(cur, pixelPoint(cur, camera, x, y), p, predictors, options_, sums);
+        sumPredictions(cur, pixelPoint(cur, camera, x, y), p, predictors, lanes, options_, sums);
         std::array<glm::vec3, kFieldCount> current, result;
         for (int k = 0; k < kFieldCount; ++k) {
             current[k] = f.fields[k][p];

@@ -139,23 +139,47 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     });
 }
 
+PairLanes::PairLanes(std::span<const PairPredictor> pairs) {
+    for (const PairPredictor& pair : pairs) ids = std::max(ids, pair.motion.worldToScreen.size());
+    const size_t groups = (pairs.size() + kPairLanes - 1) / kPairLanes;
+    matrices.resize(groups * ids);
+    for (size_t k = 0; k < pairs.size(); ++k) {
+        const PairMotion& m = pairs[k].motion;
+        for (uint32_t id = 0; id < ids; ++id) {
+            if (!m.hasId(id)) continue;
+            Matrices& lane = matrices[k / kPairLanes * ids + id];
+            lane.lanes |= 1u << (k % kPairLanes);
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r)
+                    lane.screen[4 * c + r][k % kPairLanes] = m.worldToScreen[id][c][r];
+        }
+    }
+}
+
 namespace {
-// One prediction, inlined into the callers below so that each of their AVX clones carries it.
-__attribute__((always_inline)) inline void predictInto(const PixelPoint& point, uint32_t id,
-                                                       const PairPredictor& pair,
-                                                       const DenoiseOptions& options,
-                                                       Prediction& r) {
+// Where a pixel's point lands in a predictor frame, and the local map J there (eq. 3, 6, 7).
+struct Placement {
+    glm::vec2 pj{0.0f};
+    glm::mat2 J{1.0f};
+    glm::vec2 sigma{1.0f};  // J's singular values
+};
+
+// The placement in one frame, or false with r.status saying why there is none.
+__attribute__((always_inline)) inline bool place(const PixelPoint& point, uint32_t id,
+                                                 const PairPredictor& pair,
+                                                 const DenoiseOptions& options, Placement& pl,
+                                                 Prediction& r) {
     const PairMotion& m = pair.motion;
     const PreparedFrame& pred = *pair.predictor;
     r.status = PredictStatus::Offscreen;
-    if (!point.valid || !m.hasId(id)) return;  // Offscreen: nothing to place
+    if (!point.valid || !m.hasId(id)) return false;  // Offscreen: nothing to place
     const int w = pred.frame.width, h = pred.frame.height;
     const glm::vec4 s = toScreen(m.worldToScreen[id], point.X),
                     s1 = toScreen(m.worldToScreen[id], point.X1),
                     s2 = toScreen(m.worldToScreen[id], point.X2);
-    if (!(s.w > 0.0f) || !(s1.w > 0.0f) || !(s2.w > 0.0f)) return;  // behind the eye
+    if (!(s.w > 0.0f) || !(s1.w > 0.0f) || !(s2.w > 0.0f)) return false;  // behind the eye
     const glm::vec2 pj = glm::vec2(s) / s.w;
-    if (!(pj.x >= 0.0f && pj.x < float(w) && pj.y >= 0.0f && pj.y < float(h))) return;
+    if (!(pj.x >= 0.0f && pj.x < float(w) && pj.y >= 0.0f && pj.y < float(h))) return false;
 
     // J maps the current frame's pixel vectors to the predictor's (eq. 6, 7).
     const glm::mat2 J(glm::vec2(s1) / s1.w - pj, glm::vec2(s2) / s2.w - pj);
@@ -164,8 +188,23 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
     // frequencies here and would blur the result.
     if (!(sigma.y >= 1.0f / options.svThreshold)) {
         r.status = PredictStatus::Singular;
-        return;
+        return false;
     }
+    pl = {pj, J, sigma};
+    return true;
+}
+
+// The rest of one prediction once placed: the kernel, its id test and the sums. Inlined into
+// the callers below so that each of their AVX clones carries it.
+__attribute__((always_inline)) inline void predictPlaced(const Placement& placement, uint32_t id,
+                                                         const PairPredictor& pair,
+                                                         const DenoiseOptions& options,
+                                                         Prediction& r) {
+    const PreparedFrame& pred = *pair.predictor;
+    const int w = pred.frame.width, h = pred.frame.height;
+    const glm::vec2 pj = placement.pj;
+    const glm::mat2& J = placement.J;
+    const glm::vec2 sigma = placement.sigma;
 
     // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector (GCC vector
     // extensions; the auto-vectoriser does not see through the tap loop). Each float is summed
@@ -368,6 +407,69 @@ __attribute__((always_inline)) inline void predictInto(const PixelPoint& point, 
     r.mirroredMove = moves & kTapMirroredMove;
     r.status = PredictStatus::Accepted;
 }
+
+// place() for a group of pairs, one per lane, with place()'s operations on each lane (so the
+// same floats): the long chain of divisions and square roots runs once for eight frames.
+struct LanePlacements {
+    alignas(32) float pjx[kPairLanes], pjy[kPairLanes];
+    alignas(32) float j00[kPairLanes], j01[kPairLanes], j10[kPairLanes], j11[kPairLanes];
+    alignas(32) float sigmaX[kPairLanes], sigmaY[kPairLanes];
+    alignas(32) int32_t status[kPairLanes];  // kPlaced, or the PredictStatus of no placement
+};
+constexpr int32_t kPlaced = -1;
+
+__attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
+                                                      const PairLanes::Matrices* matrices, int w,
+                                                      int h, const DenoiseOptions& options,
+                                                      LanePlacements& out) {
+    const uint32_t known = point.valid && matrices ? matrices->lanes : 0;
+    if (known == 0) {
+        std::fill(std::begin(out.status), std::end(out.status), int32_t(PredictStatus::Offscreen));
+        return;
+    }
+    Float8 c[16];
+    std::memcpy(c, matrices->screen, sizeof c);
+    // toScreen() on every lane: row r of S X is (S0r x + S1r y) + (S2r z + S3r w).
+    auto screen = [&](const glm::vec4& X, Float8(&s)[4]) __attribute__((always_inline)) {
+        for (int r = 0; r < 4; ++r)
+            s[r] = (c[r] * X.x + c[4 + r] * X.y) + (c[8 + r] * X.z + c[12 + r] * X.w);
+    };
+    Float8 s[4], s1[4], s2[4];
+    screen(point.X, s);
+    screen(point.X1, s1);
+    screen(point.X2, s2);
+    const Int8 front = (s[3] > 0.0f) & (s1[3] > 0.0f) & (s2[3] > 0.0f);
+    const Float8 pjx = s[0] / s[3], pjy = s[1] / s[3];
+    const Int8 onScreen = (pjx >= 0.0f) & (pjx < float(w)) & (pjy >= 0.0f) & (pjy < float(h));
+    const Float8 j00 = s1[0] / s1[3] - pjx, j01 = s1[1] / s1[3] - pjy;
+    const Float8 j10 = s2[0] / s2[3] - pjx, j11 = s2[1] / s2[3] - pjy;
+    // singularValues(J), with B = J^T J.
+    const Float8 b11 = j00 * j00 + j01 * j01, b22 = j10 * j10 + j11 * j11,
+                 b12 = j00 * j10 + j01 * j11;
+    Float8 root = (b11 - b22) * (b11 - b22) + 4.0f * b12 * b12;
+    for (int k = 0; k < 8; ++k) root[k] = std::sqrt(root[k]);
+    Float8 l1 = 0.5f * (b11 + b22 + root), l2 = 0.5f * (b11 + b22 - root);
+    l2 = 0.0f < l2 ? l2 : Float8{};  // std::max(0.0f, l2)
+    for (int k = 0; k < 8; ++k) {
+        l1[k] = std::sqrt(l1[k]);
+        l2[k] = std::sqrt(l2[k]);
+    }
+    const Int8 sharp = l2 >= 1.0f / options.svThreshold;
+    const Int8 knownLanes = (Int8{1, 2, 4, 8, 16, 32, 64, 128} & int32_t(known)) != 0;
+    const Int8 status =
+        !(knownLanes & front & onScreen)
+            ? Int8{} + int32_t(PredictStatus::Offscreen)
+            : (!sharp ? Int8{} + int32_t(PredictStatus::Singular) : Int8{} + kPlaced);
+    std::memcpy(out.pjx, &pjx, sizeof pjx);
+    std::memcpy(out.pjy, &pjy, sizeof pjy);
+    std::memcpy(out.j00, &j00, sizeof j00);
+    std::memcpy(out.j01, &j01, sizeof j01);
+    std::memcpy(out.j10, &j10, sizeof j10);
+    std::memcpy(out.j11, &j11, sizeof j11);
+    std::memcpy(out.sigmaX, &l1, sizeof l1);
+    std::memcpy(out.sigmaY, &l2, sizeof l2);
+    std::memcpy(out.status, &status, sizeof status);
+}
 }  // namespace
 
 // With AVX where the processor has it: the same operations on 8 lanes at once, so the same
@@ -376,7 +478,9 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) Prediction p
     const PixelPoint& point, uint32_t id, const PairPredictor& pair,
     const DenoiseOptions& options) {
     Prediction r;
-    predictInto(point, id, pair, options, r);
+    Placement placement;
+    if (place(point, id, pair, options, placement, r))
+        predictPlaced(placement, id, pair, options, r);
     return r;
 }
 
@@ -408,7 +512,8 @@ const FieldBytes kFieldBytes;
 
 __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPredictions(
     const PreparedFrame& current, const PixelPoint& point, size_t pixel,
-    std::span<const PairPredictor> pairs, const DenoiseOptions& options, PixelSums& out) {
+    std::span<const PairPredictor> pairs, const PairLanes& lanes, const DenoiseOptions& options,
+    PixelSums& out) {
     const Frame& f = current.frame;
     const uint32_t id = f.id[pixel];
     // The pixel's own values: as rendered for the "absent" test, with the spatially filtered
@@ -426,8 +531,21 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
     uint64_t counts = kFieldBytes.bytes[(1u << kFieldCount) - 1], unpredictable = 0;
     out = PixelSums{};
     Prediction pr;
-    for (const PairPredictor& pair : pairs) {
-        predictInto(point, id, pair, options, pr);
+    LanePlacements placed;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+        const size_t lane = k % kPairLanes;
+        if (lane == 0)
+            placeLanes(point, lanes.find(k / kPairLanes, id), f.width, f.height, options, placed);
+        const PairPredictor& pair = pairs[k];
+        if (placed.status[lane] == kPlaced) {
+            const Placement placement{
+                {placed.pjx[lane], placed.pjy[lane]},
+                glm::mat2(placed.j00[lane], placed.j01[lane], placed.j10[lane], placed.j11[lane]),
+                {placed.sigmaX[lane], placed.sigmaY[lane]}};
+            predictPlaced(placement, id, pair, options, pr);
+        } else {
+            pr.status = PredictStatus(placed.status[lane]);
+        }
         if (pr.status != PredictStatus::Accepted) {
             out.offscreen += pr.status == PredictStatus::Offscreen;
             out.idMismatch += pr.status == PredictStatus::IdMismatch;

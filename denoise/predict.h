@@ -76,6 +76,23 @@ struct PairPredictor {
     PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor);
 };
 
+// The pairs' world-to-screen maps by object id, a group of kPairLanes pairs at a time with one
+// pair per vector lane, so sumPredictions() places a pixel in all of a group's frames at once.
+inline constexpr size_t kPairLanes = 8;
+struct PairLanes {
+    struct Matrices {
+        alignas(32) float screen[16][kPairLanes];  // [column * 4 + row][lane]
+        uint32_t lanes = 0;                        // bit k: pair k of the group knows the id
+    };
+    size_t ids = 0;                  // ids known to any pair
+    std::vector<Matrices> matrices;  // [group * ids + id]
+
+    explicit PairLanes(std::span<const PairPredictor> pairs);
+    const Matrices* find(size_t group, uint32_t id) const {
+        return id < ids ? &matrices[group * ids + id] : nullptr;
+    }
+};
+
 struct Prediction {
     PredictStatus status = PredictStatus::Offscreen;
     PackedFields values{};
@@ -98,9 +115,10 @@ struct PixelSums {
     std::array<int, kFieldCount> unpredictable{};  // accepted, but the field moves otherwise
     int offscreen = 0, idMismatch = 0, singular = 0;
 };
+// `lanes` is PairLanes(pairs).
 void sumPredictions(const PreparedFrame& current, const PixelPoint& point, size_t pixel,
-                    std::span<const PairPredictor> pairs, const DenoiseOptions& options,
-                    PixelSums& out);
+                    std::span<const PairPredictor> pairs, const PairLanes& lanes,
+                    const DenoiseOptions& options, PixelSums& out);
 
 // Every pixel of `current` predicted from `predictor` (for tests and inspection).
 struct PredictedFrame {
