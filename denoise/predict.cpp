@@ -160,9 +160,36 @@ namespace {
 // Where a pixel's point lands in a predictor frame, and the local map J there (eq. 3, 6, 7).
 struct Placement {
     glm::vec2 pj{0.0f};
-    glm::mat2 J{1.0f};
-    glm::vec2 sigma{1.0f};  // J's singular values
+    bool unwarped = true;  // J is near enough the identity for the plain 4x4
+    Svd2 dec;              // J's decomposition, where warped
 };
+
+// The warped kernel is J with each axis clamped to at least one pixel (and at most
+// maxFootprint), so the kernel never falls between pixel centres. Where neither axis is
+// magnified by more than 10% and J turns by less than 3 degrees, that is within a tenth
+// of a pixel of the identity at the kernel's outer taps: the plain separable 4x4 of
+// eq. 5 is used, the common case between nearby frames, without the general loop.
+constexpr float kUnwarpedMagnification = 1.1f, kUnwarpedTurn = 0.05f;  // sin(3 degrees)
+// |skew| > kUnwarpedTurn hypot(trace, skew) as written (hypotf is a library call), for the
+// cases the double test below finds too close to call.
+inline bool turnsTooMuchExactly(float trace, float skew) {
+    return std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew);
+}
+bool isUnwarped(const glm::mat2& J, const glm::vec2& sigma) {
+    const float trace = J[0][0] + J[1][1],
+                skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
+    // Decided in double unless it is too close to call.
+    const auto turnsTooMuch = [&] {
+        const double bound =
+            double(kUnwarpedTurn) * std::sqrt(double(trace) * trace + double(skew) * skew);
+        const double sk = std::fabs(double(skew));
+        if (sk > bound * (1.0 + 1e-5)) return true;
+        if (sk < bound * (1.0 - 1e-5)) return false;
+        return turnsTooMuchExactly(trace, skew);
+    };
+    const bool rotates = !(trace > 0.0f) || turnsTooMuch() || glm::determinant(J) <= 0.0f;
+    return sigma.x <= kUnwarpedMagnification && !rotates;
+}
 
 // The placement in one frame, or false with r.status saying why there is none.
 __attribute__((always_inline)) inline bool place(const PixelPoint& point, uint32_t id,
@@ -190,7 +217,9 @@ __attribute__((always_inline)) inline bool place(const PixelPoint& point, uint32
         r.status = PredictStatus::Singular;
         return false;
     }
-    pl = {pj, J, sigma};
+    pl.pj = pj;
+    pl.unwarped = isUnwarped(J, sigma);
+    if (!pl.unwarped) pl.dec = svd(J);
     return true;
 }
 
@@ -203,8 +232,6 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
     const PreparedFrame& pred = *pair.predictor;
     const int w = pred.frame.width, h = pred.frame.height;
     const glm::vec2 pj = placement.pj;
-    const glm::mat2& J = placement.J;
-    const glm::vec2 sigma = placement.sigma;
 
     // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector (GCC vector
     // extensions; the auto-vectoriser does not see through the tap loop). Each float is summed
@@ -236,27 +263,8 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
         moves &= keys[q];
     };
 
-    // The warped kernel is J with each axis clamped to at least one pixel (and at most
-    // maxFootprint), so the kernel never falls between pixel centres. Where neither axis is
-    // magnified by more than 10% and J turns by less than 3 degrees, that is within a tenth
-    // of a pixel of the identity at the kernel's outer taps: the plain separable 4x4 of
-    // eq. 5 is used, the common case between nearby frames, without the general loop.
-    constexpr float kUnwarpedMagnification = 1.1f, kUnwarpedTurn = 0.05f;  // sin(3 degrees)
     const float a = options.kernelA;
-    const float trace = J[0][0] + J[1][1],
-                skew = J[0][1] - J[1][0];  // J's rotation: atan2(skew, trace)
-    // |skew| > kUnwarpedTurn hypot(trace, skew), decided in double unless it is too close to
-    // call, then as written (hypotf is a library call).
-    const auto turnsTooMuch = [&] {
-        const double bound =
-            double(kUnwarpedTurn) * std::sqrt(double(trace) * trace + double(skew) * skew);
-        const double sk = std::fabs(double(skew));
-        if (sk > bound * (1.0 + 1e-5)) return true;
-        if (sk < bound * (1.0 - 1e-5)) return false;
-        return std::fabs(skew) > kUnwarpedTurn * std::hypot(trace, skew);
-    };
-    const bool rotates = !(trace > 0.0f) || turnsTooMuch() || glm::determinant(J) <= 0.0f;
-    if (sigma.x <= kUnwarpedMagnification && !rotates) {
+    if (placement.unwarped) {
         const int bx = floorInt(pj.x - 0.5f) - 1, by = floorInt(pj.y - 0.5f) - 1;
         // H at the four column and the four row offsets, as keysCubic() computes them.
         const Float8 offsets =
@@ -301,7 +309,7 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
             }
         }
     } else {
-        const Svd2 dec = svd(J);
+        const Svd2& dec = placement.dec;
         const glm::vec2 sig =
             glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
         const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
@@ -412,10 +420,29 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
 // same floats): the long chain of divisions and square roots runs once for eight frames.
 struct LanePlacements {
     alignas(32) float pjx[kPairLanes], pjy[kPairLanes];
-    alignas(32) float j00[kPairLanes], j01[kPairLanes], j10[kPairLanes], j11[kPairLanes];
-    alignas(32) float sigmaX[kPairLanes], sigmaY[kPairLanes];
     alignas(32) int32_t status[kPairLanes];  // kPlaced, or the PredictStatus of no placement
+    alignas(32) int32_t unwarped[kPairLanes];
+    // svd(J): U's and V's columns and the singular values.
+    alignas(32) float u00[kPairLanes], u01[kPairLanes], u10[kPairLanes], u11[kPairLanes];
+    alignas(32) float v00[kPairLanes], v01[kPairLanes], v10[kPairLanes], v11[kPairLanes];
+    alignas(32) float sigmaX[kPairLanes], sigmaY[kPairLanes];
+
+    Placement placement(size_t k) const {
+        Placement p;
+        p.pj = {pjx[k], pjy[k]};
+        p.unwarped = unwarped[k] != 0;
+        if (!p.unwarped) {
+            p.dec.u = glm::mat2(u00[k], u01[k], u10[k], u11[k]);
+            p.dec.v = glm::mat2(v00[k], v01[k], v10[k], v11[k]);
+            p.dec.sigma = {sigmaX[k], sigmaY[k]};
+        }
+        return p;
+    }
 };
+using Double8 = double __attribute__((vector_size(64)));
+inline void sqrtV(Float8& x) {
+    for (int k = 0; k < 8; ++k) x[k] = std::sqrt(x[k]);
+}
 constexpr int32_t kPlaced = -1;
 
 __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
@@ -460,15 +487,57 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
         !(knownLanes & front & onScreen)
             ? Int8{} + int32_t(PredictStatus::Offscreen)
             : (!sharp ? Int8{} + int32_t(PredictStatus::Singular) : Int8{} + kPlaced);
+    std::memcpy(out.status, &status, sizeof status);
     std::memcpy(out.pjx, &pjx, sizeof pjx);
     std::memcpy(out.pjy, &pjy, sizeof pjy);
-    std::memcpy(out.j00, &j00, sizeof j00);
-    std::memcpy(out.j01, &j01, sizeof j01);
-    std::memcpy(out.j10, &j10, sizeof j10);
-    std::memcpy(out.j11, &j11, sizeof j11);
-    std::memcpy(out.sigmaX, &l1, sizeof l1);
-    std::memcpy(out.sigmaY, &l2, sizeof l2);
-    std::memcpy(out.status, &status, sizeof status);
+
+    // isUnwarped() on every lane.
+    const Float8 trace = j00 + j11, skew = j01 - j10;
+    const Double8 traceD = __builtin_convertvector(trace, Double8),
+                  skewD = __builtin_convertvector(skew, Double8);
+    Double8 bound = traceD * traceD + skewD * skewD;
+    for (int k = 0; k < 8; ++k) bound[k] = std::sqrt(bound[k]);
+    bound = double(kUnwarpedTurn) * bound;
+    const Double8 sk = skewD < 0.0 ? -skewD : skewD;
+    Int8 turns = __builtin_convertvector(sk > bound * (1.0 + 1e-5), Int8);
+    const Int8 straight = __builtin_convertvector(sk < bound * (1.0 - 1e-5), Int8);
+    for (int k = 0; k < 8; ++k)
+        if (!turns[k] && !straight[k]) turns[k] = turnsTooMuchExactly(trace[k], skew[k]) ? -1 : 0;
+    const Float8 det = j00 * j11 - j10 * j01;
+    const Int8 rotates = (trace > 0.0f ? Int8{} : Int8{} - 1) | turns | (det <= 0.0f);
+    const Int8 unwarped = (l1 <= kUnwarpedMagnification) & !rotates;
+    std::memcpy(out.unwarped, &unwarped, sizeof unwarped);
+    const Int8 warped = (status == kPlaced) & !unwarped;
+    bool anyWarped = false;
+    for (int k = 0; k < 8; ++k) anyWarped |= warped[k] != 0;
+    if (!anyWarped) return;
+
+    // svd(J) on every lane (kernel.h): V from B's eigenvectors by the half-angle formulas.
+    const Float8 X = b11 - b22, Y = 2.0f * b12;
+    Float8 r2 = X * X + Y * Y;
+    sqrtV(r2);
+    const Float8 cos2 = r2 > 0.0f ? X / r2 : Float8{} + 1.0f;
+    Float8 cs = 0.5f * (1.0f + cos2), sn = 0.5f * (1.0f - cos2);
+    cs = 0.0f < cs ? cs : Float8{};
+    sn = 0.0f < sn ? sn : Float8{};
+    sqrtV(cs);
+    sqrtV(sn);
+    sn = Float8((Int8(sn) & 0x7fffffff) | (Int8(Y) & int32_t(0x80000000u)));  // copysign
+    const Float8 av00 = j00 * cs + j10 * sn, av01 = j01 * cs + j11 * sn;
+    const Float8 av10 = j00 * -sn + j10 * cs, av11 = j01 * -sn + j11 * cs;
+    Float8 sx = av00 * av00 + av01 * av01, sy = av10 * av10 + av11 * av11;
+    sqrtV(sx);
+    sqrtV(sy);
+    const Int8 hasX = sx > 1e-20f, hasY = sy > 1e-20f;
+    const Float8 u0x = hasX ? av00 / sx : Float8{} + 1.0f, u0y = hasX ? av01 / sx : Float8{};
+    const Float8 u1x = hasY ? av10 / sy : -u0y, u1y = hasY ? av11 / sy : u0x;
+    const Int8 swap = sy > sx;  // order the values, swapping V's columns with them
+    const Float8 values[10] = {
+        swap ? u1x : u0x, swap ? u1y : u0y, swap ? u0x : u1x, swap ? u0y : u1y, swap ? -sn : cs,
+        swap ? cs : sn,   swap ? cs : -sn,  swap ? sn : cs,   swap ? sy : sx,   swap ? sx : sy};
+    float* targets[10] = {out.u00, out.u01, out.u10, out.u11,    out.v00,
+                          out.v01, out.v10, out.v11, out.sigmaX, out.sigmaY};
+    for (int i = 0; i < 10; ++i) std::memcpy(targets[i], &values[i], sizeof values[i]);
 }
 }  // namespace
 
@@ -538,11 +607,7 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
             placeLanes(point, lanes.find(k / kPairLanes, id), f.width, f.height, options, placed);
         const PairPredictor& pair = pairs[k];
         if (placed.status[lane] == kPlaced) {
-            const Placement placement{
-                {placed.pjx[lane], placed.pjy[lane]},
-                glm::mat2(placed.j00[lane], placed.j01[lane], placed.j10[lane], placed.j11[lane]),
-                {placed.sigmaX[lane], placed.sigmaY[lane]}};
-            predictPlaced(placement, id, pair, options, pr);
+            predictPlaced(placed.placement(lane), id, pair, options, pr);
         } else {
             pr.status = PredictStatus(placed.status[lane]);
         }
