@@ -33,12 +33,6 @@ CameraUnprojection::CameraUnprojection(const FrameTransforms& t)
       width(t.width),
       height(t.height) {}
 
-glm::vec3 CameraUnprojection::direction(float px, float py) const {
-    const float ndcX = 2.0f * px / float(width) - 1.0f;
-    const float ndcY = 1.0f - 2.0f * py / float(height);
-    return glm::mat3(cameraToWorld) * glm::vec3(ndcX * tanHalf.x, ndcY * tanHalf.y, -1.0f);
-}
-
 PairMotion::PairMotion(const FrameTransforms& i, const FrameTransforms& j) {
     const size_t objects = std::min(i.model.size(), j.model.size());
     const glm::mat4 screen = j.viewport() * j.projection * j.view;

@@ -20,7 +20,12 @@ struct CameraUnprojection {
     explicit CameraUnprojection(const FrameTransforms& t);
     // World direction through continuous pixel (px, py), scaled so its camera-space z is -1:
     // the world point at camera depth Z is eye + Z * direction.
-    glm::vec3 direction(float px, float py) const;
+    // Inline: pixelPoint() calls it three times per pixel.
+    glm::vec3 direction(float px, float py) const {
+        const float ndcX = 2.0f * px / float(width) - 1.0f;
+        const float ndcY = 1.0f - 2.0f * py / float(height);
+        return glm::mat3(cameraToWorld) * glm::vec3(ndcX * tanHalf.x, ndcY * tanHalf.y, -1.0f);
+    }
     glm::vec3 eye() const { return glm::vec3(cameraToWorld[3]); }
 };
 
