@@ -343,17 +343,35 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
         const float k00 = Kinv[0][0], k01 = Kinv[0][1];
         const Float16 kinvRow0 = {k00, k00, k00, k00, k00, k00, k00, k00,
                                   k01, k01, k01, k01, k01, k01, k01, k01};
+        // Each row's columns, eight rows at a time, with the scalar operations on every lane:
+        // dy = (cy + 0.5) - pj.y, lo = max(lo, centre - half width), hi = min(hi, centre + half
+        // width) per narrowing axis, then ceil(lo) and floor(hi).
+        alignas(32) float rowDy[8];
+        alignas(32) int32_t rowFirst[8], rowLast[8];
         for (int cy = y0; cy <= y1; ++cy) {
-            const float dy = float(cy) + 0.5f - pj.y;
-            float lo = float(x0), hi = float(x1);
-            for (int axis = 0; axis < 2; ++axis) {
-                if (!narrows[axis]) continue;
-                const float centre = bySlope[axis] * dy * centreScale[axis] + pj.x - 0.5f;
-                lo = std::max(lo, centre - halfWidth[axis]);
-                hi = std::min(hi, centre + halfWidth[axis]);
+            const int rowLane = (cy - y0) % 8;
+            if (rowLane == 0) {
+                const Float8 dyV = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(cy)) + 0.5f - pj.y;
+                Float8 lo = Float8{} + float(x0), hi = Float8{} + float(x1);
+                for (int axis = 0; axis < 2; ++axis) {
+                    if (!narrows[axis]) continue;
+                    const Float8 centre = bySlope[axis] * dyV * centreScale[axis] + pj.x - 0.5f;
+                    const Float8 low = centre - halfWidth[axis], high = centre + halfWidth[axis];
+                    lo = lo < low ? low : lo;    // std::max(lo, low)
+                    hi = high < hi ? high : hi;  // std::min(hi, high)
+                }
+                const Int8 loInt = __builtin_convertvector(lo, Int8),
+                           hiInt = __builtin_convertvector(hi, Int8);
+                // ceilInt(lo), floorInt(hi); an empty row gets first > last.
+                const Int8 first = loInt - (__builtin_convertvector(loInt, Float8) < lo);
+                const Int8 last =
+                    (lo <= hi) ? hiInt + (__builtin_convertvector(hiInt, Float8) > hi) : first - 1;
+                std::memcpy(rowDy, &dyV, sizeof rowDy);
+                std::memcpy(rowFirst, &first, sizeof rowFirst);
+                std::memcpy(rowLast, &last, sizeof rowLast);
             }
-            if (!(lo <= hi)) continue;
-            const int cx0 = ceilInt(lo), cx1 = floorInt(hi);
+            const float dy = rowDy[rowLane];
+            const int cx0 = rowFirst[rowLane], cx1 = rowLast[rowLane];
             // Eight columns at a time: uv = Kinv (centre - pj) and H(u) H(v), each lane with the
             // scalar code's operations in its order, so the same floats.
             const float rowU = Kinv[1][0] * dy, rowV = Kinv[1][1] * dy;
