@@ -44,99 +44,113 @@ struct Renderer::PixelSamples {
 
 namespace {
 
-// The light samples a shading point draws, one lane per (light, sample) in the order they are
-// drawn (light-major), in blocks whose loops vectorise: the frame's lights copied into lanes.
+// The frame's lights copied into lanes, kWidth to a block, so that loops over them vectorise.
 struct LightLanes {
     static constexpr int kWidth = 16;
-    int used = 0;  // lanes holding a light sample; the others are padding
+    int used = 0;  // lanes holding a light; the others are padding
     float centerX[kWidth]{}, centerY[kWidth]{}, centerZ[kWidth]{}, radius[kWidth]{};
     float radianceR[kWidth]{}, radianceG[kWidth]{}, radianceB[kWidth]{};
-    float sampleIndex[kWidth]{};  // of the lane among its light's samples
-    uint32_t light[kWidth]{};     // index of the lane's light
 
     WorldSphereLight at(int lane) const {
         return {{centerX[lane], centerY[lane], centerZ[lane]}, radius[lane], glm::vec3(0.0f)};
     }
 };
 
-std::vector<LightLanes> makeLightLanes(const std::vector<WorldSphereLight>& lights, int samples) {
+std::vector<LightLanes> makeLightLanes(const std::vector<WorldSphereLight>& lights) {
     std::vector<LightLanes> blocks;
-    for (size_t k = 0; k < lights.size(); ++k) {
-        for (int s = 0; s < samples; ++s) {
-            if (blocks.empty() || blocks.back().used == LightLanes::kWidth) blocks.emplace_back();
-            LightLanes& b = blocks.back();
-            const int i = b.used++;
-            b.centerX[i] = lights[k].center.x;
-            b.centerY[i] = lights[k].center.y;
-            b.centerZ[i] = lights[k].center.z;
-            b.radius[i] = lights[k].radius;
-            b.radianceR[i] = lights[k].radiance.x;
-            b.radianceG[i] = lights[k].radiance.y;
-            b.radianceB[i] = lights[k].radiance.z;
-            b.sampleIndex[i] = float(s);
-            b.light[i] = uint32_t(k);
-        }
+    for (const WorldSphereLight& light : lights) {
+        if (blocks.empty() || blocks.back().used == LightLanes::kWidth) blocks.emplace_back();
+        LightLanes& b = blocks.back();
+        const int i = b.used++;
+        b.centerX[i] = light.center.x;
+        b.centerY[i] = light.center.y;
+        b.centerZ[i] = light.center.z;
+        b.radius[i] = light.radius;
+        b.radianceR[i] = light.radiance.x;
+        b.radianceG[i] = light.radiance.y;
+        b.radianceB[i] = light.radiance.z;
     }
     return blocks;
 }
 
-// One block of light samples drawn at a shading point.
-struct LightSamples {
+// One light sample of every light of a block, drawn at a shading point.
+struct SampleRow {
     static constexpr int kWidth = LightLanes::kWidth;
-    int32_t lit[kWidth];  // the light is above the horizon and the point outside it
     float directionX[kWidth], directionY[kWidth], directionZ[kWidth];
     float tfar[kWidth];    // the shadow ray's, short of the light
     float cosine[kWidth];  // n . direction
-    float weightR[kWidth], weightG[kWidth], weightB[kWidth];  // radiance * Omega / samples
-    float brdf[kWidth];                                       // Cook-Torrance, when wanted
+    // What the sample adds to the shadow and spot fields when its shadow ray is clear.
+    float shadowR[kWidth], shadowG[kWidth], shadowB[kWidth];
+    float spotR[kWidth], spotG[kWidth], spotB[kWidth];
 };
 
-// Samples one block of lanes at p (normal n): the same operations per sample, in the same order,
-// as sampling each light in turn with SphereLightCone and Sampler::get2D, so the same bits, but
-// 16 lanes at a time with AVX-512 (x86-64-v4, for its 64-bit multiply in the sampler's hash), 8
-// with AVX2 (no FMA: the renderer is built with -ffp-contract=off, so products and sums stay
-// separately rounded). `drawn` counts the samples drawn so far at this point (lit lanes), which
-// gives each lit lane its dimensions. The BRDF and the sampler are copied so that the compiler
-// knows the stores to `out` leave them.
+// Samples one block of lights at p (normal n): rows[s] gets sample s of every light. The same
+// operations per sample, in the same order, as sampling each light in turn with SphereLightCone
+// and Sampler::get2D, so the same bits, but with each light's cone built once and 16 lights at
+// a time with AVX-512 (x86-64-v4, for its 64-bit multiply in the sampler's hash), 8 with AVX2
+// (no FMA: the renderer is built with -ffp-contract=off, so products and sums stay separately
+// rounded). `drawn` counts the samples drawn so far at this point (those of lit lights), which
+// gives each sample its dimensions; lit[k] says whether light k is above the horizon and p
+// outside it. The sampler and the spot's factors are copied so that the compiler knows the
+// stores to `rows` leave them.
 __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void sampleLights(
     const LightLanes& lanes, const glm::vec3& p, const glm::vec3& n, int samples,
-    const CookTorrance* brdfOrNull, const Sampler sampler, uint32_t& drawn,
-    LightSamples& __restrict out) {
+    const CookTorrance* brdfOrNull, const glm::vec3 specular, const Sampler sampler,
+    uint32_t& drawn, int32_t (&lit)[LightLanes::kWidth], SampleRow* __restrict rows) {
     constexpr int kWidth = LightLanes::kWidth;
-    for (int i = 0; i < kWidth; ++i) {
-        const WorldSphereLight light = lanes.at(i);
-        // Not && : no branches, so the loop vectorises.
-        const bool lit = !SphereLightCone::belowHorizon(light, p, n) &
-                         SphereLightCone(light, p).valid() & (i < lanes.used);
-        out.lit[i] = lit ? -1 : 0;
-    }
-    // Lit lanes draw their two dimensions in lane order, as get2D would.
-    uint32_t dimension[kWidth];
-    for (int i = 0; i < kWidth; ++i) {
-        dimension[i] = sampler.dimension() + 2 * drawn + 1;
-        if (out.lit[i]) ++drawn;
-    }
     const float count = float(samples);
-    for (int i = 0; i < kWidth; ++i) {
-        const SphereLightCone cone(lanes.at(i), p);
-        // Stratified over the cap's polar angle: still unbiased, less noise.
-        glm::vec2 u(sampler.at(dimension[i]), sampler.at(dimension[i] + 1));
-        u.x = (lanes.sampleIndex[i] + u.x) / count;
-        const LightSample ls = cone.sample(u);
-        out.directionX[i] = ls.direction.x;
-        out.directionY[i] = ls.direction.y;
-        out.directionZ[i] = ls.direction.z;
-        out.tfar[i] = ls.distance * (1.0f - 1e-4f);
-        out.cosine[i] = glm::dot(n, ls.direction);
+    SphereLightConeLanes<kWidth> cones;
+    float weightR[kWidth], weightG[kWidth], weightB[kWidth];  // radiance * Omega / samples
+    for (int k = 0; k < kWidth; ++k) {
+        const WorldSphereLight light = lanes.at(k);
+        const SphereLightCone cone(light, p);
+        // Not && : no branches, so the loop vectorises.
+        lit[k] =
+            !SphereLightCone::belowHorizon(light, p, n) & cone.valid() & (k < lanes.used) ? -1 : 0;
+        cones.set(k, cone);
         const float share = cone.solidAngle() / count;
-        out.weightR[i] = lanes.radianceR[i] * share;
-        out.weightG[i] = lanes.radianceG[i] * share;
-        out.weightB[i] = lanes.radianceB[i] * share;
+        weightR[k] = lanes.radianceR[k] * share;
+        weightG[k] = lanes.radianceG[k] * share;
+        weightB[k] = lanes.radianceB[k] * share;
     }
-    if (!brdfOrNull) return;
-    const CookTorrance brdf = *brdfOrNull;
-    for (int i = 0; i < kWidth; ++i)
-        out.brdf[i] = brdf(glm::vec3(out.directionX[i], out.directionY[i], out.directionZ[i]));
+    // Lit lights draw two dimensions a sample, light by light, as get2D would.
+    uint32_t firstDimension[kWidth];
+    for (int k = 0; k < kWidth; ++k) {
+        firstDimension[k] = sampler.dimension() + 2 * drawn + 1;
+        if (lit[k]) drawn += uint32_t(samples);
+    }
+    for (int s = 0; s < samples; ++s) {
+        SampleRow& row = rows[s];
+        for (int k = 0; k < kWidth; ++k) {
+            const SphereLightCone cone = cones.get(k);
+            const uint32_t dimension = firstDimension[k] + 2 * uint32_t(s);
+            // Stratified over the cap's polar angle: still unbiased, less noise.
+            glm::vec2 u(sampler.at(dimension), sampler.at(dimension + 1));
+            u.x = (float(s) + u.x) / count;
+            const LightSample ls = cone.sample(u);
+            row.directionX[k] = ls.direction.x;
+            row.directionY[k] = ls.direction.y;
+            row.directionZ[k] = ls.direction.z;
+            row.tfar[k] = ls.distance * (1.0f - 1e-4f);
+            const float cosine = glm::dot(n, ls.direction);
+            row.cosine[k] = cosine;
+            // E / pi: albedo * shadow is then the Lambertian radiance.
+            const float lambert = cosine * float(1.0 / M_PI);
+            row.shadowR[k] = weightR[k] * lambert;
+            row.shadowG[k] = weightG[k] * lambert;
+            row.shadowB[k] = weightB[k] * lambert;
+        }
+        if (!brdfOrNull) continue;
+        const CookTorrance brdf = *brdfOrNull;
+        for (int k = 0; k < kWidth; ++k) {
+            const float cosine = row.cosine[k];
+            const float spot =
+                brdf(glm::vec3(row.directionX[k], row.directionY[k], row.directionZ[k])) * cosine;
+            row.spotR[k] = weightR[k] * specular.x * spot;
+            row.spotG[k] = weightG[k] * specular.y * spot;
+            row.spotB[k] = weightB[k] * specular.z * spot;
+        }
+    }
 }
 
 }  // namespace
@@ -211,9 +225,7 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
 
     // Sample every light first, then cast the shadow rays together and add up the visible ones.
     struct ShadowQuery {
-        glm::vec3 weight;  // radiance * Omega / samples
-        float cosine;
-        float brdf;
+        glm::vec3 shadow, spot;  // added when the ray is clear
     };
     ShadowQuery queries[kMaxOcclusionBatch];
     alignas(16) RTCRay rays[kMaxOcclusionBatch];
@@ -232,29 +244,36 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
                     mirrored.insert(blockers[i]);
                 continue;
             }
-            // E / pi: albedo * shadow is then the Lambertian radiance.
-            f.shadow += queries[i].weight * (queries[i].cosine * float(1.0 / M_PI));
-            if (hasSpot)
-                f.spot +=
-                    queries[i].weight * m.specularColor * (queries[i].brdf * queries[i].cosine);
+            f.shadow += queries[i].shadow;
+            if (hasSpot) f.spot += queries[i].spot;
         }
         queued = 0;
     };
 
+    // A row a light sample, kept per thread: the count is the scene's.
+    const int samples = scene_.settings.lightSamples;
+    thread_local std::vector<SampleRow> rowStore;
+    if (rowStore.size() < size_t(samples)) rowStore.resize(size_t(samples));
+    SampleRow* const rows = rowStore.data();
     uint32_t drawn = 0;
-    LightSamples ls;
-    for (const LightLanes& lanes : ctx.lightLanes) {
-        sampleLights(lanes, p, n, scene_.settings.lightSamples, hasSpot ? &brdf : nullptr, sampler,
-                     drawn, ls);
-        for (int i = 0; i < lanes.used; ++i) {
-            if (!ls.lit[i]) continue;
-            if (lightMask) *lightMask |= 1u << std::min<uint32_t>(lanes.light[i], 31);
-            if (ls.cosine[i] <= 0.0f) continue;
-            const glm::vec3 direction(ls.directionX[i], ls.directionY[i], ls.directionZ[i]);
-            rays[queued] = toRTCRay(Ray{origin, direction, 0.0f, ls.tfar[i]});
-            queries[queued] = {glm::vec3(ls.weightR[i], ls.weightG[i], ls.weightB[i]), ls.cosine[i],
-                               hasSpot ? ls.brdf[i] : 0.0f};
-            if (++queued == kMaxOcclusionBatch) flush();
+    for (size_t block = 0; block < ctx.lightLanes.size(); ++block) {
+        const LightLanes& lanes = ctx.lightLanes[block];
+        int32_t lit[LightLanes::kWidth];
+        sampleLights(lanes, p, n, samples, hasSpot ? &brdf : nullptr, m.specularColor, sampler,
+                     drawn, lit, rows);
+        for (int k = 0; k < lanes.used; ++k) {
+            if (!lit[k]) continue;
+            const uint32_t light = uint32_t(block) * LightLanes::kWidth + uint32_t(k);
+            if (lightMask) *lightMask |= 1u << std::min<uint32_t>(light, 31);
+            for (int s = 0; s < samples; ++s) {
+                const SampleRow& row = rows[s];
+                if (row.cosine[k] <= 0.0f) continue;
+                const glm::vec3 direction(row.directionX[k], row.directionY[k], row.directionZ[k]);
+                rays[queued] = toRTCRay(Ray{origin, direction, 0.0f, row.tfar[k]});
+                queries[queued].shadow = {row.shadowR[k], row.shadowG[k], row.shadowB[k]};
+                if (hasSpot) queries[queued].spot = {row.spotR[k], row.spotG[k], row.spotB[k]};
+                if (++queued == kMaxOcclusionBatch) flush();
+            }
         }
     }
     if (queued) flush();
@@ -377,7 +396,7 @@ Renderer::Context Renderer::setFrame(int frame) {
     embree_->setTime(time);
     std::vector<WorldSphereLight> lights;
     for (const SphereLight& l : scene_.lights) lights.push_back(placeLight(l, time));
-    return {frame, camera(frame), makeLightLanes(lights, scene_.settings.lightSamples)};
+    return {frame, camera(frame), makeLightLanes(lights)};
 }
 
 Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,

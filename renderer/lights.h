@@ -85,10 +85,56 @@ class SphereLightCone {
     }
 
   private:
+    template <int>
+    friend class SphereLightConeLanes;
+    SphereLightCone() = default;
+
     glm::vec3 toCenter_;
     float d2_, r2_;
     glm::vec3 w_, t1_, t2_;
     float oneMinusCosMax_, solidAngle_;
+};
+
+// The cones of up to kWidth lights from one point, a lane each (structure of arrays): built
+// once per light in one loop and sampled many times in others, loops that all vectorise.
+template <int kWidth>
+class SphereLightConeLanes {
+  public:
+    void set(int i, const SphereLightCone& c) {
+        toCenterX_[i] = c.toCenter_.x;
+        toCenterY_[i] = c.toCenter_.y;
+        toCenterZ_[i] = c.toCenter_.z;
+        d2_[i] = c.d2_;
+        r2_[i] = c.r2_;
+        wX_[i] = c.w_.x;
+        wY_[i] = c.w_.y;
+        wZ_[i] = c.w_.z;
+        t1X_[i] = c.t1_.x;
+        t1Y_[i] = c.t1_.y;
+        t1Z_[i] = c.t1_.z;
+        t2X_[i] = c.t2_.x;
+        t2Y_[i] = c.t2_.y;
+        t2Z_[i] = c.t2_.z;
+        oneMinusCosMax_[i] = c.oneMinusCosMax_;
+        solidAngle_[i] = c.solidAngle_;
+    }
+    SphereLightCone get(int i) const {
+        SphereLightCone c;
+        c.toCenter_ = {toCenterX_[i], toCenterY_[i], toCenterZ_[i]};
+        c.d2_ = d2_[i];
+        c.r2_ = r2_[i];
+        c.w_ = {wX_[i], wY_[i], wZ_[i]};
+        c.t1_ = {t1X_[i], t1Y_[i], t1Z_[i]};
+        c.t2_ = {t2X_[i], t2Y_[i], t2Z_[i]};
+        c.oneMinusCosMax_ = oneMinusCosMax_[i];
+        c.solidAngle_ = solidAngle_[i];
+        return c;
+    }
+
+  private:
+    float toCenterX_[kWidth], toCenterY_[kWidth], toCenterZ_[kWidth], d2_[kWidth], r2_[kWidth];
+    float wX_[kWidth], wY_[kWidth], wZ_[kWidth], t1X_[kWidth], t1Y_[kWidth], t1Z_[kWidth];
+    float t2X_[kWidth], t2Y_[kWidth], t2Z_[kWidth], oneMinusCosMax_[kWidth], solidAngle_[kWidth];
 };
 
 // Irradiance at a point with normal n from an unoccluded sphere light, estimated from `count`

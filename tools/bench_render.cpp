@@ -1,12 +1,15 @@
 // Renderer throughput on paper-wood at 320x243: rays per second for the full render, and the
 // same rays cast through Embree with no shading (the cost floor). Run with repetitions and
-// read the medians; the ratio is printed at the end.
+// read the medians; the ratio is printed at the end. On a machine shared with other work,
+// BM_RenderAndFloorOneThread's ratio (fastest of each by thread CPU time) moves less.
 //   build/mcnr_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <ctime>
 #include <map>
 
 #include "renderer/integrator.h"
@@ -48,43 +51,81 @@ void BM_RenderFrameOneThread(benchmark::State& state) {
     renderFrames(state);
 }
 
+// Casts the recorded rays again in the same calls (single rays, then the shadow-ray batches),
+// with no shading.
+void castRecorded(const EmbreeScene& embree, const RayRecording& rec) {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, rec.tiles.size(), 1),
+        [&](const tbb::blocked_range<size_t>& range) {
+            RayStats stats;
+            alignas(16) RTCRay rays[kMaxOcclusionBatch];
+            uint32_t blockers[kMaxOcclusionBatch];
+            for (size_t t = range.begin(); t != range.end(); ++t) {
+                const RayLog& log = rec.tiles[t];
+                uint32_t sink = 0;
+                for (const Ray& r : log.intersect) sink += embree.intersect(r, stats).objectId;
+                uint32_t begin = 0;
+                for (uint32_t end : log.occlusionBatchEnds) {
+                    // Each ray written once in Embree's form, as the renderer writes them.
+                    for (uint32_t i = begin; i < end; ++i)
+                        rays[i - begin] = toRTCRay(log.occlusion[i]);
+                    embree.occluders(std::span(rays, end - begin), std::span(blockers, end - begin),
+                                     stats);
+                    sink += blockers[0];
+                    begin = end;
+                }
+                benchmark::DoNotOptimize(sink);
+            }
+        },
+        tbb::simple_partitioner());
+}
+
+uint64_t rayCount(const RayRecording& rec) {
+    uint64_t rays = 0;
+    for (const RayLog& t : rec.tiles) rays += t.intersect.size() + t.occlusion.size();
+    return rays;
+}
+
 void BM_RayCastFloor(benchmark::State& state) {
     Renderer& renderer = paperWood();
     RayRecording rec;
     renderer.renderFrame(kFrame, nullptr, {}, &rec);  // leaves the Embree scene at kFrame
-    const EmbreeScene& embree = renderer.embree();
-    uint64_t raysPerFrame = 0;
-    for (const RayLog& t : rec.tiles) raysPerFrame += t.intersect.size() + t.occlusion.size();
-    for (auto _ : state) {
-        // The same rays in the same calls (single rays, then the shadow-ray batches), no shading.
-        tbb::parallel_for(
-            tbb::blocked_range<size_t>(0, rec.tiles.size(), 1),
-            [&](const tbb::blocked_range<size_t>& range) {
-                RayStats stats;
-                alignas(16) RTCRay rays[kMaxOcclusionBatch];
-                uint32_t blockers[kMaxOcclusionBatch];
-                for (size_t t = range.begin(); t != range.end(); ++t) {
-                    const RayLog& log = rec.tiles[t];
-                    uint32_t sink = 0;
-                    for (const Ray& r : log.intersect) sink += embree.intersect(r, stats).objectId;
-                    uint32_t begin = 0;
-                    for (uint32_t end : log.occlusionBatchEnds) {
-                        // Each ray written once in Embree's form, as the renderer writes them.
-                        for (uint32_t i = begin; i < end; ++i)
-                            rays[i - begin] = toRTCRay(log.occlusion[i]);
-                        embree.occluders(std::span(rays, end - begin),
-                                         std::span(blockers, end - begin), stats);
-                        sink += blockers[0];
-                        begin = end;
-                    }
-                    benchmark::DoNotOptimize(sink);
-                }
-            },
-            tbb::simple_partitioner());
-    }
+    const uint64_t raysPerFrame = rayCount(rec);
+    for (auto _ : state) castRecorded(renderer.embree(), rec);
     state.counters["rays_per_s"] = benchmark::Counter(
         double(raysPerFrame) * double(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["rays_per_frame"] = double(raysPerFrame);
+}
+
+// The CPU time of the calling thread, which does all the work when TBB may use one thread.
+double threadSeconds() {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// The render and the floor in turn on one thread, each iteration one of each, timed by the
+// thread's CPU time: the fastest of each gives the ratio least disturbed by other work on the
+// machine (time sliced away is not counted).
+void BM_RenderAndFloorOneThread(benchmark::State& state) {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    Renderer& renderer = paperWood();
+    RayRecording rec;
+    renderer.renderFrame(kFrame, nullptr, {}, &rec);
+    Frame f;
+    double render = 1e30, floor = 1e30;
+    for (auto _ : state) {
+        const double start = threadSeconds();
+        renderer.renderFrame(kFrame, f);
+        benchmark::DoNotOptimize(f.beauty.data());
+        const double between = threadSeconds();
+        castRecorded(renderer.embree(), rec);
+        render = std::min(render, between - start);
+        floor = std::min(floor, threadSeconds() - between);
+    }
+    state.counters["render_ms"] = render * 1e3;
+    state.counters["floor_ms"] = floor * 1e3;
+    state.counters["ratio"] = render / floor;
 }
 
 // CPU times are of the whole process (all worker threads): on a machine shared with other work
@@ -104,6 +145,7 @@ BENCHMARK(BM_RenderFrameOneThread)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->MinTime(2.0);
+BENCHMARK(BM_RenderAndFloorOneThread)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(4.0);
 
 // Prints the results as usual and remembers each benchmark's median (or only) real and CPU time.
 class RatioReporter : public benchmark::ConsoleReporter {
