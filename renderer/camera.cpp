@@ -18,16 +18,4 @@ CameraFrame makeCameraFrame(const Camera& camera, int width, int height, float t
     return c;
 }
 
-Ray CameraFrame::generateRay(float px, float py) const {
-    const float ndcX = 2.0f * px / float(width) - 1.0f;
-    const float ndcY = 1.0f - 2.0f * py / float(height);
-    const glm::vec3 dirCamera(ndcX * tanHalfFov * aspect, ndcY * tanHalfFov, -1.0f);
-    Ray r;
-    r.origin = eye();
-    r.direction = glm::normalize(glm::mat3(cameraToWorld) * dirCamera);
-    r.tnear = 0.0f;
-    r.tfar = 1e30f;
-    return r;
-}
-
 }  // namespace mcnr

@@ -160,7 +160,42 @@ struct Renderer::Context {
     int frame;
     CameraFrame camera;
     std::vector<LightLanes> lightLanes;
+    Sampler::FrameKey samplerKey;
 };
+
+namespace {
+// The camera rays of one row of a tile, a lane a pixel: through the pixel centres and through
+// the first camera sample's jitter. Made in one loop that vectorises, with the operations of
+// CameraFrame::generateRay and Sampler, so the same bits.
+struct RowRays {
+    static constexpr int kWidth = Renderer::kTileSize;
+    float centreX[kWidth], centreY[kWidth], centreZ[kWidth];  // directions
+    float firstX[kWidth], firstY[kWidth], firstZ[kWidth];
+
+    static Ray ray(const CameraFrame& camera, float x, float y, float z) {
+        return {camera.eye(), {x, y, z}, 0.0f, 1e30f};
+    }
+};
+
+// The rays of pixels (x0 + i, y), i < kWidth (those past the image are not used).
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void makeRowRays(
+    const CameraFrame camera, Sampler::FrameKey samplerKey, int x0, int y,
+    RowRays& __restrict out) {
+    for (int i = 0; i < RowRays::kWidth; ++i) {
+        const int x = x0 + i;
+        const Ray centre = camera.generateRay(float(x) + 0.5f, float(y) + 0.5f);
+        out.centreX[i] = centre.direction.x;
+        out.centreY[i] = centre.direction.y;
+        out.centreZ[i] = centre.direction.z;
+        const Sampler sampler(samplerKey, size_t(y) * size_t(camera.width) + size_t(x), 0);
+        // The jitter: get2D's first two dimensions.
+        const Ray first = camera.generateRay(float(x) + sampler.at(1), float(y) + sampler.at(2));
+        out.firstX[i] = first.direction.x;
+        out.firstY[i] = first.direction.y;
+        out.firstZ[i] = first.direction.z;
+    }
+}
+}  // namespace
 
 Renderer::Renderer(Scene scene)
     : scene_(std::move(scene)),
@@ -309,11 +344,17 @@ void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
 
 void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamples& acc,
                          RayStats& stats, NanReport& nans) const {
-    const RenderSettings& rs = scene_.settings;
-    const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
-    Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, s);
+    const size_t pixel = size_t(y) * size_t(scene_.settings.width) + size_t(x);
+    Sampler sampler(ctx.samplerKey, pixel, s);
     const glm::vec2 jitter = sampler.get2D();
     const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
+    addSample(ctx, x, y, s, ray, sampler, acc, stats, nans);
+}
+
+void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray& ray,
+                         Sampler& sampler, PixelSamples& acc, RayStats& stats,
+                         NanReport& nans) const {
+    const RenderSettings& rs = scene_.settings;
     const FieldSample f =
         trace(ctx, ray, sampler, 0, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
     const glm::vec3 b = f.beauty(rs.ambient);
@@ -322,10 +363,12 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamp
         return;
     }
     ++acc.valid;
-    const double lum = (double(b.x) + b.y + b.z) / 3.0;
-    acc.lumSum += lum;
-    acc.lumSum2 += lum * lum;
-    acc.beauty2 += glm::dvec3(b) * glm::dvec3(b);
+    if (rs.adaptive) {  // what only adaptive sampling reads
+        const double lum = (double(b.x) + b.y + b.z) / 3.0;
+        acc.lumSum += lum;
+        acc.lumSum2 += lum * lum;
+        acc.beauty2 += glm::dvec3(b) * glm::dvec3(b);
+    }
     acc.sum.albedo += f.albedo;
     acc.sum.emission += f.emission;
     acc.sum.shadow += f.shadow;
@@ -342,12 +385,17 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
     const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
     const int spp = rs.samplesPerPixel;
 
+    static_assert(RowRays::kWidth == kTileSize);
     for (int y = y0; y < y1; ++y) {
+        RowRays rays;
+        makeRowRays(ctx.camera, ctx.samplerKey, x0, y, rays);
         for (int x = x0; x < x1; ++x) {
             const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+            const int i = x - x0;
 
             // The geometry ray through the pixel centre: transformation number, depth, normal.
-            const Ray centre = ctx.camera.generateRay(float(x) + 0.5f, float(y) + 0.5f);
+            const Ray centre =
+                RowRays::ray(ctx.camera, rays.centreX[i], rays.centreY[i], rays.centreZ[i]);
             const Hit hit = embree_->intersect(centre, stats);
             out.id[pixel] = hit.objectId;
             if (hit.objectId != kBackgroundId) {
@@ -374,7 +422,17 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                        double(a.relError) * std::max(std::fabs(mean), 1e-4);
             };
             int s = 0;
-            for (; more(s); ++s) addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
+            for (; more(s); ++s) {
+                if (s > 0) {
+                    addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
+                    continue;
+                }
+                Sampler sampler(ctx.samplerKey, pixel, 0);
+                sampler.skip(2);  // the jitter, in the row's rays
+                addSample(ctx, x, y, 0,
+                          RowRays::ray(ctx.camera, rays.firstX[i], rays.firstY[i], rays.firstZ[i]),
+                          sampler, acc, stats, nans);
+            }
             acc.writeMean(out, pixel);
             out.occluders[pixel] = acc.occluders;
             out.mirrored[pixel] = acc.mirrored;
@@ -396,7 +454,8 @@ Renderer::Context Renderer::setFrame(int frame) {
     embree_->setTime(time);
     std::vector<WorldSphereLight> lights;
     for (const SphereLight& l : scene_.lights) lights.push_back(placeLight(l, time));
-    return {frame, camera(frame), makeLightLanes(lights)};
+    return {frame, camera(frame), makeLightLanes(lights),
+            Sampler::FrameKey(scene_.settings.seed, uint32_t(frame))};
 }
 
 Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,

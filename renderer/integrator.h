@@ -85,6 +85,9 @@ class Renderer {
                     NanReport& nans) const;
     void addSample(const Context& ctx, int x, int y, uint32_t sample, PixelSamples& acc,
                    RayStats& stats, NanReport& nans) const;
+    // The same with the sample's camera ray made, and its sampler past the jitter.
+    void addSample(const Context& ctx, int x, int y, uint32_t sample, const Ray& ray,
+                   Sampler& sampler, PixelSamples& acc, RayStats& stats, NanReport& nans) const;
 
     Scene scene_;
     std::unique_ptr<EmbreeDevice> device_;

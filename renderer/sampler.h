@@ -24,8 +24,16 @@ constexpr uint64_t hashCombine(uint64_t h, uint64_t v) {
 
 class Sampler {
   public:
+    // What the samplers of one frame share, hashed once.
+    struct FrameKey {
+        FrameKey(uint64_t seed, uint32_t frame) : key(hashCombine(mixBits(seed), frame)) {}
+        uint64_t key;
+    };
+
     Sampler(uint64_t seed, uint32_t frame, uint64_t pixel, uint32_t sampleIndex)
-        : key_(hashCombine(hashCombine(hashCombine(mixBits(seed), frame), pixel), sampleIndex)) {}
+        : Sampler(FrameKey(seed, frame), pixel, sampleIndex) {}
+    Sampler(FrameKey frame, uint64_t pixel, uint32_t sampleIndex)
+        : key_(hashCombine(hashCombine(frame.key, pixel), sampleIndex)) {}
 
     // Uniform in [0, 1): 24 random bits, so the result is never rounded up to 1.
     float get1D() { return at(++dimension_); }
