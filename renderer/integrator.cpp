@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include "renderer/lights.h"
 #include "renderer/microfacet.h"
@@ -258,16 +259,22 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     f.albedo = reflectanceAt(m, embree_->worldToObject(hit.objectId), p);
     f.emission = m.emission;
 
+    // A row a light sample and light block, kept per thread: the counts are the scene's.
+    const int samples = scene_.settings.lightSamples;
+    const size_t rowCount = size_t(samples) * ctx.lightLanes.size();
+    thread_local std::vector<SampleRow> rowStore;
+    if (rowStore.size() < rowCount) rowStore.resize(rowCount);
+    SampleRow* const rows = rowStore.data();
+    constexpr int kWidth = LightLanes::kWidth;
+
     // Sample every light first, then cast the shadow rays together and add up the visible ones.
-    struct ShadowQuery {
-        glm::vec3 shadow, spot;  // added when the ray is clear
-    };
-    ShadowQuery queries[kMaxOcclusionBatch];
+    uint32_t queuedLanes[kMaxOcclusionBatch];  // row * kWidth + light lane of each queued ray
     alignas(16) RTCRay rays[kMaxOcclusionBatch];
     uint32_t blockers[kMaxOcclusionBatch];
     int queued = 0;
     const bool hasSpot = m.specularColor != glm::vec3(0.0f);
-    const CookTorrance brdf(n, v, m.roughness, m.ior);
+    std::optional<CookTorrance> brdf;  // only where there is a spot: it costs a square root
+    if (hasSpot) brdf.emplace(n, v, m.roughness, m.ior);
     auto flush = [&] {
         embree_->occluders(std::span(rays, size_t(queued)), std::span(blockers, size_t(queued)),
                            stats);
@@ -279,34 +286,37 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
                     mirrored.insert(blockers[i]);
                 continue;
             }
-            f.shadow += queries[i].shadow;
-            if (hasSpot) f.spot += queries[i].spot;
+            const SampleRow& row = rows[queuedLanes[i] / kWidth];
+            const uint32_t k = queuedLanes[i] % kWidth;
+            f.shadow += glm::vec3(row.shadowR[k], row.shadowG[k], row.shadowB[k]);
+            if (hasSpot) f.spot += glm::vec3(row.spotR[k], row.spotG[k], row.spotB[k]);
         }
         queued = 0;
     };
 
-    // A row a light sample, kept per thread: the count is the scene's.
-    const int samples = scene_.settings.lightSamples;
-    thread_local std::vector<SampleRow> rowStore;
-    if (rowStore.size() < size_t(samples)) rowStore.resize(size_t(samples));
-    SampleRow* const rows = rowStore.data();
+    // Each shadow ray is this one with its sample's direction and tfar.
+    const RTCRay shadowRay = toRTCRay(Ray{origin, glm::vec3(0.0f), 0.0f, 0.0f});
     uint32_t drawn = 0;
     for (size_t block = 0; block < ctx.lightLanes.size(); ++block) {
         const LightLanes& lanes = ctx.lightLanes[block];
-        int32_t lit[LightLanes::kWidth];
-        sampleLights(lanes, p, n, samples, hasSpot ? &brdf : nullptr, m.specularColor, sampler,
-                     drawn, lit, rows);
+        SampleRow* const blockRows = rows + block * size_t(samples);
+        int32_t lit[kWidth];
+        sampleLights(lanes, p, n, samples, brdf ? &*brdf : nullptr, m.specularColor, sampler, drawn,
+                     lit, blockRows);
         for (int k = 0; k < lanes.used; ++k) {
             if (!lit[k]) continue;
-            const uint32_t light = uint32_t(block) * LightLanes::kWidth + uint32_t(k);
+            const uint32_t light = uint32_t(block) * kWidth + uint32_t(k);
             if (lightMask) *lightMask |= 1u << std::min<uint32_t>(light, 31);
             for (int s = 0; s < samples; ++s) {
-                const SampleRow& row = rows[s];
+                const SampleRow& row = blockRows[s];
                 if (row.cosine[k] <= 0.0f) continue;
-                const glm::vec3 direction(row.directionX[k], row.directionY[k], row.directionZ[k]);
-                rays[queued] = toRTCRay(Ray{origin, direction, 0.0f, row.tfar[k]});
-                queries[queued].shadow = {row.shadowR[k], row.shadowG[k], row.shadowB[k]};
-                if (hasSpot) queries[queued].spot = {row.spotR[k], row.spotG[k], row.spotB[k]};
+                RTCRay& r = rays[queued];
+                r = shadowRay;
+                r.dir_x = row.directionX[k];
+                r.dir_y = row.directionY[k];
+                r.dir_z = row.directionZ[k];
+                r.tfar = row.tfar[k];
+                queuedLanes[queued] = uint32_t(&row - rows) * kWidth + uint32_t(k);
                 if (++queued == kMaxOcclusionBatch) flush();
             }
         }
