@@ -114,19 +114,22 @@ __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void sampleL
         weightG[k] = lanes.radianceG[k] * share;
         weightB[k] = lanes.radianceB[k] * share;
     }
-    // Lit lights draw two dimensions a sample, light by light, as get2D would.
-    uint32_t firstDimension[kWidth];
+    // Lit lights draw two dimensions a sample, light by light, as get2D would; the dimensions
+    // are kept scaled for Sampler::atScaled (a few thousand at most: no uint32 wrap-around).
+    constexpr uint64_t kStep = Sampler::kDimensionStep;
+    uint64_t firstDimension[kWidth];
     for (int k = 0; k < kWidth; ++k) {
-        firstDimension[k] = sampler.dimension() + 2 * drawn + 1;
+        firstDimension[k] = kStep * (sampler.dimension() + 2 * drawn + 1);
         if (lit[k]) drawn += uint32_t(samples);
     }
     for (int s = 0; s < samples; ++s) {
         SampleRow& row = rows[s];
+        const uint64_t offset = kStep * uint64_t(2 * s);
         for (int k = 0; k < kWidth; ++k) {
             const SphereLightCone cone = cones.get(k);
-            const uint32_t dimension = firstDimension[k] + 2 * uint32_t(s);
+            const uint64_t dimension = firstDimension[k] + offset;
             // Stratified over the cap's polar angle: still unbiased, less noise.
-            glm::vec2 u(sampler.at(dimension), sampler.at(dimension + 1));
+            glm::vec2 u(sampler.atScaled(dimension), sampler.atScaled(dimension + kStep));
             u.x = (float(s) + u.x) / count;
             const LightSample ls = cone.sample(u);
             row.directionX[k] = ls.direction.x;

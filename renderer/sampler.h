@@ -45,8 +45,12 @@ class Sampler {
 
     // The number get1D returns for a dimension (the first is 1), without moving on: for loops
     // that draw many dimensions at once, then skip() them.
-    float at(uint32_t dimension) const {
-        const uint64_t h = mixBits(key_ ^ (0x632be59bd9b4e019ull * dimension));
+    float at(uint32_t dimension) const { return atScaled(kDimensionStep * dimension); }
+    // The same for a dimension given as dimension * kDimensionStep (mod 2^64): loops over
+    // consecutive dimensions then add kDimensionStep where at() would multiply.
+    static constexpr uint64_t kDimensionStep = 0x632be59bd9b4e019ull;
+    float atScaled(uint64_t scaledDimension) const {
+        const uint64_t h = mixBits(key_ ^ scaledDimension);
         // Through int32 (exact: 24 bits), which vectorises where uint64 -> float does not.
         return float(int32_t(h >> 40)) * 0x1p-24f;
     }
