@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include "renderer/lights.h"
 #include "renderer/microfacet.h"
@@ -44,99 +45,116 @@ struct Renderer::PixelSamples {
 
 namespace {
 
-// The light samples a shading point draws, one lane per (light, sample) in the order they are
-// drawn (light-major), in blocks whose loops vectorise: the frame's lights copied into lanes.
+// The frame's lights copied into lanes, kWidth to a block, so that loops over them vectorise.
 struct LightLanes {
     static constexpr int kWidth = 16;
-    int used = 0;  // lanes holding a light sample; the others are padding
+    int used = 0;  // lanes holding a light; the others are padding
     float centerX[kWidth]{}, centerY[kWidth]{}, centerZ[kWidth]{}, radius[kWidth]{};
     float radianceR[kWidth]{}, radianceG[kWidth]{}, radianceB[kWidth]{};
-    float sampleIndex[kWidth]{};  // of the lane among its light's samples
-    uint32_t light[kWidth]{};     // index of the lane's light
 
     WorldSphereLight at(int lane) const {
         return {{centerX[lane], centerY[lane], centerZ[lane]}, radius[lane], glm::vec3(0.0f)};
     }
 };
 
-std::vector<LightLanes> makeLightLanes(const std::vector<WorldSphereLight>& lights, int samples) {
+std::vector<LightLanes> makeLightLanes(const std::vector<WorldSphereLight>& lights) {
     std::vector<LightLanes> blocks;
-    for (size_t k = 0; k < lights.size(); ++k) {
-        for (int s = 0; s < samples; ++s) {
-            if (blocks.empty() || blocks.back().used == LightLanes::kWidth) blocks.emplace_back();
-            LightLanes& b = blocks.back();
-            const int i = b.used++;
-            b.centerX[i] = lights[k].center.x;
-            b.centerY[i] = lights[k].center.y;
-            b.centerZ[i] = lights[k].center.z;
-            b.radius[i] = lights[k].radius;
-            b.radianceR[i] = lights[k].radiance.x;
-            b.radianceG[i] = lights[k].radiance.y;
-            b.radianceB[i] = lights[k].radiance.z;
-            b.sampleIndex[i] = float(s);
-            b.light[i] = uint32_t(k);
-        }
+    for (const WorldSphereLight& light : lights) {
+        if (blocks.empty() || blocks.back().used == LightLanes::kWidth) blocks.emplace_back();
+        LightLanes& b = blocks.back();
+        const int i = b.used++;
+        b.centerX[i] = light.center.x;
+        b.centerY[i] = light.center.y;
+        b.centerZ[i] = light.center.z;
+        b.radius[i] = light.radius;
+        b.radianceR[i] = light.radiance.x;
+        b.radianceG[i] = light.radiance.y;
+        b.radianceB[i] = light.radiance.z;
     }
     return blocks;
 }
 
-// One block of light samples drawn at a shading point.
-struct LightSamples {
+// One light sample of every light of a block, drawn at a shading point.
+struct SampleRow {
     static constexpr int kWidth = LightLanes::kWidth;
-    int32_t lit[kWidth];  // the light is above the horizon and the point outside it
     float directionX[kWidth], directionY[kWidth], directionZ[kWidth];
     float tfar[kWidth];    // the shadow ray's, short of the light
     float cosine[kWidth];  // n . direction
-    float weightR[kWidth], weightG[kWidth], weightB[kWidth];  // radiance * Omega / samples
-    float brdf[kWidth];                                       // Cook-Torrance, when wanted
+    // What the sample adds to the shadow and spot fields when its shadow ray is clear.
+    float shadowR[kWidth], shadowG[kWidth], shadowB[kWidth];
+    float spotR[kWidth], spotG[kWidth], spotB[kWidth];
 };
 
-// Samples one block of lanes at p (normal n): the same operations per sample, in the same order,
-// as sampling each light in turn with SphereLightCone and Sampler::get2D, so the same bits, but
-// 16 lanes at a time with AVX-512 (x86-64-v4, for its 64-bit multiply in the sampler's hash), 8
-// with AVX2 (no FMA: the renderer is built with -ffp-contract=off, so products and sums stay
-// separately rounded). `drawn` counts the samples drawn so far at this point (lit lanes), which
-// gives each lit lane its dimensions. The BRDF and the sampler are copied so that the compiler
-// knows the stores to `out` leave them.
+// Samples one block of lights at p (normal n): rows[s] gets sample s of every light. The same
+// operations per sample, in the same order, as sampling each light in turn with SphereLightCone
+// and Sampler::get2D, so the same bits, but with each light's cone built once and 16 lights at
+// a time with AVX-512 (x86-64-v4, for its 64-bit multiply in the sampler's hash), 8 with AVX2
+// (no FMA: the renderer is built with -ffp-contract=off, so products and sums stay separately
+// rounded). `drawn` counts the samples drawn so far at this point (those of lit lights), which
+// gives each sample its dimensions; lit[k] says whether light k is above the horizon and p
+// outside it. The sampler and the spot's factors are copied so that the compiler knows the
+// stores to `rows` leave them.
 __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void sampleLights(
     const LightLanes& lanes, const glm::vec3& p, const glm::vec3& n, int samples,
-    const CookTorrance* brdfOrNull, const Sampler sampler, uint32_t& drawn,
-    LightSamples& __restrict out) {
+    const CookTorrance* brdfOrNull, const glm::vec3 specular, const Sampler sampler,
+    uint32_t& drawn, int32_t (&lit)[LightLanes::kWidth], SampleRow* __restrict rows) {
     constexpr int kWidth = LightLanes::kWidth;
-    for (int i = 0; i < kWidth; ++i) {
-        const WorldSphereLight light = lanes.at(i);
-        // Not && : no branches, so the loop vectorises.
-        const bool lit = !SphereLightCone::belowHorizon(light, p, n) &
-                         SphereLightCone(light, p).valid() & (i < lanes.used);
-        out.lit[i] = lit ? -1 : 0;
-    }
-    // Lit lanes draw their two dimensions in lane order, as get2D would.
-    uint32_t dimension[kWidth];
-    for (int i = 0; i < kWidth; ++i) {
-        dimension[i] = sampler.dimension() + 2 * drawn + 1;
-        if (out.lit[i]) ++drawn;
-    }
     const float count = float(samples);
-    for (int i = 0; i < kWidth; ++i) {
-        const SphereLightCone cone(lanes.at(i), p);
-        // Stratified over the cap's polar angle: still unbiased, less noise.
-        glm::vec2 u(sampler.at(dimension[i]), sampler.at(dimension[i] + 1));
-        u.x = (lanes.sampleIndex[i] + u.x) / count;
-        const LightSample ls = cone.sample(u);
-        out.directionX[i] = ls.direction.x;
-        out.directionY[i] = ls.direction.y;
-        out.directionZ[i] = ls.direction.z;
-        out.tfar[i] = ls.distance * (1.0f - 1e-4f);
-        out.cosine[i] = glm::dot(n, ls.direction);
+    SphereLightConeLanes<kWidth> cones;
+    float weightR[kWidth], weightG[kWidth], weightB[kWidth];  // radiance * Omega / samples
+    for (int k = 0; k < kWidth; ++k) {
+        const WorldSphereLight light = lanes.at(k);
+        const SphereLightCone cone(light, p);
+        // Not && : no branches, so the loop vectorises.
+        lit[k] =
+            !SphereLightCone::belowHorizon(light, p, n) & cone.valid() & (k < lanes.used) ? -1 : 0;
+        cones.set(k, cone);
         const float share = cone.solidAngle() / count;
-        out.weightR[i] = lanes.radianceR[i] * share;
-        out.weightG[i] = lanes.radianceG[i] * share;
-        out.weightB[i] = lanes.radianceB[i] * share;
+        weightR[k] = lanes.radianceR[k] * share;
+        weightG[k] = lanes.radianceG[k] * share;
+        weightB[k] = lanes.radianceB[k] * share;
     }
-    if (!brdfOrNull) return;
-    const CookTorrance brdf = *brdfOrNull;
-    for (int i = 0; i < kWidth; ++i)
-        out.brdf[i] = brdf(glm::vec3(out.directionX[i], out.directionY[i], out.directionZ[i]));
+    // Lit lights draw two dimensions a sample, light by light, as get2D would; the dimensions
+    // are kept scaled for Sampler::atScaled (a few thousand at most: no uint32 wrap-around).
+    constexpr uint64_t kStep = Sampler::kDimensionStep;
+    uint64_t firstDimension[kWidth];
+    for (int k = 0; k < kWidth; ++k) {
+        firstDimension[k] = kStep * (sampler.dimension() + 2 * drawn + 1);
+        if (lit[k]) drawn += uint32_t(samples);
+    }
+    for (int s = 0; s < samples; ++s) {
+        SampleRow& row = rows[s];
+        const uint64_t offset = kStep * uint64_t(2 * s);
+        for (int k = 0; k < kWidth; ++k) {
+            const SphereLightCone cone = cones.get(k);
+            const uint64_t dimension = firstDimension[k] + offset;
+            // Stratified over the cap's polar angle: still unbiased, less noise.
+            glm::vec2 u(sampler.atScaled(dimension), sampler.atScaled(dimension + kStep));
+            u.x = (float(s) + u.x) / count;
+            const LightSample ls = cone.sample(u);
+            row.directionX[k] = ls.direction.x;
+            row.directionY[k] = ls.direction.y;
+            row.directionZ[k] = ls.direction.z;
+            row.tfar[k] = ls.distance * (1.0f - 1e-4f);
+            const float cosine = glm::dot(n, ls.direction);
+            row.cosine[k] = cosine;
+            // E / pi: albedo * shadow is then the Lambertian radiance.
+            const float lambert = cosine * float(1.0 / M_PI);
+            row.shadowR[k] = weightR[k] * lambert;
+            row.shadowG[k] = weightG[k] * lambert;
+            row.shadowB[k] = weightB[k] * lambert;
+        }
+        if (!brdfOrNull) continue;
+        const CookTorrance brdf = *brdfOrNull;
+        for (int k = 0; k < kWidth; ++k) {
+            const float cosine = row.cosine[k];
+            const float spot =
+                brdf(glm::vec3(row.directionX[k], row.directionY[k], row.directionZ[k])) * cosine;
+            row.spotR[k] = weightR[k] * specular.x * spot;
+            row.spotG[k] = weightG[k] * specular.y * spot;
+            row.spotB[k] = weightB[k] * specular.z * spot;
+        }
+    }
 }
 
 }  // namespace
@@ -146,7 +164,42 @@ struct Renderer::Context {
     int frame;
     CameraFrame camera;
     std::vector<LightLanes> lightLanes;
+    Sampler::FrameKey samplerKey;
 };
+
+namespace {
+// The camera rays of one row of a tile, a lane a pixel: through the pixel centres and through
+// the first camera sample's jitter. Made in one loop that vectorises, with the operations of
+// CameraFrame::generateRay and Sampler, so the same bits.
+struct RowRays {
+    static constexpr int kWidth = Renderer::kTileSize;
+    float centreX[kWidth], centreY[kWidth], centreZ[kWidth];  // directions
+    float firstX[kWidth], firstY[kWidth], firstZ[kWidth];
+
+    static Ray ray(const CameraFrame& camera, float x, float y, float z) {
+        return {camera.eye(), {x, y, z}, 0.0f, 1e30f};
+    }
+};
+
+// The rays of pixels (x0 + i, y), i < kWidth (those past the image are not used).
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void makeRowRays(
+    const CameraFrame camera, Sampler::FrameKey samplerKey, int x0, int y,
+    RowRays& __restrict out) {
+    for (int i = 0; i < RowRays::kWidth; ++i) {
+        const int x = x0 + i;
+        const Ray centre = camera.generateRay(float(x) + 0.5f, float(y) + 0.5f);
+        out.centreX[i] = centre.direction.x;
+        out.centreY[i] = centre.direction.y;
+        out.centreZ[i] = centre.direction.z;
+        const Sampler sampler(samplerKey, size_t(y) * size_t(camera.width) + size_t(x), 0);
+        // The jitter: get2D's first two dimensions.
+        const Ray first = camera.generateRay(float(x) + sampler.at(1), float(y) + sampler.at(2));
+        out.firstX[i] = first.direction.x;
+        out.firstY[i] = first.direction.y;
+        out.firstZ[i] = first.direction.z;
+    }
+}
+}  // namespace
 
 Renderer::Renderer(Scene scene)
     : scene_(std::move(scene)),
@@ -209,18 +262,22 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     f.albedo = reflectanceAt(m, embree_->worldToObject(hit.objectId), p);
     f.emission = m.emission;
 
+    // A row a light sample and light block, kept per thread: the counts are the scene's.
+    const int samples = scene_.settings.lightSamples;
+    const size_t rowCount = size_t(samples) * ctx.lightLanes.size();
+    thread_local std::vector<SampleRow> rowStore;
+    if (rowStore.size() < rowCount) rowStore.resize(rowCount);
+    SampleRow* const rows = rowStore.data();
+    constexpr int kWidth = LightLanes::kWidth;
+
     // Sample every light first, then cast the shadow rays together and add up the visible ones.
-    struct ShadowQuery {
-        glm::vec3 weight;  // radiance * Omega / samples
-        float cosine;
-        float brdf;
-    };
-    ShadowQuery queries[kMaxOcclusionBatch];
+    uint32_t queuedLanes[kMaxOcclusionBatch];  // row * kWidth + light lane of each queued ray
     alignas(16) RTCRay rays[kMaxOcclusionBatch];
     uint32_t blockers[kMaxOcclusionBatch];
     int queued = 0;
     const bool hasSpot = m.specularColor != glm::vec3(0.0f);
-    const CookTorrance brdf(n, v, m.roughness, m.ior);
+    std::optional<CookTorrance> brdf;  // only where there is a spot: it costs a square root
+    if (hasSpot) brdf.emplace(n, v, m.roughness, m.ior);
     auto flush = [&] {
         embree_->occluders(std::span(rays, size_t(queued)), std::span(blockers, size_t(queued)),
                            stats);
@@ -232,29 +289,39 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
                     mirrored.insert(blockers[i]);
                 continue;
             }
-            // E / pi: albedo * shadow is then the Lambertian radiance.
-            f.shadow += queries[i].weight * (queries[i].cosine * float(1.0 / M_PI));
-            if (hasSpot)
-                f.spot +=
-                    queries[i].weight * m.specularColor * (queries[i].brdf * queries[i].cosine);
+            const SampleRow& row = rows[queuedLanes[i] / kWidth];
+            const uint32_t k = queuedLanes[i] % kWidth;
+            f.shadow += glm::vec3(row.shadowR[k], row.shadowG[k], row.shadowB[k]);
+            if (hasSpot) f.spot += glm::vec3(row.spotR[k], row.spotG[k], row.spotB[k]);
         }
         queued = 0;
     };
 
+    // Each shadow ray is this one with its sample's direction and tfar.
+    const RTCRay shadowRay = toRTCRay(Ray{origin, glm::vec3(0.0f), 0.0f, 0.0f});
     uint32_t drawn = 0;
-    LightSamples ls;
-    for (const LightLanes& lanes : ctx.lightLanes) {
-        sampleLights(lanes, p, n, scene_.settings.lightSamples, hasSpot ? &brdf : nullptr, sampler,
-                     drawn, ls);
-        for (int i = 0; i < lanes.used; ++i) {
-            if (!ls.lit[i]) continue;
-            if (lightMask) *lightMask |= 1u << std::min<uint32_t>(lanes.light[i], 31);
-            if (ls.cosine[i] <= 0.0f) continue;
-            const glm::vec3 direction(ls.directionX[i], ls.directionY[i], ls.directionZ[i]);
-            rays[queued] = toRTCRay(Ray{origin, direction, 0.0f, ls.tfar[i]});
-            queries[queued] = {glm::vec3(ls.weightR[i], ls.weightG[i], ls.weightB[i]), ls.cosine[i],
-                               hasSpot ? ls.brdf[i] : 0.0f};
-            if (++queued == kMaxOcclusionBatch) flush();
+    for (size_t block = 0; block < ctx.lightLanes.size(); ++block) {
+        const LightLanes& lanes = ctx.lightLanes[block];
+        SampleRow* const blockRows = rows + block * size_t(samples);
+        int32_t lit[kWidth];
+        sampleLights(lanes, p, n, samples, brdf ? &*brdf : nullptr, m.specularColor, sampler, drawn,
+                     lit, blockRows);
+        for (int k = 0; k < lanes.used; ++k) {
+            if (!lit[k]) continue;
+            const uint32_t light = uint32_t(block) * kWidth + uint32_t(k);
+            if (lightMask) *lightMask |= 1u << std::min<uint32_t>(light, 31);
+            for (int s = 0; s < samples; ++s) {
+                const SampleRow& row = blockRows[s];
+                if (row.cosine[k] <= 0.0f) continue;
+                RTCRay& r = rays[queued];
+                r = shadowRay;
+                r.dir_x = row.directionX[k];
+                r.dir_y = row.directionY[k];
+                r.dir_z = row.directionZ[k];
+                r.tfar = row.tfar[k];
+                queuedLanes[queued] = uint32_t(&row - rows) * kWidth + uint32_t(k);
+                if (++queued == kMaxOcclusionBatch) flush();
+            }
         }
     }
     if (queued) flush();
@@ -290,11 +357,17 @@ void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
 
 void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamples& acc,
                          RayStats& stats, NanReport& nans) const {
-    const RenderSettings& rs = scene_.settings;
-    const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
-    Sampler sampler(rs.seed, uint32_t(ctx.frame), pixel, s);
+    const size_t pixel = size_t(y) * size_t(scene_.settings.width) + size_t(x);
+    Sampler sampler(ctx.samplerKey, pixel, s);
     const glm::vec2 jitter = sampler.get2D();
     const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
+    addSample(ctx, x, y, s, ray, sampler, acc, stats, nans);
+}
+
+void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray& ray,
+                         Sampler& sampler, PixelSamples& acc, RayStats& stats,
+                         NanReport& nans) const {
+    const RenderSettings& rs = scene_.settings;
     const FieldSample f =
         trace(ctx, ray, sampler, 0, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
     const glm::vec3 b = f.beauty(rs.ambient);
@@ -303,10 +376,12 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamp
         return;
     }
     ++acc.valid;
-    const double lum = (double(b.x) + b.y + b.z) / 3.0;
-    acc.lumSum += lum;
-    acc.lumSum2 += lum * lum;
-    acc.beauty2 += glm::dvec3(b) * glm::dvec3(b);
+    if (rs.adaptive) {  // what only adaptive sampling reads
+        const double lum = (double(b.x) + b.y + b.z) / 3.0;
+        acc.lumSum += lum;
+        acc.lumSum2 += lum * lum;
+        acc.beauty2 += glm::dvec3(b) * glm::dvec3(b);
+    }
     acc.sum.albedo += f.albedo;
     acc.sum.emission += f.emission;
     acc.sum.shadow += f.shadow;
@@ -323,12 +398,17 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
     const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
     const int spp = rs.samplesPerPixel;
 
+    static_assert(RowRays::kWidth == kTileSize);
     for (int y = y0; y < y1; ++y) {
+        RowRays rays;
+        makeRowRays(ctx.camera, ctx.samplerKey, x0, y, rays);
         for (int x = x0; x < x1; ++x) {
             const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+            const int i = x - x0;
 
             // The geometry ray through the pixel centre: transformation number, depth, normal.
-            const Ray centre = ctx.camera.generateRay(float(x) + 0.5f, float(y) + 0.5f);
+            const Ray centre =
+                RowRays::ray(ctx.camera, rays.centreX[i], rays.centreY[i], rays.centreZ[i]);
             const Hit hit = embree_->intersect(centre, stats);
             out.id[pixel] = hit.objectId;
             if (hit.objectId != kBackgroundId) {
@@ -355,7 +435,17 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                        double(a.relError) * std::max(std::fabs(mean), 1e-4);
             };
             int s = 0;
-            for (; more(s); ++s) addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
+            for (; more(s); ++s) {
+                if (s > 0) {
+                    addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
+                    continue;
+                }
+                Sampler sampler(ctx.samplerKey, pixel, 0);
+                sampler.skip(2);  // the jitter, in the row's rays
+                addSample(ctx, x, y, 0,
+                          RowRays::ray(ctx.camera, rays.firstX[i], rays.firstY[i], rays.firstZ[i]),
+                          sampler, acc, stats, nans);
+            }
             acc.writeMean(out, pixel);
             out.occluders[pixel] = acc.occluders;
             out.mirrored[pixel] = acc.mirrored;
@@ -377,7 +467,8 @@ Renderer::Context Renderer::setFrame(int frame) {
     embree_->setTime(time);
     std::vector<WorldSphereLight> lights;
     for (const SphereLight& l : scene_.lights) lights.push_back(placeLight(l, time));
-    return {frame, camera(frame), makeLightLanes(lights, scene_.settings.lightSamples)};
+    return {frame, camera(frame), makeLightLanes(lights),
+            Sampler::FrameKey(scene_.settings.seed, uint32_t(frame))};
 }
 
 Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,

@@ -24,8 +24,16 @@ constexpr uint64_t hashCombine(uint64_t h, uint64_t v) {
 
 class Sampler {
   public:
+    // What the samplers of one frame share, hashed once.
+    struct FrameKey {
+        FrameKey(uint64_t seed, uint32_t frame) : key(hashCombine(mixBits(seed), frame)) {}
+        uint64_t key;
+    };
+
     Sampler(uint64_t seed, uint32_t frame, uint64_t pixel, uint32_t sampleIndex)
-        : key_(hashCombine(hashCombine(hashCombine(mixBits(seed), frame), pixel), sampleIndex)) {}
+        : Sampler(FrameKey(seed, frame), pixel, sampleIndex) {}
+    Sampler(FrameKey frame, uint64_t pixel, uint32_t sampleIndex)
+        : key_(hashCombine(hashCombine(frame.key, pixel), sampleIndex)) {}
 
     // Uniform in [0, 1): 24 random bits, so the result is never rounded up to 1.
     float get1D() { return at(++dimension_); }
@@ -37,8 +45,12 @@ class Sampler {
 
     // The number get1D returns for a dimension (the first is 1), without moving on: for loops
     // that draw many dimensions at once, then skip() them.
-    float at(uint32_t dimension) const {
-        const uint64_t h = mixBits(key_ ^ (0x632be59bd9b4e019ull * dimension));
+    float at(uint32_t dimension) const { return atScaled(kDimensionStep * dimension); }
+    // The same for a dimension given as dimension * kDimensionStep (mod 2^64): loops over
+    // consecutive dimensions then add kDimensionStep where at() would multiply.
+    static constexpr uint64_t kDimensionStep = 0x632be59bd9b4e019ull;
+    float atScaled(uint64_t scaledDimension) const {
+        const uint64_t h = mixBits(key_ ^ scaledDimension);
         // Through int32 (exact: 24 bits), which vectorises where uint64 -> float does not.
         return float(int32_t(h >> 40)) * 0x1p-24f;
     }
