@@ -161,8 +161,43 @@ namespace {
 struct Placement {
     glm::vec2 pj{0.0f};
     bool unwarped = true;  // J is near enough the identity for the plain 4x4
-    Svd2 dec;              // J's decomposition, where warped
+    // Where warped: the kernel K (J with each axis clamped) and the predictor pixels it can
+    // reach, worked out from J's decomposition.
+    struct Footprint {
+        glm::mat2 Kinv{1.0f};
+        int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // the bounding box of the parallelogram
+        // The columns of a row that can lie inside: |u| < 2 where u = c dx + b dy is
+        // dx = (-b dy +- 2) / c, found with 0.5% to spare, far above float rounding (an axis
+        // with c near 0 does not narrow the row). The exact test of each column decides.
+        bool narrows[2] = {false, false};
+        float centreScale[2] = {0.0f, 0.0f}, halfWidth[2] = {0.0f, 0.0f};
+    } footprint;
 };
+
+// The warped kernel's footprint: J's decomposition with each singular value clamped to
+// [1, maxFootprint], so the kernel never falls between pixel centres.
+Placement::Footprint warpedFootprint(const Svd2& dec, const glm::vec2& pj,
+                                     const DenoiseOptions& options, int w, int h) {
+    Placement::Footprint fp;
+    const glm::vec2 sig = glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
+    const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
+    fp.Kinv = dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
+    // Every predictor pixel centre inside the parallelogram pj + u k1 + v k2, |u|, |v| < 2.
+    const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
+    const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
+    fp.x0 = std::max(0, ceilInt(pj.x - ex - 0.5f));
+    fp.x1 = std::min(w - 1, floorInt(pj.x + ex - 0.5f));
+    fp.y0 = std::max(0, ceilInt(pj.y - ey - 0.5f));
+    fp.y1 = std::min(h - 1, floorInt(pj.y + ey - 0.5f));
+    for (int axis = 0; axis < 2; ++axis) {
+        const float c = fp.Kinv[0][axis];
+        fp.narrows[axis] = std::fabs(c) > 1e-3f;
+        const float inv = fp.narrows[axis] ? 1.0f / c : 0.0f;
+        fp.centreScale[axis] = -inv;
+        fp.halfWidth[axis] = 2.01f * std::fabs(inv) + 0.01f;
+    }
+    return fp;
+}
 
 // The warped kernel is J with each axis clamped to at least one pixel (and at most
 // maxFootprint), so the kernel never falls between pixel centres. Where neither axis is
@@ -219,7 +254,7 @@ __attribute__((always_inline)) inline bool place(const PixelPoint& point, uint32
     }
     pl.pj = pj;
     pl.unwarped = isUnwarped(J, sigma);
-    if (!pl.unwarped) pl.dec = svd(J);
+    if (!pl.unwarped) pl.footprint = warpedFootprint(svd(J), pj, options, w, h);
     return true;
 }
 
@@ -309,33 +344,9 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
             }
         }
     } else {
-        const Svd2& dec = placement.dec;
-        const glm::vec2 sig =
-            glm::clamp(dec.sigma, glm::vec2(1.0f), glm::vec2(options.maxFootprint));
-        const glm::mat2 K = dec.u * glm::mat2(sig.x, 0.0f, 0.0f, sig.y) * glm::transpose(dec.v);
-        const glm::mat2 Kinv =
-            dec.v * glm::mat2(1.0f / sig.x, 0.0f, 0.0f, 1.0f / sig.y) * glm::transpose(dec.u);
-        // Every predictor pixel centre inside the parallelogram pj + u k1 + v k2, |u|, |v| < 2,
-        // mapped back and weighted by H(u) H(v).
-        const float ex = 2.0f * (std::fabs(K[0].x) + std::fabs(K[1].x));
-        const float ey = 2.0f * (std::fabs(K[0].y) + std::fabs(K[1].y));
-        const int x0 = std::max(0, ceilInt(pj.x - ex - 0.5f)),
-                  x1 = std::min(w - 1, floorInt(pj.x + ex - 0.5f));
-        const int y0 = std::max(0, ceilInt(pj.y - ey - 0.5f)),
-                  y1 = std::min(h - 1, floorInt(pj.y + ey - 0.5f));
-        // The columns of a row that can lie inside: |u| < 2 where u = c dx + b dy is
-        // dx = (-b dy +- 2) / c, found with 0.5% to spare, far above float rounding (an axis
-        // with c near 0 does not narrow the row). The exact test below decides each column.
-        float bySlope[2], centreScale[2], halfWidth[2];
-        bool narrows[2];
-        for (int axis = 0; axis < 2; ++axis) {
-            const float c = Kinv[0][axis];
-            narrows[axis] = std::fabs(c) > 1e-3f;
-            const float inv = narrows[axis] ? 1.0f / c : 0.0f;
-            bySlope[axis] = Kinv[1][axis];
-            centreScale[axis] = -inv;
-            halfWidth[axis] = 2.01f * std::fabs(inv) + 0.01f;
-        }
+        const Placement::Footprint& fp = placement.footprint;
+        const glm::mat2& Kinv = fp.Kinv;
+        const int x0 = fp.x0, x1 = fp.x1, y0 = fp.y0, y1 = fp.y1;
         // Branch-free over the candidates, as in the interior 4x4 above: a tap outside the
         // parallelogram or of (nearly) zero weight adds exactly zero and takes no part in the
         // id test, so the sums are those of tap() in the same order.
@@ -354,9 +365,10 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
                 const Float8 dyV = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(cy)) + 0.5f - pj.y;
                 Float8 lo = Float8{} + float(x0), hi = Float8{} + float(x1);
                 for (int axis = 0; axis < 2; ++axis) {
-                    if (!narrows[axis]) continue;
-                    const Float8 centre = bySlope[axis] * dyV * centreScale[axis] + pj.x - 0.5f;
-                    const Float8 low = centre - halfWidth[axis], high = centre + halfWidth[axis];
+                    if (!fp.narrows[axis]) continue;
+                    const Float8 centre = Kinv[1][axis] * dyV * fp.centreScale[axis] + pj.x - 0.5f;
+                    const Float8 low = centre - fp.halfWidth[axis],
+                                 high = centre + fp.halfWidth[axis];
                     lo = lo < low ? low : lo;    // std::max(lo, low)
                     hi = high < hi ? high : hi;  // std::min(hi, high)
                 }
@@ -440,19 +452,30 @@ struct LanePlacements {
     alignas(32) float pjx[kPairLanes], pjy[kPairLanes];
     alignas(32) int32_t status[kPairLanes];  // kPlaced, or the PredictStatus of no placement
     alignas(32) int32_t unwarped[kPairLanes];
-    // svd(J): U's and V's columns and the singular values.
-    alignas(32) float u00[kPairLanes], u01[kPairLanes], u10[kPairLanes], u11[kPairLanes];
-    alignas(32) float v00[kPairLanes], v01[kPairLanes], v10[kPairLanes], v11[kPairLanes];
-    alignas(32) float sigmaX[kPairLanes], sigmaY[kPairLanes];
+    // warpedFootprint(svd(J)): Kinv's columns, the box and the row narrowing per axis.
+    alignas(32) float k00[kPairLanes], k01[kPairLanes], k10[kPairLanes], k11[kPairLanes];
+    alignas(32) int32_t x0[kPairLanes], x1[kPairLanes], y0[kPairLanes], y1[kPairLanes];
+    alignas(32) int32_t narrows0[kPairLanes], narrows1[kPairLanes];
+    alignas(32) float centreScale0[kPairLanes], centreScale1[kPairLanes];
+    alignas(32) float halfWidth0[kPairLanes], halfWidth1[kPairLanes];
 
     Placement placement(size_t k) const {
         Placement p;
         p.pj = {pjx[k], pjy[k]};
         p.unwarped = unwarped[k] != 0;
         if (!p.unwarped) {
-            p.dec.u = glm::mat2(u00[k], u01[k], u10[k], u11[k]);
-            p.dec.v = glm::mat2(v00[k], v01[k], v10[k], v11[k]);
-            p.dec.sigma = {sigmaX[k], sigmaY[k]};
+            Placement::Footprint& fp = p.footprint;
+            fp.Kinv = glm::mat2(k00[k], k01[k], k10[k], k11[k]);
+            fp.x0 = x0[k];
+            fp.x1 = x1[k];
+            fp.y0 = y0[k];
+            fp.y1 = y1[k];
+            fp.narrows[0] = narrows0[k] != 0;
+            fp.narrows[1] = narrows1[k] != 0;
+            fp.centreScale[0] = centreScale0[k];
+            fp.centreScale[1] = centreScale1[k];
+            fp.halfWidth[0] = halfWidth0[k];
+            fp.halfWidth[1] = halfWidth1[k];
         }
         return p;
     }
@@ -550,12 +573,73 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
     const Float8 u0x = hasX ? av00 / sx : Float8{} + 1.0f, u0y = hasX ? av01 / sx : Float8{};
     const Float8 u1x = hasY ? av10 / sy : -u0y, u1y = hasY ? av11 / sy : u0x;
     const Int8 swap = sy > sx;  // order the values, swapping V's columns with them
-    const Float8 values[10] = {
-        swap ? u1x : u0x, swap ? u1y : u0y, swap ? u0x : u1x, swap ? u0y : u1y, swap ? -sn : cs,
-        swap ? cs : sn,   swap ? cs : -sn,  swap ? sn : cs,   swap ? sy : sx,   swap ? sx : sy};
-    float* targets[10] = {out.u00, out.u01, out.u10, out.u11,    out.v00,
-                          out.v01, out.v10, out.v11, out.sigmaX, out.sigmaY};
-    for (int i = 0; i < 10; ++i) std::memcpy(targets[i], &values[i], sizeof values[i]);
+    const Float8 u00 = swap ? u1x : u0x, u01 = swap ? u1y : u0y;
+    const Float8 u10 = swap ? u0x : u1x, u11 = swap ? u0y : u1y;
+    const Float8 v00 = swap ? -sn : cs, v01 = swap ? cs : sn;
+    const Float8 v10 = swap ? cs : -sn, v11 = swap ? sn : cs;
+    const Float8 sigmaX = swap ? sy : sx, sigmaY = swap ? sx : sy;
+
+    // warpedFootprint() on every lane, glm's matrix products written out in its order:
+    // (A B)[c][r] = A[0][r] B[c][0] + A[1][r] B[c][1], with the diagonal's zeros multiplied.
+    auto clampV = [&](const Float8& x, Float8& out) {  // glm::clamp: min(max(x, 1), maxFootprint)
+        const Float8 lower = x < 1.0f ? Float8{} + 1.0f : x;
+        out = options.maxFootprint < lower ? Float8{} + options.maxFootprint : lower;
+    };
+    Float8 sigX, sigY;
+    clampV(sigmaX, sigX);
+    clampV(sigmaY, sigY);
+    const Float8 ud00 = u00 * sigX + u10 * 0.0f, ud01 = u01 * sigX + u11 * 0.0f;
+    const Float8 ud10 = u00 * 0.0f + u10 * sigY, ud11 = u01 * 0.0f + u11 * sigY;
+    const Float8 K00 = ud00 * v00 + ud10 * v10, K01 = ud01 * v00 + ud11 * v10;
+    const Float8 K10 = ud00 * v01 + ud10 * v11, K11 = ud01 * v01 + ud11 * v11;
+    const Float8 invX = 1.0f / sigX, invY = 1.0f / sigY;
+    const Float8 vd00 = v00 * invX + v10 * 0.0f, vd01 = v01 * invX + v11 * 0.0f;
+    const Float8 vd10 = v00 * 0.0f + v10 * invY, vd11 = v01 * 0.0f + v11 * invY;
+    const Float8 ki00 = vd00 * u00 + vd10 * u10, ki01 = vd01 * u00 + vd11 * u10;
+    const Float8 ki10 = vd00 * u01 + vd10 * u11, ki11 = vd01 * u01 + vd11 * u11;
+    Float8 aK00, aK01, aK10, aK11;
+    absV(K00, aK00);
+    absV(K01, aK01);
+    absV(K10, aK10);
+    absV(K11, aK11);
+    const Float8 ex = 2.0f * (aK00 + aK10), ey = 2.0f * (aK01 + aK11);
+    auto ceilV = [](const Float8& x, Int8& out) {  // ceilInt()
+        const Int8 i = __builtin_convertvector(x, Int8);
+        out = i - (__builtin_convertvector(i, Float8) < x);
+    };
+    auto floorV = [](const Float8& x, Int8& out) {  // floorInt()
+        const Int8 i = __builtin_convertvector(x, Int8);
+        out = i + (__builtin_convertvector(i, Float8) > x);
+    };
+    Int8 bx0, bx1, by0, by1;
+    ceilV(pjx - ex - 0.5f, bx0);
+    floorV(pjx + ex - 0.5f, bx1);
+    ceilV(pjy - ey - 0.5f, by0);
+    floorV(pjy + ey - 0.5f, by1);
+    const Int8 fx0 = 0 < bx0 ? bx0 : Int8{}, fy0 = 0 < by0 ? by0 : Int8{};
+    const Int8 fx1 = bx1 < w - 1 ? bx1 : Int8{} + (w - 1),
+               fy1 = by1 < h - 1 ? by1 : Int8{} + (h - 1);
+    auto narrowing = [](const Float8& c, Int8& narrows, Float8& centreScale, Float8& halfWidth) {
+        Float8 ac;
+        absV(c, ac);
+        narrows = ac > 1e-3f;
+        const Float8 inv = narrows ? 1.0f / c : Float8{};
+        centreScale = -inv;
+        Float8 aInv;
+        absV(inv, aInv);
+        halfWidth = 2.01f * aInv + 0.01f;
+    };
+    Int8 n0, n1;
+    Float8 cs0, cs1, hw0, hw1;
+    narrowing(ki00, n0, cs0, hw0);
+    narrowing(ki01, n1, cs1, hw1);
+    const Float8 floats[8] = {ki00, ki01, ki10, ki11, cs0, cs1, hw0, hw1};
+    float* floatTargets[8] = {out.k00,          out.k01,          out.k10,        out.k11,
+                              out.centreScale0, out.centreScale1, out.halfWidth0, out.halfWidth1};
+    for (int i = 0; i < 8; ++i) std::memcpy(floatTargets[i], &floats[i], sizeof floats[i]);
+    const Int8 ints[6] = {fx0, fx1, fy0, fy1, n0, n1};
+    int32_t* intTargets[6] = {out.x0, out.x1, out.y0, out.y1, out.narrows0, out.narrows1};
+    for (int i = 0; i < 6; ++i) std::memcpy(intTargets[i], &ints[i], sizeof ints[i]);
 }
 }  // namespace
 
