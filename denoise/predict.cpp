@@ -641,7 +641,32 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
     int32_t* intTargets[6] = {out.x0, out.x1, out.y0, out.y1, out.narrows0, out.narrows1};
     for (int i = 0; i < 6; ++i) std::memcpy(intTargets[i], &ints[i], sizeof ints[i]);
 }
+
+// Pair k's prediction, placing the pixel in pairs k to k + 7 on the lanes when k starts a group.
+__attribute__((always_inline)) inline void predictFromLanes(const PixelPoint& point, uint32_t id,
+                                                            std::span<const PairPredictor> pairs,
+                                                            size_t k, const PairLanes& lanes, int w,
+                                                            int h, const DenoiseOptions& options,
+                                                            LanePlacements& placed,
+                                                            Prediction& pr) {
+    const size_t lane = k % kPairLanes;
+    if (lane == 0) placeLanes(point, lanes.find(k / kPairLanes, id), w, h, options, placed);
+    if (placed.status[lane] == kPlaced)
+        predictPlaced(placed.placement(lane), id, pairs[k], options, pr);
+    else
+        pr.status = PredictStatus(placed.status[lane]);
+}
 }  // namespace
+
+__attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void predictPixel(
+    const PreparedFrame& current, const PixelPoint& point, size_t pixel,
+    std::span<const PairPredictor> pairs, const PairLanes& lanes, const DenoiseOptions& options,
+    std::span<Prediction> out) {
+    LanePlacements placed;
+    for (size_t k = 0; k < pairs.size(); ++k)
+        predictFromLanes(point, current.frame.id[pixel], pairs, k, lanes, current.frame.width,
+                         current.frame.height, options, placed, out[k]);
+}
 
 // With AVX where the processor has it: the same operations on 8 lanes at once, so the same
 // result (no FMA: multiply and add stay separately rounded).
@@ -704,15 +729,8 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
     Prediction pr;
     LanePlacements placed;
     for (size_t k = 0; k < pairs.size(); ++k) {
-        const size_t lane = k % kPairLanes;
-        if (lane == 0)
-            placeLanes(point, lanes.find(k / kPairLanes, id), f.width, f.height, options, placed);
         const PairPredictor& pair = pairs[k];
-        if (placed.status[lane] == kPlaced) {
-            predictPlaced(placed.placement(lane), id, pair, options, pr);
-        } else {
-            pr.status = PredictStatus(placed.status[lane]);
-        }
+        predictFromLanes(point, id, pairs, k, lanes, f.width, f.height, options, placed, pr);
         if (pr.status != PredictStatus::Accepted) {
             out.offscreen += pr.status == PredictStatus::Offscreen;
             out.idMismatch += pr.status == PredictStatus::IdMismatch;

@@ -115,6 +115,13 @@ struct PixelSums {
     std::array<int, kFieldCount> unpredictable{};  // accepted, but the field moves otherwise
     int offscreen = 0, idMismatch = 0, singular = 0;
 };
+// Every pair's prediction of one pixel as sumPredictions() makes them, the pixel placed in up
+// to kPairLanes frames at once on vector lanes; each equals predict()'s, bit for bit (tests).
+// `lanes` is PairLanes(pairs); `out` has a Prediction per pair.
+void predictPixel(const PreparedFrame& current, const PixelPoint& point, size_t pixel,
+                  std::span<const PairPredictor> pairs, const PairLanes& lanes,
+                  const DenoiseOptions& options, std::span<Prediction> out);
+
 // `lanes` is PairLanes(pairs).
 void sumPredictions(const PreparedFrame& current, const PixelPoint& point, size_t pixel,
                     std::span<const PairPredictor> pairs, const PairLanes& lanes,

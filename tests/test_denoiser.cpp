@@ -4,7 +4,9 @@
 
 #include "denoise/denoiser.h"
 #include "denoise/predict.h"
+#include "renderer/integrator.h"
 #include "synthetic.h"
+#include "test_helpers.h"
 
 using namespace mcnr;
 using test::SyntheticCamera;
@@ -439,4 +441,48 @@ TEST_CASE("frame order is checked even when a window of one has emptied", "[deno
     CHECK_THROWS_WITH(d.push(wallFrame(1)), Catch::Contains("expected frame 4, found frame 1"));
     d.finish();  // a new sequence may start anywhere
     CHECK_NOTHROW(d.push(wallFrame(1)));
+}
+
+TEST_CASE("the vector lanes predict as the one-at-a-time code does, bit for bit", "[denoiser]") {
+    // paper-wood's moving eye, frames 10-20 around frame 15: ten predictor frames, so two
+    // groups of lanes, with the plain 4x4 and the warped kernel both in use and every outcome.
+    const Scene scene = test::smallPaperScene("paper-wood.json", 80, 61);
+    Renderer renderer(scene);
+    const DenoiseOptions options;
+    std::vector<PreparedFrame> window;
+    for (int f = 10; f <= 20; ++f)
+        window.push_back(prepareFrame(renderer.renderFrame(f), options.shadow));
+    const size_t centre = 5;
+    const PreparedFrame& cur = window[centre];
+    std::vector<PairPredictor> pairs;
+    for (size_t j = 0; j < window.size(); ++j)
+        if (j != centre) pairs.emplace_back(cur, window[j]);
+    REQUIRE(pairs.size() > kPairLanes);
+    const PairLanes lanes(pairs);
+    const CameraUnprojection camera(cur.frame.transforms);
+
+    std::array<int, 4> outcomes{};
+    int differing = 0;
+    std::vector<Prediction> fromLanes(pairs.size());
+    for (int y = 0; y < cur.frame.height; ++y)
+        for (int x = 0; x < cur.frame.width; ++x) {
+            const size_t p = size_t(y) * cur.frame.width + x;
+            const PixelPoint point = pixelPoint(cur, camera, x, y);
+            predictPixel(cur, point, p, pairs, lanes, options, fromLanes);
+            for (size_t k = 0; k < pairs.size(); ++k) {
+                const Prediction one = predict(point, cur.frame.id[p], pairs[k], options);
+                const Prediction& lane = fromLanes[k];
+                ++outcomes[size_t(one.status)];
+                const bool same = one.status == lane.status &&
+                                  (one.status != PredictStatus::Accepted ||
+                                   (std::memcmp(one.values.v.data(), lane.values.v.data(),
+                                                sizeof one.values.v) == 0 &&
+                                    one.lightsMove == lane.lightsMove &&
+                                    one.occludersMove == lane.occludersMove &&
+                                    one.mirroredMove == lane.mirroredMove));
+                differing += !same;
+            }
+        }
+    CHECK(differing == 0);
+    for (int count : outcomes) CHECK(count > 0);  // accepted, offscreen, singular, id mismatch
 }
