@@ -27,6 +27,7 @@ int ceilInt(T x) {
 // own registers (AVX-512, AVX2/AVX, or several SSE ones), with the same operations per lane.
 using Float8 = float __attribute__((vector_size(32)));
 using Int8 = int32_t __attribute__((vector_size(32)));
+using Double8 = double __attribute__((vector_size(64)));
 using UInt8 = uint32_t __attribute__((vector_size(32)));
 using Float4 = float __attribute__((vector_size(16)));
 // The 16 packed floats of a tap: one AVX-512 register, two AVX or four SSE ones.
@@ -39,6 +40,20 @@ template <typename V>
 inline void absV(const V& x, V& out) {
     using I = decltype(x < x);
     out = V(I(x) & 0x7fffffff);
+}
+// ceilInt() and floorInt() on every lane (the comparisons give -1 for true).
+inline void ceilV(const Float8& x, Int8& out) {
+    const Int8 i = __builtin_convertvector(x, Int8);
+    out = i - (__builtin_convertvector(i, Float8) < x);
+}
+inline void floorV(const Float8& x, Int8& out) {
+    const Int8 i = __builtin_convertvector(x, Int8);
+    out = i + (__builtin_convertvector(i, Float8) > x);
+}
+// std::sqrt on every lane.
+template <typename V>
+inline void sqrtV(V& x) {
+    for (int k = 0; k < int(sizeof x / sizeof x[0]); ++k) x[k] = std::sqrt(x[k]);
 }
 // keysCubic() on every lane, the same operations per lane.
 template <typename V>
@@ -372,12 +387,10 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
                     lo = lo < low ? low : lo;    // std::max(lo, low)
                     hi = high < hi ? high : hi;  // std::min(hi, high)
                 }
-                const Int8 loInt = __builtin_convertvector(lo, Int8),
-                           hiInt = __builtin_convertvector(hi, Int8);
-                // ceilInt(lo), floorInt(hi); an empty row gets first > last.
-                const Int8 first = loInt - (__builtin_convertvector(loInt, Float8) < lo);
-                const Int8 last =
-                    (lo <= hi) ? hiInt + (__builtin_convertvector(hiInt, Float8) > hi) : first - 1;
+                Int8 first, last;
+                ceilV(lo, first);
+                floorV(hi, last);
+                last = lo <= hi ? last : first - 1;  // an empty row gets first > last
                 std::memcpy(rowDy, &dyV, sizeof rowDy);
                 std::memcpy(rowFirst, &first, sizeof rowFirst);
                 std::memcpy(rowLast, &last, sizeof rowLast);
@@ -446,8 +459,7 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
     r.status = PredictStatus::Accepted;
 }
 
-// place() for a group of pairs, one per lane, with place()'s operations on each lane (so the
-// same floats): the long chain of divisions and square roots runs once for eight frames.
+// What placeLanes() finds, by lane.
 struct LanePlacements {
     alignas(32) float pjx[kPairLanes], pjy[kPairLanes];
     alignas(32) int32_t status[kPairLanes];  // kPlaced, or the PredictStatus of no placement
@@ -480,12 +492,10 @@ struct LanePlacements {
         return p;
     }
 };
-using Double8 = double __attribute__((vector_size(64)));
-inline void sqrtV(Float8& x) {
-    for (int k = 0; k < 8; ++k) x[k] = std::sqrt(x[k]);
-}
 constexpr int32_t kPlaced = -1;
 
+// place() for a group of pairs, one per lane, with place()'s operations on each lane (so the
+// same floats): the long chain of divisions and square roots runs once for eight frames.
 __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
                                                       const PairLanes::Matrices* matrices, int w,
                                                       int h, const DenoiseOptions& options,
@@ -515,13 +525,11 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
     const Float8 b11 = j00 * j00 + j01 * j01, b22 = j10 * j10 + j11 * j11,
                  b12 = j00 * j10 + j01 * j11;
     Float8 root = (b11 - b22) * (b11 - b22) + 4.0f * b12 * b12;
-    for (int k = 0; k < 8; ++k) root[k] = std::sqrt(root[k]);
+    sqrtV(root);
     Float8 l1 = 0.5f * (b11 + b22 + root), l2 = 0.5f * (b11 + b22 - root);
     l2 = 0.0f < l2 ? l2 : Float8{};  // std::max(0.0f, l2)
-    for (int k = 0; k < 8; ++k) {
-        l1[k] = std::sqrt(l1[k]);
-        l2[k] = std::sqrt(l2[k]);
-    }
+    sqrtV(l1);
+    sqrtV(l2);
     const Int8 sharp = l2 >= 1.0f / options.svThreshold;
     const Int8 knownLanes = (Int8{1, 2, 4, 8, 16, 32, 64, 128} & int32_t(known)) != 0;
     const Int8 status =
@@ -537,7 +545,7 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
     const Double8 traceD = __builtin_convertvector(trace, Double8),
                   skewD = __builtin_convertvector(skew, Double8);
     Double8 bound = traceD * traceD + skewD * skewD;
-    for (int k = 0; k < 8; ++k) bound[k] = std::sqrt(bound[k]);
+    sqrtV(bound);
     bound = double(kUnwarpedTurn) * bound;
     const Double8 sk = skewD < 0.0 ? -skewD : skewD;
     Int8 turns = __builtin_convertvector(sk > bound * (1.0 + 1e-5), Int8);
@@ -603,14 +611,6 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
     absV(K10, aK10);
     absV(K11, aK11);
     const Float8 ex = 2.0f * (aK00 + aK10), ey = 2.0f * (aK01 + aK11);
-    auto ceilV = [](const Float8& x, Int8& out) {  // ceilInt()
-        const Int8 i = __builtin_convertvector(x, Int8);
-        out = i - (__builtin_convertvector(i, Float8) < x);
-    };
-    auto floorV = [](const Float8& x, Int8& out) {  // floorInt()
-        const Int8 i = __builtin_convertvector(x, Int8);
-        out = i + (__builtin_convertvector(i, Float8) > x);
-    };
     Int8 bx0, bx1, by0, by1;
     ceilV(pjx - ex - 0.5f, bx0);
     floorV(pjx + ex - 0.5f, bx1);
