@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <utility>
 
 #include "denoise/denoiser.h"
 #include "denoise/predict.h"
@@ -427,6 +429,71 @@ TEST_CASE("the shadow filter keeps a negative pixel as it is and its neighbours 
     for (const glm::vec3& v : out) CHECK(std::isfinite(v.x));
     CHECK(out[11].x ==
           Approx(f.field(Field::Shadow)[11].x));  // the negative pixel is not averaged in
+}
+
+TEST_CASE("the shadow filter's eight-pixel lanes filter as the rule says, bit for bit",
+          "[denoiser]") {
+    // Random ids and intensities around the ratio, with zeros, negatives, inf and NaN, at
+    // sizes whose rows end in part of a group of eight.
+    for (const auto& [w, h] : {std::pair{37, 23}, std::pair{10, 3}, std::pair{9, 5}}) {
+        Frame f =
+            test::syntheticFrame(0, w, h, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+        std::mt19937 rng(uint32_t(w * h));
+        std::uniform_real_distribution<float> u(0.0f, 1.0f);
+        Image3& shadow = f.field(Field::Shadow);
+        for (size_t p = 0; p < f.pixelCount(); ++p) {
+            f.id[p] = u(rng) < 0.2f ? 2u : 1u;
+            const float r = u(rng);
+            glm::vec3 v(0.3f + u(rng), 0.3f + u(rng), 0.3f + u(rng));
+            if (r < 0.1f)
+                v = glm::vec3(0.0f);
+            else if (r < 0.13f)
+                v = glm::vec3(-0.0f, 0.0f, -0.0f);
+            else if (r < 0.16f)
+                v.y = -0.5f;
+            else if (r < 0.18f)
+                v.x = std::numeric_limits<float>::infinity();
+            else if (r < 0.2f)
+                v.z = std::nanf("");
+            else if (r < 0.25f)
+                v *= 4.0f;  // beyond the ratio of most neighbours
+            shadow[p] = v;
+        }
+        Image3 out;
+        filterShadow(f, ShadowFilterOptions{}, out);
+        int averaged = 0, mismatches = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const size_t p = size_t(y) * w + x;
+                const glm::vec3 c = shadow[p];
+                const float a = c.x + c.y + c.z;
+                glm::vec3 expected = c;
+                if (std::isfinite(a)) {
+                    glm::vec3 sum = c;
+                    int count = 1;
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            const int xx = x + dx, yy = y + dy;
+                            if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= w || yy >= h)
+                                continue;
+                            const size_t q = size_t(yy) * w + xx;
+                            const glm::vec3 n = shadow[q];
+                            const float b = n.x + n.y + n.z;
+                            if (f.id[q] == f.id[p] &&
+                                ((a == 0.0f && b == 0.0f) ||
+                                 (a > 0.0f && b > 0.0f && a < 2.0f * b && b < 2.0f * a))) {
+                                sum += n;
+                                ++count;
+                            }
+                        }
+                    expected = sum / float(count);
+                    averaged += count > 1;
+                }
+                mismatches += std::memcmp(&expected, &out[p], sizeof expected) != 0;
+            }
+        CHECK(mismatches == 0);
+        CHECK(averaged > w * h / 4);
+    }
 }
 
 TEST_CASE("frame order is checked even when a window of one has emptied", "[denoiser]") {
