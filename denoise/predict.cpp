@@ -285,7 +285,7 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
 
     // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector (GCC vector
     // extensions; the auto-vectoriser does not see through the tap loop). Each float is summed
-    // on its own lane in tap order, whichever instructions carry the lanes.
+    // on its own lane in an order fixed by the code, whichever instructions carry the lanes.
     static_assert(sizeof(PackedFields) == sizeof(Float16));
     Float16 acc{};
     float weightSum = 0.0f;
@@ -328,10 +328,14 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
         const float wy[4] = {h8[4], h8[5], h8[6], h8[7]};
         if (bx >= 0 && by >= 0 && bx + 3 < w && by + 3 < h) {
             // Inside the image, without a branch per tap: a tap of (nearly) zero weight adds
-            // exactly zero (the sums never hold -0, and unusable pixels hold zeros) and takes
-            // no part in the id test, as in tap(). The id test and the move bits of a row of
-            // four taps at once.
+            // exactly zero (unusable pixels hold zeros) and takes no part in the id test, as in
+            // tap(). The id test and the move bits of a row of four taps at once. The sums go
+            // pairwise, within each row and then over the rows: a sum in tap order would be a
+            // chain of 16 dependent additions, twice (values and weights), the longest wait of
+            // the prediction.
             UInt4 bad{}, rowMoves = ~UInt4{};
+            Float16 rowSums[4];
+            Float4 weightSums{};
             for (int j = 0; j < 4; ++j) {
                 const size_t row = size_t(by + j) * w + size_t(bx);
                 const Float4 product = wx * wy[j];
@@ -342,8 +346,14 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
                 std::memcpy(&rowKeys, keys + row, sizeof rowKeys);
                 bad |= used & UInt4((rowKeys & ~kTapMoveBits) != idKey);
                 rowMoves &= rowKeys | ~used;
-                for (int i = 0; i < 4; ++i) accumulate(pred.packed[row + size_t(i)], rowWeights[i]);
+                Float16 x[4];
+                std::memcpy(x, &pred.packed[row], sizeof x);
+                rowSums[j] = (rowWeights[0] * x[0] + rowWeights[1] * x[1]) +
+                             (rowWeights[2] * x[2] + rowWeights[3] * x[3]);
+                weightSums += rowWeights;  // by column
             }
+            acc = (rowSums[0] + rowSums[1]) + (rowSums[2] + rowSums[3]);
+            weightSum = (weightSums[0] + weightSums[1]) + (weightSums[2] + weightSums[3]);
             mismatch = (bad[0] | bad[1] | bad[2] | bad[3]) != 0;
             moves &= rowMoves[0] & rowMoves[1] & rowMoves[2] & rowMoves[3];
         } else {
