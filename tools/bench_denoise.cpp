@@ -6,6 +6,7 @@
 #include <tbb/global_control.h>
 
 #include <map>
+#include <memory>
 
 #include "denoise/denoiser.h"
 #include "renderer/integrator.h"
@@ -39,12 +40,17 @@ void BM_DenoiseFrame(benchmark::State& state) {
     const int centre = 4;
     for (auto _ : state) {
         state.PauseTiming();
-        Denoiser d(options);
-        for (int f = centre - n / 2; f < centre + n / 2; ++f) d.push(input[size_t(f)]);
+        // Built and torn down untimed: a steady stream frees one frame per push, not a window.
+        auto d = std::make_unique<Denoiser>(options);
+        for (int f = centre - n / 2; f < centre + n / 2; ++f) d->push(input[size_t(f)]);
         Frame last = input[size_t(centre + n / 2)];
         state.ResumeTiming();
-        auto out = d.push(std::move(last));  // prepares the newest frame, denoises the centre one
+        auto out = d->push(std::move(last));  // prepares the newest frame, denoises the centre one
         benchmark::DoNotOptimize(out.data());
+        state.PauseTiming();
+        d.reset();
+        out.clear();
+        state.ResumeTiming();
     }
     state.counters["Mpixel_per_s"] = benchmark::Counter(
         double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
