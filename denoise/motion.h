@@ -20,13 +20,22 @@ struct CameraUnprojection {
     explicit CameraUnprojection(const FrameTransforms& t);
     // World direction through continuous pixel (px, py), scaled so its camera-space z is -1:
     // the world point at camera depth Z is eye + Z * direction.
-    // Inline: pixelPoint() calls it three times per pixel.
     glm::vec3 direction(float px, float py) const {
         const float ndcX = 2.0f * px / float(width) - 1.0f;
         const float ndcY = 1.0f - 2.0f * py / float(height);
         return glm::mat3(cameraToWorld) * glm::vec3(ndcX * tanHalf.x, ndcY * tanHalf.y, -1.0f);
     }
     glm::vec3 eye() const { return glm::vec3(cameraToWorld[3]); }
+    // direction(x + 0.5, y + 0.5) for pixel x, y (either may be one past the last pixel), from
+    // the tables below: the same floats without direction()'s two divisions.
+    glm::vec3 directionThroughCentre(int x, int y) const {
+        return glm::mat3(cameraToWorld) * glm::vec3(centreX[size_t(x)], centreY[size_t(y)], -1.0f);
+    }
+
+  private:
+    // ndcX * tanHalf.x and ndcY * tanHalf.y of direction() at each pixel centre, one past the
+    // last included.
+    std::vector<float> centreX, centreY;
 };
 
 // Everything about predicting frame j from the current frame i that does not depend on the

@@ -114,9 +114,9 @@ PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera
     const float depth = f.z[p];
     PixelPoint pt;
     if (id >= f.transforms.model.size() || cur.tapIds[p] == kUnusableId) return pt;
-    const glm::vec3 d = camera.direction(x + 0.5f, y + 0.5f);
-    const glm::vec3 d1 = camera.direction(x + 1.5f, y + 0.5f);
-    const glm::vec3 d2 = camera.direction(x + 0.5f, y + 1.5f);
+    const glm::vec3 d = camera.directionThroughCentre(x, y);
+    const glm::vec3 d1 = camera.directionThroughCentre(x + 1, y);
+    const glm::vec3 d2 = camera.directionThroughCentre(x, y + 1);
     if (id == kBackgroundId) {
         pt = {true, glm::vec4(d, 0.0f), glm::vec4(d1, 0.0f), glm::vec4(d2, 0.0f)};
     } else if (std::isfinite(depth) && depth > 0.0f) {
