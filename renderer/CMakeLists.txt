@@ -7,10 +7,15 @@ add_library(mcnr_renderer
     microfacet.cpp
     scene.cpp
     scene_json.cpp
-    wood.cpp)
+    wood.cpp
+    wood_vbmi.cpp)
 target_include_directories(mcnr_renderer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mcnr_renderer PUBLIC mcnr_denoise embree glm::glm TBB::tbb nlohmann_json::nlohmann_json)
 # The integrator's loops over light samples vectorise only if floating-point operations may be
 # evaluated where their result is then not used (no traps are enabled, so nothing changes), and
 # must give the bits of the scalar code: no contraction into FMA on targets that have it.
 target_compile_options(mcnr_renderer PRIVATE -fno-trapping-math -ffp-contract=off)
+# Only called where the processor has these (wood.cpp asks): the noise's table lookups as byte
+# shuffles. The file shares no out-of-line code with the others (wood_noise.h).
+set_source_files_properties(wood_vbmi.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx2;-mavx512f;-mavx512vl;-mavx512bw;-mavx512vbmi")

@@ -1,9 +1,11 @@
+#include <bit>
 #include <catch2/catch.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <random>
 
 #include "renderer/integrator.h"
 #include "renderer/wood.h"
+#include "renderer/wood_noise.h"
 #include "test_helpers.h"
 
 using namespace mcnr;
@@ -77,4 +79,29 @@ TEST_CASE("a rendered wood floor moved together with the camera renders the same
             std::max(varied, std::abs(a.field(Field::Albedo)[i].r - a.field(Field::Albedo)[0].r));
     }
     CHECK(varied > 0.1f);  // the rings are in the picture
+}
+
+TEST_CASE("the AVX-512 VBMI noise lanes give perlinNoise's bits", "[wood]") {
+    if (!(__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi")))
+        return;  // nothing to compare here
+    std::mt19937 rng(3);
+    // Lattice cells on both sides of zero, past the permutation's 256-cell period, and the
+    // wood's grain scale.
+    std::uniform_real_distribution<float> u(-700.0f, 700.0f);
+    int differing = 0;
+    for (int round = 0; round < 20000; ++round) {
+        float x[8], y[8], z[8], noise[8];
+        const float scale = round % 2 ? 1.0f : 0.01f;
+        for (int i = 0; i < 8; ++i) {
+            x[i] = u(rng) * scale;
+            y[i] = u(rng) * scale;
+            z[i] = round % 3 ? u(rng) * scale : float(int(u(rng)));  // some on lattice planes
+        }
+        noiseAtPointsVbmi(x, y, z, noise);
+        for (int i = 0; i < 8; ++i)
+            differing += std::bit_cast<uint32_t>(noise[i]) !=
+                         std::bit_cast<uint32_t>(perlinNoise({x[i], y[i], z[i]}));
+    }
+    CHECK(differing == 0);
 }

@@ -1,0 +1,82 @@
+// Perlin noise for wood.cpp, written once for one lane (float) and for vector lanes, so that
+// wood_vbmi.cpp, built for AVX-512 VBMI, has the same operations in the same order. Internal
+// linkage only: the two files are built for different processors, so they must share no
+// out-of-line function.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace mcnr {
+
+// The noise at 8 points whose coordinates are in x, y, z (the same bits as perlinNoise at
+// each), with AVX-512 VBMI: call only where the processor has avx512f, vl, bw and vbmi.
+void noiseAtPointsVbmi(const float* x, const float* y, const float* z, float* noise);
+
+namespace {
+
+// Perlin's reference permutation, doubled to avoid index wrapping.
+constexpr std::array<uint8_t, 256> kPermutation = {
+    151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103,
+    30,  69,  142, 8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,
+    197, 62,  94,  252, 219, 203, 117, 35,  11,  32,  57,  177, 33,  88,  237, 149, 56,  87,  174,
+    20,  125, 136, 171, 168, 68,  175, 74,  165, 71,  134, 139, 48,  27,  166, 77,  146, 158, 231,
+    83,  111, 229, 122, 60,  211, 133, 230, 220, 105, 92,  41,  55,  46,  245, 40,  244, 102, 143,
+    54,  65,  25,  63,  161, 1,   216, 80,  73,  209, 76,  132, 187, 208, 89,  18,  169, 200, 196,
+    135, 130, 116, 188, 159, 86,  164, 100, 109, 198, 173, 186, 3,   64,  52,  217, 226, 250, 124,
+    123, 5,   202, 38,  147, 118, 126, 255, 82,  85,  212, 207, 206, 59,  227, 47,  16,  58,  17,
+    182, 189, 28,  42,  223, 183, 170, 213, 119, 248, 152, 2,   44,  154, 163, 70,  221, 153, 101,
+    155, 167, 43,  172, 9,   129, 22,  39,  253, 19,  98,  108, 110, 79,  113, 224, 232, 178, 185,
+    112, 104, 218, 246, 97,  228, 251, 34,  242, 193, 238, 210, 144, 12,  191, 179, 162, 241, 81,
+    51,  145, 235, 249, 14,  239, 107, 49,  192, 214, 31,  181, 199, 106, 157, 184, 84,  204, 176,
+    115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,  222, 114, 67,  29,  24,  72,  243,
+    141, 128, 195, 78,  66,  215, 61,  156, 180};
+
+// The permutation widened to 32 bits, as the vectorised lookups load it.
+constexpr std::array<int32_t, 256> kPermutation32 = [] {
+    std::array<int32_t, 256> p{};
+    for (int i = 0; i < 256; ++i) p[i] = kPermutation[i];
+    return p;
+}();
+
+// Noise in one lane (float) or in vector lanes (GCC vector extensions, whose operations are
+// the scalar ones lane by lane): Lanes says how to floor, convert and look up the permutation.
+// The same expressions in the same order for both, so the same bits.
+template <class Float>
+[[gnu::always_inline]] inline Float fade(Float t) {
+    return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
+}
+template <class Float>
+[[gnu::always_inline]] inline Float lerp(Float t, Float a, Float b) {
+    return a + t * (b - a);
+}
+// Branch-free (| rather than ||), so that loops over noise points vectorise.
+template <class Int, class Float>
+[[gnu::always_inline]] inline Float grad(Int hash, Float x, Float y, Float z) {
+    const Int h = hash & 15;
+    const Float u = h < 8 ? x : y;
+    const Float v = h < 4 ? y : ((h == 12) | (h == 14) ? x : z);
+    return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
+}
+
+// Always inline: the loop over noise points vectorises only with it inside.
+template <class Lanes, class Float = typename Lanes::Float>
+[[gnu::always_inline]] inline Float noiseAt(const Lanes& lanes, Float px, Float py, Float pz) {
+    using Int = typename Lanes::Int;
+    const Float fx = lanes.floor(px), fy = lanes.floor(py), fz = lanes.floor(pz);
+    const Int X = lanes.toInt(fx) & 255, Y = lanes.toInt(fy) & 255, Z = lanes.toInt(fz) & 255;
+    const Float x = px - fx, y = py - fy, z = pz - fz;
+    const Float u = fade(x), v = fade(y), w = fade(z);
+    const Int A = lanes.perm(X) + Y, AA = lanes.perm(A) + Z, AB = lanes.perm(A + 1) + Z;
+    const Int B = lanes.perm(X + 1) + Y, BA = lanes.perm(B) + Z, BB = lanes.perm(B + 1) + Z;
+    const Float x1 = x - 1.0f, y1 = y - 1.0f, z1 = z - 1.0f;
+    return lerp(
+        w,
+        lerp(v, lerp(u, grad(lanes.perm(AA), x, y, z), grad(lanes.perm(BA), x1, y, z)),
+             lerp(u, grad(lanes.perm(AB), x, y1, z), grad(lanes.perm(BB), x1, y1, z))),
+        lerp(v, lerp(u, grad(lanes.perm(AA + 1), x, y, z1), grad(lanes.perm(BA + 1), x1, y, z1)),
+             lerp(u, grad(lanes.perm(AB + 1), x, y1, z1), grad(lanes.perm(BB + 1), x1, y1, z1))));
+}
+
+}  // namespace
+}  // namespace mcnr
