@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -281,19 +282,24 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     auto flush = [&] {
         embree_->occluders(std::span(rays, size_t(queued)), std::span(blockers, size_t(queued)),
                            stats);
+        // The clear rays' shares, in queue order, without a branch on each ray's outcome:
+        // a blocked ray adds +0, which leaves the sums' bits (they start at +0 and add no -0).
+        uint64_t blocked = 0;
         for (int i = 0; i < queued; ++i) {
-            if (blockers[i] != kBackgroundId) {
-                if (occluders)
-                    occluders->insert(blockers[i]);
-                else
-                    mirrored.insert(blockers[i]);
-                continue;
-            }
+            const bool clear = blockers[i] == kBackgroundId;
+            blocked |= uint64_t(!clear) << i;
             const SampleRow& row = rows[queuedLanes[i] / kWidth];
             const uint32_t k = queuedLanes[i] % kWidth;
-            f.shadow += glm::vec3(row.shadowR[k], row.shadowG[k], row.shadowB[k]);
-            if (hasSpot) f.spot += glm::vec3(row.spotR[k], row.spotG[k], row.spotB[k]);
+            f.shadow +=
+                clear ? glm::vec3(row.shadowR[k], row.shadowG[k], row.shadowB[k]) : glm::vec3(0.0f);
+            if (hasSpot)
+                f.spot +=
+                    clear ? glm::vec3(row.spotR[k], row.spotG[k], row.spotB[k]) : glm::vec3(0.0f);
         }
+        static_assert(kMaxOcclusionBatch <= 64);
+        IdSet& blockerIds = occluders ? *occluders : mirrored;
+        for (; blocked; blocked &= blocked - 1)
+            blockerIds.insert(blockers[std::countr_zero(blocked)]);
         queued = 0;
     };
 
