@@ -1,5 +1,7 @@
 #include "wood.h"
 
+#include <xmmintrin.h>
+
 #include <cmath>
 
 #include "renderer/wood_noise.h"
@@ -58,13 +60,28 @@ float turbulenceFrom(const float* noise, int octaves) {
     return sum / norm;
 }
 
+// glm::clamp and glm::smoothstep for a float, always without branches: the wood's rings put
+// the clamps' outcomes at random, and the compiler branches on them. MAXSS(a, b) is
+// a > b ? a : b and MINSS(a, b) a < b ? a : b, so these are glm's max(x, lo) = x < lo ? lo : x
+// and min(x, hi) = hi < x ? hi : x, NaN and signed zeros included.
+inline float clampNoBranch(float x, float lo, float hi) {
+    const __m128 atLeastLo = _mm_max_ss(_mm_set_ss(lo), _mm_set_ss(x));
+    return _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(hi), atLeastLo));
+}
+inline float smoothstepNoBranch(float edge0, float edge1, float x) {
+    const float t = clampNoBranch((x - edge0) / (edge1 - edge0), 0.0f, 1.0f);
+    return t * t * (3.0f - 2.0f * t);
+}
+
 }  // namespace
 
 float perlinNoise(const glm::vec3& p) {
     return noiseAt(ScalarLanes{}, p.x, p.y, p.z);
 }
 
-glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint) {
+// Cloned for AVX2 for its floor (roundss: SSE4.1) and min/max; the same bits as the default.
+__attribute__((target_clones("avx2", "default"))) glm::vec3 woodColor(
+    const WoodTexture& wood, const glm::vec3& objectPoint) {
     const glm::vec3 q = objectPoint - wood.center;
     // Distance from the ring axis, displaced by turbulence so rings wander like real growth.
     const float along = glm::dot(q, wood.axis);
@@ -88,9 +105,9 @@ glm::vec3 woodColor(const WoodTexture& wood, const glm::vec3& objectPoint) {
     const float ring = displaced * wood.ringFrequency;
     // Sharpen the rings: light early wood, a narrower dark late wood band.
     float t = ring - std::floor(ring);
-    t = glm::smoothstep(0.0f, 0.75f, t) * (1.0f - glm::smoothstep(0.8f, 1.0f, t));
+    t = smoothstepNoBranch(0.0f, 0.75f, t) * (1.0f - smoothstepNoBranch(0.8f, 1.0f, t));
     const float grain = wood.grain * noise[kGrainLane];
-    const float mixAmount = glm::clamp(1.0f - t + grain, 0.0f, 1.0f);
+    const float mixAmount = clampNoBranch(1.0f - t + grain, 0.0f, 1.0f);
     return glm::mix(wood.lightColor, wood.darkColor, mixAmount);
 }
 
