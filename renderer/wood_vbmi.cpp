@@ -29,14 +29,13 @@ struct VbmiLanes {
     // kPermutation[i & 255] in each 32-bit lane: the low byte of the lane picks from the
     // first or second 128 table bytes by its bit 7; the lane's other bytes are cleared.
     [[gnu::always_inline]] Int perm(Int i) const {
-        // Widened with the upper lanes repeating the lower (they are dropped at the end).
-        using Wide = int32_t __attribute__((vector_size(8 * kLanes)));
-        const __m512i index =
-            __m512i(__builtin_shufflevector(i, i, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7));
+        // Widened with undefined upper lanes (dropped at the end).
+        const __m512i index = _mm512_castsi256_si512(__m256i(i));
         constexpr __mmask64 kLowBytes = 0x1111111111111111ull;
         const __m512i low = _mm512_maskz_permutex2var_epi8(kLowBytes, table[0], index, table[1]);
         const __m512i high = _mm512_maskz_permutex2var_epi8(kLowBytes, table[2], index, table[3]);
         const __mmask64 fromHigh = _mm512_test_epi8_mask(index, _mm512_set1_epi8(char(0x80)));
+        using Wide = int32_t __attribute__((vector_size(8 * kLanes)));
         const Wide found = Wide(_mm512_mask_blend_epi8(fromHigh, low, high));
         return __builtin_shufflevector(found, found, 0, 1, 2, 3, 4, 5, 6, 7);
     }
