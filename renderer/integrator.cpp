@@ -237,21 +237,21 @@ glm::vec3 offsetOrigin(const glm::vec3& p, const glm::vec3& n) {
 }
 }  // namespace
 
-Renderer::FieldSample Renderer::trace(const Context& ctx, const Ray& ray, Sampler& sampler,
-                                      int depth, IdSet* occluders, IdSet& mirrored,
-                                      uint32_t* lightMask, RayStats& stats) const {
-    const Hit hit = embree_->intersect(ray, stats);
+Renderer::FieldSample Renderer::trace(const Context& ctx, const Ray& ray, const Hit& hit,
+                                      const glm::vec3* albedo, Sampler& sampler, IdSet* occluders,
+                                      IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const {
     if (hit.objectId == kBackgroundId) {
         FieldSample f;
         f.emission = scene_.settings.background;
         return f;
     }
-    return shade(ctx, ray, hit, sampler, depth, occluders, mirrored, lightMask, stats);
+    return shade(ctx, ray, hit, albedo, sampler, 0, occluders, mirrored, lightMask, stats);
 }
 
 Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const Hit& hit,
-                                      Sampler& sampler, int depth, IdSet* occluders,
-                                      IdSet& mirrored, uint32_t* lightMask, RayStats& stats) const {
+                                      const glm::vec3* albedo, Sampler& sampler, int depth,
+                                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
+                                      RayStats& stats) const {
     const Object& object = scene_.objects[hit.objectId - 1];
     const Material& m = object.material;
     const glm::vec3 p = ray.origin + hit.t * ray.direction;
@@ -260,7 +260,7 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     const glm::vec3 origin = offsetOrigin(p, n);
 
     FieldSample f;
-    f.albedo = reflectanceAt(m, embree_->worldToObject(hit.objectId), p);
+    f.albedo = albedo ? *albedo : reflectanceAt(m, embree_->worldToObject(hit.objectId), p);
     f.emission = m.emission;
 
     // A row a light sample and light block, kept per thread: the counts are the scene's.
@@ -342,8 +342,8 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
         } else {
             mirrored.insert(seen.objectId);
             // Shadows seen in the mirror are part of the reflection, not of this pixel's shadow.
-            const FieldSample seenFields =
-                shade(ctx, reflected, seen, sampler, depth + 1, nullptr, mirrored, nullptr, stats);
+            const FieldSample seenFields = shade(ctx, reflected, seen, nullptr, sampler, depth + 1,
+                                                 nullptr, mirrored, nullptr, stats);
             f.reflection = m.mirror * seenFields.beauty(scene_.settings.ambient);
         }
     }
@@ -367,15 +367,16 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamp
     Sampler sampler(ctx.samplerKey, pixel, s);
     const glm::vec2 jitter = sampler.get2D();
     const Ray ray = ctx.camera.generateRay(float(x) + jitter.x, float(y) + jitter.y);
-    addSample(ctx, x, y, s, ray, sampler, acc, stats, nans);
+    addSample(ctx, x, y, s, ray, embree_->intersect(ray, stats), nullptr, sampler, acc, stats,
+              nans);
 }
 
 void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray& ray,
-                         Sampler& sampler, PixelSamples& acc, RayStats& stats,
-                         NanReport& nans) const {
+                         const Hit& hit, const glm::vec3* albedo, Sampler& sampler,
+                         PixelSamples& acc, RayStats& stats, NanReport& nans) const {
     const RenderSettings& rs = scene_.settings;
     const FieldSample f =
-        trace(ctx, ray, sampler, 0, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
+        trace(ctx, ray, hit, albedo, sampler, &acc.occluders, acc.mirrored, &acc.lightMask, stats);
     const glm::vec3 b = f.beauty(rs.ambient);
     if (!(std::isfinite(b.x) && std::isfinite(b.y) && std::isfinite(b.z))) {
         if (nans.count++ == 0) nans.first = {x, y, int(s)};
@@ -396,18 +397,57 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray
     acc.beauty += b;
 }
 
+namespace {
+// Whether a pixel takes sample s, given its samples so far (adaptive sampling stops when the
+// standard error of the mean is small enough).
+bool wantsSample(const RenderSettings& rs, const Renderer::PixelSamples& acc, int s);
+}  // namespace
+
+void Renderer::woodAtHits(std::span<const Ray> rays, std::span<const Hit> hits,
+                          std::span<glm::vec3> albedo, std::span<bool> known) const {
+    constexpr size_t kMax = kTileSize;
+    const size_t n = std::min(hits.size(), kMax);
+    bool grouped[kMax] = {};
+    for (size_t i = 0; i < n; ++i) known[i] = false;
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t id = hits[i].objectId;
+        if (grouped[i] || id == kBackgroundId || !scene_.objects[id - 1].material.hasWood) continue;
+        glm::vec3 points[kMax], colors[kMax];
+        size_t index[kMax], count = 0;
+        for (size_t j = i; j < n; ++j) {
+            if (hits[j].objectId != id) continue;
+            // The point and its object-space position as shade and reflectanceAt find them.
+            const glm::vec3 p = rays[j].origin + hits[j].t * rays[j].direction;
+            points[count] = toObjectSpace(embree_->worldToObject(id), p);
+            index[count++] = j;
+            grouped[j] = true;
+        }
+        woodColors(scene_.objects[id - 1].material.wood, std::span(points, count),
+                   std::span(colors, count));
+        for (size_t k = 0; k < count; ++k) {
+            albedo[index[k]] = colors[k];
+            known[index[k]] = true;
+        }
+    }
+}
+
 void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats,
                           NanReport& nans) const {
     const RenderSettings& rs = scene_.settings;
     const int tilesX = (rs.width + kTileSize - 1) / kTileSize;
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
-    const int spp = rs.samplesPerPixel;
+    const int width = x1 - x0;
+    const bool firstSample = wantsSample(rs, PixelSamples{}, 0);  // the same for every pixel
 
     static_assert(RowRays::kWidth == kTileSize);
     for (int y = y0; y < y1; ++y) {
         RowRays rays;
         makeRowRays(ctx.camera, ctx.samplerKey, x0, y, rays);
+        // The row's geometry rays and first camera samples' rays are cast first, so that the
+        // wood at the first samples' hits is found for all of them together.
+        Ray firstRays[kTileSize];
+        Hit firstHits[kTileSize];
         for (int x = x0; x < x1; ++x) {
             const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
             const int i = x - x0;
@@ -426,31 +466,30 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 out.z[pixel] = std::numeric_limits<float>::infinity();
                 out.normal[pixel] = glm::vec3(0.0f);
             }
+            if (!firstSample) continue;
+            firstRays[i] = RowRays::ray(ctx.camera, rays.firstX[i], rays.firstY[i], rays.firstZ[i]);
+            firstHits[i] = embree_->intersect(firstRays[i], stats);
+        }
+        glm::vec3 firstAlbedo[kTileSize];
+        bool albedoKnown[kTileSize] = {};
+        if (firstSample)
+            woodAtHits(std::span(firstRays, width), std::span(firstHits, width),
+                       std::span(firstAlbedo, width), std::span(albedoKnown, width));
 
+        for (int x = x0; x < x1; ++x) {
+            const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
+            const int i = x - x0;
             PixelSamples acc;
-            auto more = [&](int s) {
-                if (!rs.adaptive) return s < spp;
-                const AdaptiveSampling& a = *rs.adaptive;
-                if (s < a.minSpp) return true;
-                if (s >= a.maxSpp) return false;
-                if (acc.valid < 2) return true;
-                const double mean = acc.lumSum / acc.valid;
-                const double variance =
-                    std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
-                return std::sqrt(variance / acc.valid) >
-                       double(a.relError) * std::max(std::fabs(mean), 1e-4);
-            };
             int s = 0;
-            for (; more(s); ++s) {
+            for (; wantsSample(rs, acc, s); ++s) {
                 if (s > 0) {
                     addSample(ctx, x, y, uint32_t(s), acc, stats, nans);
                     continue;
                 }
                 Sampler sampler(ctx.samplerKey, pixel, 0);
                 sampler.skip(2);  // the jitter, in the row's rays
-                addSample(ctx, x, y, 0,
-                          RowRays::ray(ctx.camera, rays.firstX[i], rays.firstY[i], rays.firstZ[i]),
-                          sampler, acc, stats, nans);
+                addSample(ctx, x, y, 0, firstRays[i], firstHits[i],
+                          albedoKnown[i] ? &firstAlbedo[i] : nullptr, sampler, acc, stats, nans);
             }
             acc.writeMean(out, pixel);
             out.occluders[pixel] = acc.occluders;
@@ -467,6 +506,20 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
         }
     }
 }
+
+namespace {
+bool wantsSample(const RenderSettings& rs, const Renderer::PixelSamples& acc, int s) {
+    if (!rs.adaptive) return s < rs.samplesPerPixel;
+    const AdaptiveSampling& a = *rs.adaptive;
+    if (s < a.minSpp) return true;
+    if (s >= a.maxSpp) return false;
+    if (acc.valid < 2) return true;
+    const double mean = acc.lumSum / acc.valid;
+    const double variance =
+        std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
+    return std::sqrt(variance / acc.valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
+}
+}  // namespace
 
 Renderer::Context Renderer::setFrame(int frame) {
     const float time = scene_.timeOfFrame(frame);

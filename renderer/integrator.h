@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "denoise/frame.h"
@@ -73,21 +74,29 @@ class Renderer {
     };
 
   private:
-    FieldSample shade(const Context& ctx, const Ray& ray, const Hit& hit, Sampler& sampler,
-                      int depth, IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
-                      RayStats& stats) const;
-    FieldSample trace(const Context& ctx, const Ray& ray, Sampler& sampler, int depth,
-                      IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
+    // albedo: the reflectance at the hit when it is already known (nullptr: found here).
+    FieldSample shade(const Context& ctx, const Ray& ray, const Hit& hit, const glm::vec3* albedo,
+                      Sampler& sampler, int depth, IdSet* occluders, IdSet& mirrored,
+                      uint32_t* lightMask, RayStats& stats) const;
+    // The fields of a camera ray that found `hit` (the background or a surface to shade).
+    FieldSample trace(const Context& ctx, const Ray& ray, const Hit& hit, const glm::vec3* albedo,
+                      Sampler& sampler, IdSet* occluders, IdSet& mirrored, uint32_t* lightMask,
                       RayStats& stats) const;
     // Sets the Embree scene to a frame's time and gathers what stays fixed while it renders.
     Context setFrame(int frame);
     void renderTile(const Context& ctx, int tile, Frame& out, RayStats& stats,
                     NanReport& nans) const;
+    // The wood's colour at those hits that are on wooden objects, found together (an object at
+    // a time): known[i] says whether albedo[i] was set.
+    void woodAtHits(std::span<const Ray> rays, std::span<const Hit> hits,
+                    std::span<glm::vec3> albedo, std::span<bool> known) const;
     void addSample(const Context& ctx, int x, int y, uint32_t sample, PixelSamples& acc,
                    RayStats& stats, NanReport& nans) const;
-    // The same with the sample's camera ray made, and its sampler past the jitter.
+    // The same with the sample's camera ray made and cast (its hit and maybe the albedo there
+    // known), and its sampler past the jitter.
     void addSample(const Context& ctx, int x, int y, uint32_t sample, const Ray& ray,
-                   Sampler& sampler, PixelSamples& acc, RayStats& stats, NanReport& nans) const;
+                   const Hit& hit, const glm::vec3* albedo, Sampler& sampler, PixelSamples& acc,
+                   RayStats& stats, NanReport& nans) const;
 
     Scene scene_;
     std::unique_ptr<EmbreeDevice> device_;

@@ -9,9 +9,20 @@
 
 namespace mcnr {
 
-// The noise at 8 points whose coordinates are in x, y, z (the same bits as perlinNoise at
-// each), with AVX-512 VBMI: call only where the processor has avx512f, vl, bw and vbmi.
+// A WoodTexture in plain floats, for code built without glm (wood_vbmi.cpp).
+struct WoodParams {
+    float ringFrequency, turbulence, noiseScale, grain;
+    float light[3], dark[3], axis[3], center[3];
+};
+
+// With AVX-512 VBMI: call only where the processor has avx512f, vl, bw and vbmi. The same
+// bits as perlinNoise and woodColor at each point.
+inline constexpr int kVbmiLanes = 8;
+// The noise at 8 points whose coordinates are in x, y, z.
 void noiseAtPointsVbmi(const float* x, const float* y, const float* z, float* noise);
+// The wood's colour at 8 object-space points, x, y, z, into r, g, b.
+void woodColorsVbmi(const WoodParams& wood, const float* x, const float* y, const float* z,
+                    float* r, float* g, float* b);
 
 namespace {
 
@@ -76,6 +87,68 @@ template <class Lanes, class Float = typename Lanes::Float>
              lerp(u, grad(lanes.perm(AB), x, y1, z), grad(lanes.perm(BB), x1, y1, z))),
         lerp(v, lerp(u, grad(lanes.perm(AA + 1), x, y, z1), grad(lanes.perm(BA + 1), x1, y, z1)),
              lerp(u, grad(lanes.perm(AB + 1), x, y1, z1), grad(lanes.perm(BB + 1), x1, y1, z1))));
+}
+
+// Sum of |noise| over octaves, from the noise at p * 2^i, i < octaves: turbulence in [0, ~1].
+template <class Lanes, class Float>
+[[gnu::always_inline]] inline Float turbulenceFrom(const Lanes& lanes, const Float* noise,
+                                                   int octaves) {
+    Float sum{}, norm{};
+    float scale = 1.0f;
+    for (int i = 0; i < octaves; ++i) {
+        sum += lanes.abs(noise[i]) / scale;
+        norm += 1.0f / scale;
+        scale *= 2.0f;
+    }
+    return sum / norm;
+}
+
+// glm::smoothstep with the lanes' clamp (glm's min and max).
+template <class Lanes, class Float>
+[[gnu::always_inline]] inline Float smoothstep(const Lanes& lanes, float edge0, float edge1,
+                                               Float x) {
+    const Float t = lanes.clamp((x - edge0) / (edge1 - edge0), 0.0f, 1.0f);
+    return t * t * (3.0f - 2.0f * t);
+}
+
+// The colour of the wood at object-space points, a lane each, into rgb: the operations of glm
+// (dot as (x + y) + z, length as the square root of dot, mix as a (1 - t) + b t) written out.
+template <class Lanes, class Float>
+[[gnu::always_inline]] inline void woodColorAt(const Lanes& lanes, const WoodParams& wood, Float px,
+                                               Float py, Float pz, Float (&rgb)[3]) {
+    const Float qx = px - wood.center[0], qy = py - wood.center[1], qz = pz - wood.center[2];
+    // Distance from the ring axis, displaced by turbulence so rings wander like real growth.
+    const Float along = qx * wood.axis[0] + qy * wood.axis[1] + qz * wood.axis[2];
+    const Float alongX = along * wood.axis[0], alongY = along * wood.axis[1],
+                alongZ = along * wood.axis[2];
+    const Float rx = qx - alongX, ry = qy - alongY, rz = qz - alongZ;
+    const Float radius = lanes.sqrt(rx * rx + ry * ry + rz * rz);
+    // The noise of the turbulence octaves and of the fine grain (noise stretched along the axis).
+    constexpr int kOctaves = 4;
+    Float x[kOctaves + 1], y[kOctaves + 1], z[kOctaves + 1];
+    const Float tx = qx * wood.noiseScale + 17.3f, ty = qy * wood.noiseScale + 17.3f,
+                tz = qz * wood.noiseScale + 17.3f;
+    float scale = 1.0f;
+    for (int i = 0; i < kOctaves; ++i) {
+        x[i] = tx * scale;
+        y[i] = ty * scale;
+        z[i] = tz * scale;
+        scale *= 2.0f;
+    }
+    x[kOctaves] = qx * 60.0f - alongX * 55.0f;
+    y[kOctaves] = qy * 60.0f - alongY * 55.0f;
+    z[kOctaves] = qz * 60.0f - alongZ * 55.0f;
+    Float noise[kOctaves + 1];
+    lanes.noise(x, y, z, noise);
+    const Float displaced = radius + wood.turbulence * turbulenceFrom(lanes, noise, kOctaves);
+    const Float ring = displaced * wood.ringFrequency;
+    // Sharpen the rings: light early wood, a narrower dark late wood band.
+    Float t = ring - lanes.floor(ring);
+    t = smoothstep(lanes, 0.0f, 0.75f, t) * (1.0f - smoothstep(lanes, 0.8f, 1.0f, t));
+    const Float grain = wood.grain * noise[kOctaves];
+    const Float mixAmount = lanes.clamp(1.0f - t + grain, 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c)
+        rgb[c] = wood.light[c] * (1.0f - mixAmount) + wood.dark[c] * mixAmount;
 }
 
 }  // namespace

@@ -23,6 +23,21 @@ struct VbmiLanes {
         for (int i = 0; i < 4; ++i) table[i] = _mm512_loadu_si512(kPermutation.data() + 64 * i);
     }
     [[gnu::always_inline]] static Float floor(Float x) { return Float(_mm256_floor_ps(__m256(x))); }
+    [[gnu::always_inline]] static Float abs(Float x) {
+        return Float(Int(x) & 0x7fffffff);  // fabs: the sign bit cleared
+    }
+    [[gnu::always_inline]] static Float sqrt(Float x) { return Float(_mm256_sqrt_ps(__m256(x))); }
+    // glm::clamp: MAXPS(a, b) is a > b ? a : b, MINPS(a, b) a < b ? a : b, so glm's
+    // max(x, lo) = x < lo ? lo : x and min(x, hi) = hi < x ? hi : x.
+    [[gnu::always_inline]] static Float clamp(Float x, float lo, float hi) {
+        const __m256 atLeastLo = _mm256_max_ps(_mm256_set1_ps(lo), __m256(x));
+        return Float(_mm256_min_ps(_mm256_set1_ps(hi), atLeastLo));
+    }
+    template <int n>
+    [[gnu::always_inline]] void noise(const Float (&x)[n], const Float (&y)[n], const Float (&z)[n],
+                                      Float (&noise)[n]) const {
+        for (int i = 0; i < n; ++i) noise[i] = noiseAt(*this, x[i], y[i], z[i]);
+    }
     [[gnu::always_inline]] static Int toInt(Float x) {
         return __builtin_convertvector(x, Int);  // truncates, as int(float) does
     }
@@ -51,6 +66,19 @@ void noiseAtPointsVbmi(const float* px, const float* py, const float* pz, float*
     std::memcpy(&z, pz, sizeof z);
     const Float n = noiseAt(VbmiLanes{}, x, y, z);
     std::memcpy(noise, &n, sizeof n);
+}
+
+void woodColorsVbmi(const WoodParams& wood, const float* px, const float* py, const float* pz,
+                    float* r, float* g, float* b) {
+    using Float = VbmiLanes::Float;
+    Float x, y, z, rgb[3];
+    std::memcpy(&x, px, sizeof x);
+    std::memcpy(&y, py, sizeof y);
+    std::memcpy(&z, pz, sizeof z);
+    woodColorAt(VbmiLanes{}, wood, x, y, z, rgb);
+    std::memcpy(r, &rgb[0], sizeof x);
+    std::memcpy(g, &rgb[1], sizeof x);
+    std::memcpy(b, &rgb[2], sizeof x);
 }
 
 }  // namespace mcnr

@@ -105,3 +105,26 @@ TEST_CASE("the AVX-512 VBMI noise lanes give perlinNoise's bits", "[wood]") {
     }
     CHECK(differing == 0);
 }
+
+TEST_CASE("the wood's colours at many points together are woodColor's bits at each", "[wood]") {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+    Material m = woodMaterial();
+    int differing = 0;
+    for (int round = 0; round < 300; ++round) {
+        // Counts that fill the lane groups and leave a remainder, and textures that vary.
+        m.wood.ringFrequency = 1.0f + float(round % 7);
+        m.wood.grain = 0.05f * float(round % 5);
+        std::vector<glm::vec3> points(size_t(1 + round % 19));
+        for (glm::vec3& p : points) p = {u(rng), u(rng), u(rng)};
+        std::vector<glm::vec3> colors(points.size());
+        woodColors(m.wood, points, colors);
+        for (size_t i = 0; i < points.size(); ++i) {
+            const glm::vec3 one = woodColor(m.wood, points[i]);
+            for (int c = 0; c < 3; ++c)
+                differing +=
+                    std::bit_cast<uint32_t>(colors[i][c]) != std::bit_cast<uint32_t>(one[c]);
+        }
+    }
+    CHECK(differing == 0);
+}
