@@ -312,21 +312,25 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
         int32_t lit[kWidth];
         sampleLights(lanes, p, n, samples, brdf ? &*brdf : nullptr, m.specularColor, sampler, drawn,
                      lit, blockRows);
-        for (int k = 0; k < lanes.used; ++k) {
-            if (!lit[k]) continue;
+        // The lit lights in order by their bits, and each sample's ray written and then kept
+        // or not: no branches on which lights are lit or which directions are above the surface.
+        uint32_t litLanes = 0;  // bit k: lit[k] (0 for the padding lanes)
+        for (int k = 0; k < kWidth; ++k) litLanes |= uint32_t(lit[k] & 1) << k;
+        for (; litLanes; litLanes &= litLanes - 1) {
+            const int k = std::countr_zero(litLanes);
             const uint32_t light = uint32_t(block) * kWidth + uint32_t(k);
             if (lightMask) *lightMask |= 1u << std::min<uint32_t>(light, 31);
             for (int s = 0; s < samples; ++s) {
                 const SampleRow& row = blockRows[s];
-                if (row.cosine[k] <= 0.0f) continue;
                 RTCRay& r = rays[queued];
                 r = shadowRay;
                 r.dir_x = row.directionX[k];
                 r.dir_y = row.directionY[k];
                 r.dir_z = row.directionZ[k];
                 r.tfar = row.tfar[k];
-                queuedLanes[queued] = uint32_t(&row - rows) * kWidth + uint32_t(k);
-                if (++queued == kMaxOcclusionBatch) flush();
+                queuedLanes[queued] = (uint32_t(block * samples + s)) * kWidth + uint32_t(k);
+                queued += !(row.cosine[k] <= 0.0f);
+                if (queued == kMaxOcclusionBatch) flush();
             }
         }
     }
