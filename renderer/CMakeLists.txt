@@ -19,3 +19,9 @@ target_compile_options(mcnr_renderer PRIVATE -fno-trapping-math -ffp-contract=of
 # shuffles. The file shares no out-of-line code with the others (wood_noise.h).
 set_source_files_properties(wood_vbmi.cpp PROPERTIES COMPILE_OPTIONS
     "-mavx2;-mavx512f;-mavx512vl;-mavx512bw;-mavx512vbmi")
+# A pixel's sample sums (152 bytes) are cleared for every pixel: with SSE stores, not the
+# generic tuning's rep stos, which takes tens of cycles to start.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(integrator.cpp PROPERTIES COMPILE_OPTIONS
+      "-mmemset-strategy=vector_loop:1024:noalign,libcall:-1:noalign")
+endif()

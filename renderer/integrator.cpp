@@ -471,8 +471,13 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
                 out.normal[pixel] = glm::vec3(0.0f);
             }
             if (!firstSample) continue;
-            firstRays[i] = RowRays::ray(ctx.camera, rays.firstX[i], rays.firstY[i], rays.firstZ[i]);
-            firstHits[i] = embree_->intersect(firstRays[i], stats);
+            // Written in place: a copied temporary is read back while its stores are in flight.
+            Ray& first = firstRays[i];
+            first.origin = ctx.camera.eye();
+            first.direction = {rays.firstX[i], rays.firstY[i], rays.firstZ[i]};
+            first.tnear = 0.0f;
+            first.tfar = 1e30f;
+            firstHits[i] = embree_->intersect(first, stats);
         }
         glm::vec3 firstAlbedo[kTileSize];
         bool albedoKnown[kTileSize] = {};
