@@ -1,5 +1,6 @@
-// Perlin noise for wood.cpp, written once for one lane (float) and for vector lanes, so that
-// wood_vbmi.cpp, built for AVX-512 VBMI, has the same operations in the same order. Internal
+// Perlin noise and the wood's colour for wood.cpp, written once for one lane (float) and for
+// vector lanes, so that wood_vbmi.cpp, built for AVX-512 VBMI, has the same operations in the
+// same order (a lane a point: noise at 8 points, or the wood at 8 points). Internal
 // linkage only: the two files are built for different processors, so they must share no
 // out-of-line function.
 #pragma once

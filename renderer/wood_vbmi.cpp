@@ -1,6 +1,6 @@
-// Perlin noise in the lanes of an AVX-512 VBMI register (this file is built for it: see
-// CMakeLists.txt), where the permutation lookups, which AVX2 does one lane at a time, are byte
-// shuffles of the table held in registers.
+// Perlin noise and the wood's colour in the lanes of an AVX-512 VBMI register (this file is
+// built for it: see CMakeLists.txt), where the permutation lookups, which AVX2 does one lane at
+// a time, are byte shuffles of the table held in registers.
 #include <immintrin.h>
 
 #include <cstring>
