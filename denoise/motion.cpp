@@ -32,14 +32,8 @@ CameraUnprojection::CameraUnprojection(const FrameTransforms& t)
       tanHalf(1.0f / t.projection[0][0], 1.0f / t.projection[1][1]),
       width(t.width),
       height(t.height) {
-    for (int x = 0; x <= width; ++x) {
-        const float ndcX = 2.0f * (float(x) + 0.5f) / float(width) - 1.0f;
-        centreX.push_back(ndcX * tanHalf.x);
-    }
-    for (int y = 0; y <= height; ++y) {
-        const float ndcY = 1.0f - 2.0f * (float(y) + 0.5f) / float(height);
-        centreY.push_back(ndcY * tanHalf.y);
-    }
+    for (int x = 0; x <= width; ++x) centreX.push_back(cameraX(float(x) + 0.5f));
+    for (int y = 0; y <= height; ++y) centreY.push_back(cameraY(float(y) + 0.5f));
 }
 
 PairMotion::PairMotion(const FrameTransforms& i, const FrameTransforms& j) {

@@ -21,9 +21,7 @@ struct CameraUnprojection {
     // World direction through continuous pixel (px, py), scaled so its camera-space z is -1:
     // the world point at camera depth Z is eye + Z * direction.
     glm::vec3 direction(float px, float py) const {
-        const float ndcX = 2.0f * px / float(width) - 1.0f;
-        const float ndcY = 1.0f - 2.0f * py / float(height);
-        return glm::mat3(cameraToWorld) * glm::vec3(ndcX * tanHalf.x, ndcY * tanHalf.y, -1.0f);
+        return glm::mat3(cameraToWorld) * glm::vec3(cameraX(px), cameraY(py), -1.0f);
     }
     glm::vec3 eye() const { return glm::vec3(cameraToWorld[3]); }
     // direction(x + 0.5, y + 0.5) for pixel x, y (either may be one past the last pixel), from
@@ -33,8 +31,10 @@ struct CameraUnprojection {
     }
 
   private:
-    // ndcX * tanHalf.x and ndcY * tanHalf.y of direction() at each pixel centre, one past the
-    // last included.
+    // The camera-space x and y at z = -1 of continuous pixel coordinates.
+    float cameraX(float px) const { return (2.0f * px / float(width) - 1.0f) * tanHalf.x; }
+    float cameraY(float py) const { return (1.0f - 2.0f * py / float(height)) * tanHalf.y; }
+    // cameraX and cameraY at each pixel centre, one past the last included.
     std::vector<float> centreX, centreY;
 };
 

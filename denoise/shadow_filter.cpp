@@ -9,9 +9,13 @@
 namespace mcnr {
 namespace {
 
-// max(a/b, b/a) < ratio, written without dividing by zero.
-inline bool similarIntensity(float a, float b, float ratio) {
-    return (a == 0.0f && b == 0.0f) || (a > 0.0f && b > 0.0f && a < ratio * b && b < ratio * a);
+// max(a/b, b/a) < ratio, written without dividing by zero; for a float or for vector lanes
+// (& and | rather than && and ||, which vectors do not have; an out-parameter rather than a
+// vector result, whose ABI differs with AVX).
+template <typename V, typename Mask>
+inline void similarIntensity(const V& a, const V& b, float ratio, Mask& similar) {
+    similar =
+        ((a == 0.0f) & (b == 0.0f)) | ((a > 0.0f) & (b > 0.0f) & (a < ratio * b) & (b < ratio * a));
 }
 
 // One pixel, any radius, any position: the filter as documented, neighbours in row order.
@@ -34,7 +38,9 @@ glm::vec3 filterPixel(const Frame& frame, const ShadowFilterOptions& o, int x, i
             const size_t q = size_t(yy) * w + xx;
             if (frame.id[q] != frame.id[p]) continue;
             const glm::vec3 n = shadow[q];
-            if (!similarIntensity(a, n.x + n.y + n.z, o.ratio)) continue;
+            bool similar;
+            similarIntensity(a, n.x + n.y + n.z, o.ratio, similar);
+            if (!similar) continue;
             sum += n;
             ++count;
         }
@@ -65,9 +71,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void filterEight3x3
     load(planes.intensity.data() + p, a);
     for (int c = 0; c < 3; ++c) load(planes.channel[c].data() + p, sum[c]);
     load(frame.id.data() + p, id);
-    Float8 absA;
-    std::memcpy(&absA, &a, sizeof a);
-    absA = Float8(Int8(absA) & 0x7fffffff);
+    const Float8 absA = Float8(Int8(a) & 0x7fffffff);
     const Int8 finite = absA <= 3.40282347e38f;  // false for inf and NaN
     const Float8 kMinusZero = {-0.0f, -0.0f, -0.0f, -0.0f, -0.0f, -0.0f, -0.0f, -0.0f};
     Int8 count = Int8{} + 1;
@@ -79,9 +83,9 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void filterEight3x3
             Int8 qid;
             load(planes.intensity.data() + q, b);
             load(frame.id.data() + q, qid);
-            const Int8 similar =
-                (qid == id) & (((a == 0.0f) & (b == 0.0f)) |
-                               ((a > 0.0f) & (b > 0.0f) & (a < ratio * b) & (b < ratio * a)));
+            Int8 similar;
+            similarIntensity(a, b, ratio, similar);
+            similar &= qid == id;
             for (int c = 0; c < 3; ++c) {
                 Float8 n;
                 load(planes.channel[c].data() + q, n);

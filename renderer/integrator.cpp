@@ -404,7 +404,17 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray
 namespace {
 // Whether a pixel takes sample s, given its samples so far (adaptive sampling stops when the
 // standard error of the mean is small enough).
-bool wantsSample(const RenderSettings& rs, const Renderer::PixelSamples& acc, int s);
+bool wantsSample(const RenderSettings& rs, const Renderer::PixelSamples& acc, int s) {
+    if (!rs.adaptive) return s < rs.samplesPerPixel;
+    const AdaptiveSampling& a = *rs.adaptive;
+    if (s < a.minSpp) return true;
+    if (s >= a.maxSpp) return false;
+    if (acc.valid < 2) return true;
+    const double mean = acc.lumSum / acc.valid;
+    const double variance =
+        std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
+    return std::sqrt(variance / acc.valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
+}
 }  // namespace
 
 void Renderer::woodAtHits(std::span<const Ray> rays, std::span<const Hit> hits,
@@ -515,20 +525,6 @@ void Renderer::renderTile(const Context& ctx, int tile, Frame& out, RayStats& st
         }
     }
 }
-
-namespace {
-bool wantsSample(const RenderSettings& rs, const Renderer::PixelSamples& acc, int s) {
-    if (!rs.adaptive) return s < rs.samplesPerPixel;
-    const AdaptiveSampling& a = *rs.adaptive;
-    if (s < a.minSpp) return true;
-    if (s >= a.maxSpp) return false;
-    if (acc.valid < 2) return true;
-    const double mean = acc.lumSum / acc.valid;
-    const double variance =
-        std::max(0.0, (acc.lumSum2 - acc.valid * mean * mean) / (acc.valid - 1));
-    return std::sqrt(variance / acc.valid) > double(a.relError) * std::max(std::fabs(mean), 1e-4);
-}
-}  // namespace
 
 Renderer::Context Renderer::setFrame(int frame) {
     const float time = scene_.timeOfFrame(frame);

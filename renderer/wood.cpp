@@ -45,13 +45,6 @@ __attribute__((target_clones("avx2", "default"))) void noiseAtPointsAuto(
         noise[i] = noiseAt(ScalarLanes{}, points.x[i], points.y[i], points.z[i]);
 }
 
-bool hasVbmi() {
-    static const bool has =
-        __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi");
-    return has;
-}
-
 // The VBMI lanes where the processor has them (the same bits either way): the auto-vectorised
 // loop looks the permutation up one lane at a time.
 void noiseAtPoints(const NoisePoints& points, float (&noise)[kNoiseLanes]) {
@@ -98,6 +91,13 @@ WoodParams woodParams(const WoodTexture& wood) {
 }
 
 }  // namespace
+
+bool hasVbmi() {
+    static const bool has =
+        __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi");
+    return has;
+}
 
 float perlinNoise(const glm::vec3& p) {
     return noiseAt(ScalarLanes{}, p.x, p.y, p.z);

@@ -19,6 +19,8 @@ struct WoodParams {
 // With AVX-512 VBMI: call only where the processor has avx512f, vl, bw and vbmi. The same
 // bits as perlinNoise and woodColor at each point.
 inline constexpr int kVbmiLanes = 8;
+// Whether this processor has them.
+bool hasVbmi();
 // The noise at 8 points whose coordinates are in x, y, z.
 void noiseAtPointsVbmi(const float* x, const float* y, const float* z, float* noise);
 // The wood's colour at 8 object-space points, x, y, z, into r, g, b.
@@ -27,7 +29,7 @@ void woodColorsVbmi(const WoodParams& wood, const float* x, const float* y, cons
 
 namespace {
 
-// Perlin's reference permutation, doubled to avoid index wrapping.
+// Perlin's reference permutation (indices taken modulo 256).
 constexpr std::array<uint8_t, 256> kPermutation = {
     151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103,
     30,  69,  142, 8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,

@@ -82,9 +82,7 @@ TEST_CASE("a rendered wood floor moved together with the camera renders the same
 }
 
 TEST_CASE("the AVX-512 VBMI noise lanes give perlinNoise's bits", "[wood]") {
-    if (!(__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi")))
-        return;  // nothing to compare here
+    if (!hasVbmi()) return;  // nothing to compare here
     std::mt19937 rng(3);
     // Lattice cells on both sides of zero, past the permutation's 256-cell period, and the
     // wood's grain scale.
