@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cmath>
@@ -114,15 +115,23 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     const PairLanes lanes(predictors);
     const CameraUnprojection camera(f.transforms);
 
+    // The output: about 200 bytes a pixel to allocate and copy, done on all threads rather than
+    // on one while the others wait. What passes through as rendered is copied beside the pixel
+    // loop; every pixel of the fields, the beauty and the acceptance channels is written by it.
     DenoisedFrame out;
-    out.frame = f;
-    for (FieldAcceptance& acc : out.acceptance) {
-        acc.accepted.assign(n, 1);
-        acc.idMismatch.assign(n, 0);
-        acc.offscreen.assign(n, 0);
-        acc.singular.assign(n, 0);
-        acc.unpredictable.assign(n, 0);
-    }
+    tbb::parallel_for(0, kFieldCount + 1, [&](int k) {
+        if (k == kFieldCount) {
+            out.frame.beauty.resize(n);
+            return;
+        }
+        out.frame.fields[size_t(k)].resize(n);
+        FieldAcceptance& acc = out.acceptance[size_t(k)];
+        for (auto* channel :
+             {&acc.accepted, &acc.idMismatch, &acc.offscreen, &acc.singular, &acc.unpredictable})
+            channel->resize(n);
+    });
+    tbb::task_group passThrough;
+    passThrough.run([&] { copyAllButShading(f, out.frame); });
 
     // One pixel: the temporal filter's sums, the averages, the acceptance channels and the
     // recomposed beauty.
@@ -163,6 +172,7 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
                               for (int x = block.cols().begin(); x != block.cols().end(); ++x)
                                   denoisePixel(x, y);
                       });
+    passThrough.wait();
     return out;
 }
 

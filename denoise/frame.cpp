@@ -24,4 +24,20 @@ Frame::Frame(int index_, int width_, int height_) : index(index_), width(width_)
     lightMask.assign(n, 0u);
 }
 
+void copyAllButShading(const Frame& from, Frame& to) {
+    to.index = from.index;
+    to.width = from.width;
+    to.height = from.height;
+    to.id = from.id;
+    to.z = from.z;
+    to.normal = from.normal;
+    to.occluders = from.occluders;
+    to.mirrored = from.mirrored;
+    to.lightMask = from.lightMask;
+    to.sampleCount = from.sampleCount;
+    to.beautyVariance = from.beautyVariance;
+    to.transforms = from.transforms;
+    to.ambient = from.ambient;
+}
+
 }  // namespace mcnr

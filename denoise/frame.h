@@ -95,4 +95,8 @@ struct Frame {
     const Image3& field(Field f) const { return fields[int(f)]; }
 };
 
+// Copies every member of `from` into `to` but the fields and the beauty (which the denoiser
+// writes itself). A member added to Frame must be added here too.
+void copyAllButShading(const Frame& from, Frame& to);
+
 }  // namespace mcnr
