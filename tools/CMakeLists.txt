@@ -20,3 +20,5 @@ add_executable(mcnr_bench_denoise bench_denoise.cpp)
 target_link_libraries(mcnr_bench_denoise PRIVATE mcnr_renderer benchmark::benchmark)
 target_include_directories(mcnr_bench_denoise PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_definitions(mcnr_bench_denoise PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Its kernel-arithmetic floor multiplies and adds without FMA, as the denoiser does.
+set_source_files_properties(bench_denoise.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

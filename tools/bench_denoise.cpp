@@ -3,7 +3,9 @@
 // what a steady stream costs: one push prepares the new frame and denoises the one n/2 behind it.
 //   build/mcnr_bench_denoise --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <map>
 #include <memory>
@@ -56,6 +58,54 @@ void BM_DenoiseFrame(benchmark::State& state) {
         double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The arithmetic floor of the paper's kernel: per pixel, n - 1 predictions of 16 taps, each tap
+// a 16-float multiply and add summed pairwise as the denoiser's interior 4x4 does (no FMA, as
+// there), then added to the pixel's sum. Every tap comes from a table that stays in L1, and
+// there is no placement, weight, id test or normalisation: no implementation of the paper's
+// kernel over the 15 floats of five fields can cost less per frame.
+using Float16 = float __attribute__((vector_size(64)));
+__attribute__((target_clones("avx512f", "avx2", "avx", "default"), noinline)) void kernelArithmetic(
+    const Float16* taps, const float* weights, size_t begin, size_t end, int predictions,
+    Float16& out) {
+    Float16 total{};
+    for (size_t p = begin; p < end; ++p) {
+        Float16 sum{};
+        for (int k = 0; k < predictions; ++k) {
+            const Float16* t = taps + ((p + 5 * size_t(k)) & 31);  // 48 entries: 3 KB
+            const float* w = weights + ((p + size_t(k)) & 15) * 16;
+            Float16 rows[4];
+            for (int j = 0; j < 4; ++j)
+                rows[j] = (w[4 * j] * t[4 * j] + w[4 * j + 1] * t[4 * j + 1]) +
+                          (w[4 * j + 2] * t[4 * j + 2] + w[4 * j + 3] * t[4 * j + 3]);
+            sum += (rows[0] + rows[1]) + (rows[2] + rows[3]);
+        }
+        total += sum;
+    }
+    out = total;
+}
+
+void BM_KernelArithmeticFloor(benchmark::State& state) {
+    const size_t pixels = size_t(state.range(0)) * size_t(state.range(1));
+    const int n = int(state.range(2));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                size_t(state.range(3)));
+    std::vector<Float16> taps(48);
+    std::vector<float> weights(16 * 16);
+    for (size_t i = 0; i < taps.size(); ++i)
+        for (int c = 0; c < 16; ++c) taps[i][c] = float((i * 16 + size_t(c)) % 97) / 97.0f;
+    for (size_t i = 0; i < weights.size(); ++i) weights[i] = float(i % 13) / 13.0f - 0.25f;
+    for (auto _ : state) {
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, pixels, 4096), [&](const tbb::blocked_range<size_t>& r) {
+                Float16 out;
+                kernelArithmetic(taps.data(), weights.data(), r.begin(), r.end(), n - 1, out);
+                benchmark::DoNotOptimize(out);
+            });
+    }
+    state.counters["Mpixel_per_s"] = benchmark::Counter(
+        double(pixels) * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void BM_RenderFrameAtPaperSampling(benchmark::State& state) {
     const int width = int(state.range(0)), height = int(state.range(1));
     Scene scene = loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json");
@@ -82,6 +132,14 @@ BENCHMARK(BM_DenoiseFrame)
     ->Args({1920, 1080, 5, 2})
     ->Args({1920, 1080, 3, 2})
     ->Args({1920, 1080, 9, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+BENCHMARK(BM_KernelArithmeticFloor)
+    ->ArgNames({"w", "h", "n", "threads"})
+    ->Args({320, 243, 9, 2})
+    ->Args({320, 243, 9, 1})
+    ->Args({1920, 1080, 9, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
