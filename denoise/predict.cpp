@@ -34,7 +34,6 @@ using Float4 = float __attribute__((vector_size(16)));
 using Float16 = float __attribute__((vector_size(64)));
 using Int16 = int32_t __attribute__((vector_size(64)));
 using UInt4 = uint32_t __attribute__((vector_size(16)));
-using UInt16 = uint32_t __attribute__((vector_size(64)));
 // Out-parameters rather than vector arguments and results, whose ABI differs with AVX.
 // V is any of the float vectors above (its comparisons give the int vector of its size).
 template <typename V>
@@ -716,18 +715,6 @@ struct FieldBytes {
     }
 };
 const FieldBytes kFieldBytes;
-
-// Bit k: the three floats of field k compare equal to zero. A float does exactly when its bits
-// but the sign are zero (NaN does not).
-inline unsigned zeroFields(const Float16& v) {
-    UInt16 bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    bits <<= 1;
-    unsigned zero = 0;
-    for (int k = 0; k < kFieldCount; ++k)
-        zero |= unsigned((bits[3 * k] | bits[3 * k + 1] | bits[3 * k + 2]) == 0) << k;
-    return zero;
-}
 }  // namespace
 
 __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPredictions(
@@ -736,22 +723,17 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
     PixelSums& out) {
     const Frame& f = current.frame;
     const uint32_t id = f.id[pixel];
-    // The pixel's own values, the spatially filtered shadow among them, are the first term of
-    // the sums: its packed fields, unless a field is not finite (packing zeroed them).
+    // The pixel's own values: as rendered for the "absent" test, with the spatially filtered
+    // shadow as the first term of the sums.
+    alignas(64) float own[16] = {};
+    for (int k = 0; k < kFieldCount; ++k)
+        for (int c = 0; c < 3; ++c) own[3 * k + c] = f.fields[k][pixel][c];
+    unsigned ownZero = 0;  // bit k: field k is zero here
+    for (int k = 0; k < kFieldCount; ++k)
+        if (f.fields[k][pixel] == glm::vec3(0.0f)) ownZero |= 1u << k;
+    for (int c = 0; c < 3; ++c) own[3 * int(Field::Shadow) + c] = current.filteredShadow[pixel][c];
     Float16 sum;
-    if (current.tapIds[pixel] != kUnusableId) {
-        std::memcpy(&sum, &current.packed[pixel], sizeof sum);
-    } else {
-        alignas(64) float own[16] = {};
-        for (int k = 0; k < kFieldCount; ++k)
-            for (int c = 0; c < 3; ++c)
-                own[3 * k + c] = k == int(Field::Shadow) ? current.filteredShadow[pixel][c]
-                                                         : f.fields[k][pixel][c];
-        std::memcpy(&sum, own, sizeof sum);
-    }
-    // Bit k: field k is zero here as rendered (the shadow before its spatial filter).
-    unsigned ownZero = zeroFields(sum) & ~(1u << int(Field::Shadow));
-    if (f.fields[int(Field::Shadow)][pixel] == glm::vec3(0.0f)) ownZero |= 1u << int(Field::Shadow);
+    std::memcpy(&sum, own, sizeof sum);
 
     uint64_t counts = kFieldBytes.bytes[(1u << kFieldCount) - 1], unpredictable = 0;
     out = PixelSums{};
@@ -778,10 +760,14 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
         if (eyeMoves && m.allLightsMoveWith(id) && pr.mirroredMove &&
             m.setMovesWith(id, f.mirrored[pixel]))
             take |= 1u << int(Field::Reflection);
+        // A field absent here and in the prediction averages to zero either way.
+        for (unsigned absent = ownZero & ~take; absent; absent &= absent - 1) {
+            const int k = __builtin_ctz(absent), l = 3 * k;
+            if (pr.values[l] == 0.0f && pr.values[l + 1] == 0.0f && pr.values[l + 2] == 0.0f)
+                take |= 1u << k;
+        }
         Float16 v;
         std::memcpy(&v, pr.values.v.data(), sizeof v);
-        // A field absent here and in the prediction averages to zero either way.
-        if (const unsigned absent = ownZero & ~take) take |= absent & zeroFields(v);
         const Int16 lanes = kFieldLanes.lanes[take];
         sum = Float16((Int16(sum + v) & lanes) | (Int16(sum) & ~lanes));
         counts += kFieldBytes.bytes[take];
