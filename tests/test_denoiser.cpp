@@ -247,6 +247,48 @@ TEST_CASE("window ends: the first and last frames come out of a cut-short window
     }
 }
 
+TEST_CASE("what the denoiser does not filter comes out as rendered", "[denoiser]") {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 3; ++i) {
+        Frame f = test::syntheticFrame(
+            i, 20, 12, {}, {wall([](glm::vec2 uv) { return glm::vec3(uv.x, 0.5f, uv.y); })},
+            {0.05f, 5});
+        // Every pass-through member holds something other than its default.
+        for (size_t p = 0; p < f.pixelCount(); ++p) {
+            f.lightMask[p] = uint32_t(p % 3);
+            f.occluders[p].insert(uint32_t(1 + p % 2));
+            f.mirrored[p].insert(uint32_t(2 + p % 3));
+        }
+        f.sampleCount.assign(f.pixelCount(), 7u);
+        f.beautyVariance.assign(f.pixelCount(), glm::vec3(0.25f, 0.5f, float(i)));
+        f.ambient = glm::vec3(0.1f, 0.2f, 0.3f);
+        frames.push_back(std::move(f));
+    }
+    const auto out = denoiseAll(frames, DenoiseOptions{});
+    REQUIRE(out.size() == 3);
+    for (size_t i = 0; i < 3; ++i) {
+        const Frame &in = frames[i], &o = out[i].frame;
+        CHECK(o.index == in.index);
+        CHECK(o.width == in.width);
+        CHECK(o.height == in.height);
+        CHECK(o.id == in.id);
+        CHECK(o.z == in.z);
+        CHECK(o.normal == in.normal);
+        CHECK(o.occluders == in.occluders);
+        CHECK(o.mirrored == in.mirrored);
+        CHECK(o.lightMask == in.lightMask);
+        CHECK(o.sampleCount == in.sampleCount);
+        CHECK(o.beautyVariance == in.beautyVariance);
+        CHECK(o.transforms.view == in.transforms.view);
+        CHECK(o.transforms.projection == in.transforms.projection);
+        CHECK(o.transforms.model == in.transforms.model);
+        CHECK(o.transforms.light == in.transforms.light);
+        CHECK(o.ambient == in.ambient);
+        CHECK(o.beauty.size() == in.pixelCount());
+        for (const Image3& field : o.fields) CHECK(field.size() == in.pixelCount());
+    }
+}
+
 TEST_CASE("frames stream out as soon as their window is full, holding O(n) frames", "[denoiser]") {
     DenoiseOptions options;
     options.window = 5;
