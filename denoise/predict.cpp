@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "denoise/kernel.h"
 
@@ -34,6 +35,14 @@ using Float4 = float __attribute__((vector_size(16)));
 using Float16 = float __attribute__((vector_size(64)));
 using Int16 = int32_t __attribute__((vector_size(64)));
 using UInt4 = uint32_t __attribute__((vector_size(16)));
+// A tap's 16 floats are summed as one 16-float vector where the processor has AVX-512, and as
+// two 8-float halves elsewhere: without 512-bit registers GCC keeps a 16-float vector in
+// memory, a load and a store per operation, while the halves stay in AVX2's registers (on Zen 4
+// the halves cost more than the one vector). Each lane takes the same operations in the same
+// order either way, so the bits are the same.
+struct Halves {
+    Float8 lo{}, hi{};
+};
 // Out-parameters rather than vector arguments and results, whose ABI differs with AVX.
 // V is any of the float vectors above (its comparisons give the int vector of its size).
 template <typename V>
@@ -54,6 +63,65 @@ inline void floorV(const Float8& x, Int8& out) {
 template <typename V>
 inline void sqrtV(V& x) {
     for (int k = 0; k < int(sizeof x / sizeof x[0]); ++k) x[k] = std::sqrt(x[k]);
+}
+// The operations the kernels need on the 16 floats, for either form.
+inline void load16(const void* from, Float16& v) {
+    std::memcpy(&v, from, sizeof v);
+}
+inline void load16(const void* from, Halves& v) {
+    std::memcpy(&v.lo, from, sizeof v.lo);
+    std::memcpy(&v.hi, static_cast<const char*>(from) + sizeof v.lo, sizeof v.hi);
+}
+inline void store16(const Float16& v, void* to) {
+    std::memcpy(to, &v, sizeof v);
+}
+inline void store16(const Halves& v, void* to) {
+    std::memcpy(to, &v.lo, sizeof v.lo);
+    std::memcpy(static_cast<char*>(to) + sizeof v.lo, &v.hi, sizeof v.hi);
+}
+// acc += w x
+inline void addScaled(Float16& acc, float w, const Float16& x) {
+    acc += w * x;
+}
+inline void addScaled(Halves& acc, float w, const Halves& x) {
+    acc.lo += w * x.lo;
+    acc.hi += w * x.hi;
+}
+// (w0 x0 + w1 x1) + (w2 x2 + w3 x3)
+inline void rowSum(const Float4& w, const Float16 (&x)[4], Float16& out) {
+    out = (w[0] * x[0] + w[1] * x[1]) + (w[2] * x[2] + w[3] * x[3]);
+}
+inline void rowSum(const Float4& w, const Halves (&x)[4], Halves& out) {
+    out.lo = (w[0] * x[0].lo + w[1] * x[1].lo) + (w[2] * x[2].lo + w[3] * x[3].lo);
+    out.hi = (w[0] * x[0].hi + w[1] * x[1].hi) + (w[2] * x[2].hi + w[3] * x[3].hi);
+}
+// (r0 + r1) + (r2 + r3)
+inline void pairwiseSum(const Float16 (&r)[4], Float16& out) {
+    out = (r[0] + r[1]) + (r[2] + r[3]);
+}
+inline void pairwiseSum(const Halves (&r)[4], Halves& out) {
+    out.lo = (r[0].lo + r[1].lo) + (r[2].lo + r[3].lo);
+    out.hi = (r[0].hi + r[1].hi) + (r[2].hi + r[3].hi);
+}
+inline void scaled(const Float16& v, float s, Float16& out) {
+    out = v * s;
+}
+inline void scaled(const Halves& v, float s, Halves& out) {
+    out.lo = v.lo * s;
+    out.hi = v.hi * s;
+}
+// sum + v on the lanes where `mask` (16 int32s) is set, sum elsewhere.
+inline void maskedAdd(Float16& sum, const Float16& v, const void* mask) {
+    Int16 m;
+    std::memcpy(&m, mask, sizeof m);
+    sum = Float16((Int16(sum + v) & m) | (Int16(sum) & ~m));
+}
+inline void maskedAdd(Halves& sum, const Halves& v, const void* mask) {
+    Int8 lo, hi;
+    std::memcpy(&lo, mask, sizeof lo);
+    std::memcpy(&hi, static_cast<const char*>(mask) + sizeof lo, sizeof hi);
+    sum.lo = Float8((Int8(sum.lo + v.lo) & lo) | (Int8(sum.lo) & ~lo));
+    sum.hi = Float8((Int8(sum.hi + v.hi) & hi) | (Int8(sum.hi) & ~hi));
 }
 // keysCubic() on every lane, the same operations per lane.
 template <typename V>
@@ -275,6 +343,7 @@ __attribute__((always_inline)) inline bool place(const PixelPoint& point, uint32
 
 // The rest of one prediction once placed: the kernel, its id test and the sums. Inlined into
 // the callers below so that each of their AVX clones carries it.
+template <typename V>
 __attribute__((always_inline)) inline void predictPlaced(const Placement& placement, uint32_t id,
                                                          const PairPredictor& pair,
                                                          const DenoiseOptions& options,
@@ -286,17 +355,17 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
     // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector (GCC vector
     // extensions; the auto-vectoriser does not see through the tap loop). Each float is summed
     // on its own lane in an order fixed by the code, whichever instructions carry the lanes.
-    static_assert(sizeof(PackedFields) == sizeof(Float16));
-    Float16 acc{};
+    static_assert(sizeof(PackedFields) == sizeof(Float16) && sizeof(Halves) == sizeof(Float16));
+    V acc{};
     float weightSum = 0.0f;
     bool mismatch = false;
     const uint32_t* keys = pair.tapKeys.data();
     const uint32_t idKey = tapKeyOf(id);
     uint32_t moves = kTapMoveBits;
     auto accumulate = [&](const PackedFields& v, float weight) __attribute__((always_inline)) {
-        Float16 x;
-        std::memcpy(&x, &v, sizeof x);
-        acc += weight * x;
+        V x;
+        load16(&v, x);
+        addScaled(acc, weight, x);
         weightSum += weight;
     };
     auto tap = [&](int cx, int cy, float weight) __attribute__((always_inline)) {
@@ -334,7 +403,7 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
             // chain of 16 dependent additions, twice (values and weights), the longest wait of
             // the prediction.
             UInt4 bad{}, rowMoves = ~UInt4{};
-            Float16 rowSums[4];
+            V rowSums[4];
             Float4 weightSums{};
             for (int j = 0; j < 4; ++j) {
                 const size_t row = size_t(by + j) * w + size_t(bx);
@@ -346,13 +415,12 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
                 std::memcpy(&rowKeys, keys + row, sizeof rowKeys);
                 bad |= used & UInt4((rowKeys & ~kTapMoveBits) != idKey);
                 rowMoves &= rowKeys | ~used;
-                Float16 x[4];
-                std::memcpy(x, &pred.packed[row], sizeof x);
-                rowSums[j] = (rowWeights[0] * x[0] + rowWeights[1] * x[1]) +
-                             (rowWeights[2] * x[2] + rowWeights[3] * x[3]);
+                V x[4];
+                for (int i = 0; i < 4; ++i) load16(&pred.packed[row + size_t(i)], x[i]);
+                rowSum(rowWeights, x, rowSums[j]);
                 weightSums += rowWeights;  // by column
             }
-            acc = (rowSums[0] + rowSums[1]) + (rowSums[2] + rowSums[3]);
+            pairwiseSum(rowSums, acc);
             weightSum = (weightSums[0] + weightSums[1]) + (weightSums[2] + weightSums[3]);
             mismatch = (bad[0] | bad[1] | bad[2] | bad[3]) != 0;
             moves &= rowMoves[0] & rowMoves[1] & rowMoves[2] & rowMoves[3];
@@ -377,8 +445,8 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
         // id test, so the sums are those of tap() in the same order.
         UInt8 bad{}, laneMoves = ~UInt8{};
         const float k00 = Kinv[0][0], k01 = Kinv[0][1];
-        const Float16 kinvRow0 = {k00, k00, k00, k00, k00, k00, k00, k00,
-                                  k01, k01, k01, k01, k01, k01, k01, k01};
+        [[maybe_unused]] const Float16 kinvRow0 = {k00, k00, k00, k00, k00, k00, k00, k00,
+                                                   k01, k01, k01, k01, k01, k01, k01, k01};
         // Each row's columns, eight rows at a time, with the scalar operations on every lane:
         // dy = (cy + 0.5) - pj.y, lo = max(lo, centre - half width), hi = min(hi, centre + half
         // width) per narrowing axis, then ceil(lo) and floor(hi).
@@ -411,27 +479,40 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
             // scalar code's operations in its order, so the same floats.
             const float rowU = Kinv[1][0] * dy, rowV = Kinv[1][1] * dy;
             const size_t row = size_t(cy) * w;
-            const Float16 rowUV = {rowU, rowU, rowU, rowU, rowU, rowU, rowU, rowU,
-                                   rowV, rowV, rowV, rowV, rowV, rowV, rowV, rowV};
+            [[maybe_unused]] const Float16 rowUV = {rowU, rowU, rowU, rowU, rowU, rowU, rowU, rowU,
+                                                    rowV, rowV, rowV, rowV, rowV, rowV, rowV, rowV};
             for (int c0 = cx0; c0 <= cx1; c0 += 8) {
-                // u in the low eight lanes, v in the high eight: one AVX-512 pass for both.
                 const Float8 dx = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(c0)) + 0.5f - pj.x;
-                const Float16 uv = kinvRow0 * __builtin_shufflevector(dx, dx, 0, 1, 2, 3, 4, 5, 6,
-                                                                      7, 0, 1, 2, 3, 4, 5, 6, 7) +
-                                   rowUV;
-                Float16 huv, auv;
-                keysCubicV(uv, a, huv);
-                absV(uv, auv);
-                const Int16 inUV = auv < 2.0f;
-                const Float8 hu = __builtin_shufflevector(huv, huv, 0, 1, 2, 3, 4, 5, 6, 7),
-                             hv = __builtin_shufflevector(huv, huv, 8, 9, 10, 11, 12, 13, 14, 15);
-                const Float8 weights = hu * hv;
+                Float8 weights;
+                Int8 inside;  // |u| < 2 and |v| < 2
+                if constexpr (std::is_same_v<V, Float16>) {
+                    // u in the low eight lanes, v in the high eight: one AVX-512 pass for both.
+                    const Float16 uv =
+                        kinvRow0 * __builtin_shufflevector(dx, dx, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2,
+                                                           3, 4, 5, 6, 7) +
+                        rowUV;
+                    Float16 huv, auv;
+                    keysCubicV(uv, a, huv);
+                    absV(uv, auv);
+                    const Int16 inUV = auv < 2.0f;
+                    weights = __builtin_shufflevector(huv, huv, 0, 1, 2, 3, 4, 5, 6, 7) *
+                              __builtin_shufflevector(huv, huv, 8, 9, 10, 11, 12, 13, 14, 15);
+                    inside = __builtin_shufflevector(inUV, inUV, 0, 1, 2, 3, 4, 5, 6, 7) &
+                             __builtin_shufflevector(inUV, inUV, 8, 9, 10, 11, 12, 13, 14, 15);
+                } else {
+                    const Float8 u = k00 * dx + rowU, v = k01 * dx + rowV;
+                    Float8 hu, hv, au, av;
+                    keysCubicV(u, a, hu);
+                    keysCubicV(v, a, hv);
+                    absV(u, au);
+                    absV(v, av);
+                    weights = hu * hv;
+                    inside = (au < 2.0f) & (av < 2.0f);
+                }
                 Float8 absWeights;
                 absV(weights, absWeights);
                 const Int8 used =
-                    __builtin_shufflevector(inUV, inUV, 0, 1, 2, 3, 4, 5, 6, 7) &
-                    __builtin_shufflevector(inUV, inUV, 8, 9, 10, 11, 12, 13, 14, 15) &
-                    !(absWeights < 1e-4f) & (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
+                    inside & !(absWeights < 1e-4f) & (Int8{0, 1, 2, 3, 4, 5, 6, 7} <= cx1 - c0);
                 alignas(32) float laneWeights[8];
                 const Float8 usedWeights = Float8(Int8(weights) & used);
                 std::memcpy(laneWeights, &usedWeights, sizeof laneWeights);
@@ -461,8 +542,9 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
         return;
     }
     const float inv = 1.0f / weightSum;
-    const Float16 values = acc * inv;
-    std::memcpy(r.values.v.data(), &values, sizeof values);
+    V values;
+    scaled(acc, inv, values);
+    store16(values, r.values.v.data());
     r.lightsMove = moves & kTapLightsMove;
     r.occludersMove = moves & kTapOccludersMove;
     r.mirroredMove = moves & kTapMirroredMove;
@@ -654,6 +736,7 @@ __attribute__((always_inline)) inline void placeLanes(const PixelPoint& point,
 }
 
 // Pair k's prediction, placing the pixel in pairs k to k + 7 on the lanes when k starts a group.
+template <typename V>
 __attribute__((always_inline)) inline void predictFromLanes(const PixelPoint& point, uint32_t id,
                                                             std::span<const PairPredictor> pairs,
                                                             size_t k, const PairLanes& lanes, int w,
@@ -663,7 +746,7 @@ __attribute__((always_inline)) inline void predictFromLanes(const PixelPoint& po
     const size_t lane = k % kPairLanes;
     if (lane == 0) placeLanes(point, lanes.find(k / kPairLanes, id), w, h, options, placed);
     if (placed.status[lane] == kPlaced)
-        predictPlaced(placed.placement(lane), id, pairs[k], options, pr);
+        predictPlaced<V>(placed.placement(lane), id, pairs[k], options, pr);
     else
         pr.status = PredictStatus(placed.status[lane]);
 }
@@ -675,8 +758,9 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void predict
     std::span<Prediction> out) {
     LanePlacements placed;
     for (size_t k = 0; k < pairs.size(); ++k)
-        predictFromLanes(point, current.frame.id[pixel], pairs, k, lanes, current.frame.width,
-                         current.frame.height, options, placed, out[k]);
+        predictFromLanes<Float16>(point, current.frame.id[pixel], pairs, k, lanes,
+                                  current.frame.width, current.frame.height, options, placed,
+                                  out[k]);
 }
 
 // With AVX where the processor has it: the same operations on 8 lanes at once, so the same
@@ -687,7 +771,7 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) Prediction p
     Prediction r;
     Placement placement;
     if (place(point, id, pair, options, placement, r))
-        predictPlaced(placement, id, pair, options, r);
+        predictPlaced<Float16>(placement, id, pair, options, r);
     return r;
 }
 
@@ -717,10 +801,14 @@ struct FieldBytes {
 const FieldBytes kFieldBytes;
 }  // namespace
 
-__attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPredictions(
-    const PreparedFrame& current, const PixelPoint& point, size_t pixel,
-    std::span<const PairPredictor> pairs, const PairLanes& lanes, const DenoiseOptions& options,
-    PixelSums& out) {
+namespace {
+template <typename V>
+__attribute__((always_inline)) inline void sumPredictionsWith(const PreparedFrame& current,
+                                                              const PixelPoint& point, size_t pixel,
+                                                              std::span<const PairPredictor> pairs,
+                                                              const PairLanes& lanes,
+                                                              const DenoiseOptions& options,
+                                                              PixelSums& out) {
     const Frame& f = current.frame;
     const uint32_t id = f.id[pixel];
     // The pixel's own values: as rendered for the "absent" test, with the spatially filtered
@@ -732,8 +820,8 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
     for (int k = 0; k < kFieldCount; ++k)
         if (f.fields[k][pixel] == glm::vec3(0.0f)) ownZero |= 1u << k;
     for (int c = 0; c < 3; ++c) own[3 * int(Field::Shadow) + c] = current.filteredShadow[pixel][c];
-    Float16 sum;
-    std::memcpy(&sum, own, sizeof sum);
+    V sum;
+    load16(own, sum);
 
     uint64_t counts = kFieldBytes.bytes[(1u << kFieldCount) - 1], unpredictable = 0;
     out = PixelSums{};
@@ -741,7 +829,7 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
     LanePlacements placed;
     for (size_t k = 0; k < pairs.size(); ++k) {
         const PairPredictor& pair = pairs[k];
-        predictFromLanes(point, id, pairs, k, lanes, f.width, f.height, options, placed, pr);
+        predictFromLanes<V>(point, id, pairs, k, lanes, f.width, f.height, options, placed, pr);
         if (pr.status != PredictStatus::Accepted) {
             out.offscreen += pr.status == PredictStatus::Offscreen;
             out.idMismatch += pr.status == PredictStatus::IdMismatch;
@@ -766,10 +854,9 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
             if (pr.values[l] == 0.0f && pr.values[l + 1] == 0.0f && pr.values[l + 2] == 0.0f)
                 take |= 1u << k;
         }
-        Float16 v;
-        std::memcpy(&v, pr.values.v.data(), sizeof v);
-        const Int16 lanes = kFieldLanes.lanes[take];
-        sum = Float16((Int16(sum + v) & lanes) | (Int16(sum) & ~lanes));
+        V v;
+        load16(pr.values.v.data(), v);
+        maskedAdd(sum, v, &kFieldLanes.lanes[take]);
         counts += kFieldBytes.bytes[take];
         unpredictable += kFieldBytes.bytes[~take & ((1u << kFieldCount) - 1)];
     }
@@ -778,9 +865,36 @@ __attribute__((target_clones("avx512f", "avx2", "avx", "default"))) void sumPred
         out.unpredictable[size_t(k)] = int(unpredictable >> (8 * k) & 0xff);
     }
     alignas(64) float sums[16];
-    std::memcpy(sums, &sum, sizeof sum);
+    store16(sum, sums);
     for (int k = 0; k < kFieldCount; ++k)
         out.sum[size_t(k)] = glm::vec3(sums[3 * k], sums[3 * k + 1], sums[3 * k + 2]);
+}
+
+__attribute__((target("avx512f"))) void sumPredictionsAvx512(const PreparedFrame& current,
+                                                             const PixelPoint& point, size_t pixel,
+                                                             std::span<const PairPredictor> pairs,
+                                                             const PairLanes& lanes,
+                                                             const DenoiseOptions& options,
+                                                             PixelSums& out) {
+    sumPredictionsWith<Float16>(current, point, pixel, pairs, lanes, options, out);
+}
+}  // namespace
+
+__attribute__((target_clones("avx2", "avx", "default"))) void sumPredictionsWithoutAvx512(
+    const PreparedFrame& current, const PixelPoint& point, size_t pixel,
+    std::span<const PairPredictor> pairs, const PairLanes& lanes, const DenoiseOptions& options,
+    PixelSums& out) {
+    sumPredictionsWith<Halves>(current, point, pixel, pairs, lanes, options, out);
+}
+
+void sumPredictions(const PreparedFrame& current, const PixelPoint& point, size_t pixel,
+                    std::span<const PairPredictor> pairs, const PairLanes& lanes,
+                    const DenoiseOptions& options, PixelSums& out) {
+    static const bool avx512 = __builtin_cpu_supports("avx512f");
+    if (avx512)
+        sumPredictionsAvx512(current, point, pixel, pairs, lanes, options, out);
+    else
+        sumPredictionsWithoutAvx512(current, point, pixel, pairs, lanes, options, out);
 }
 
 PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& predictor,

@@ -122,10 +122,15 @@ void predictPixel(const PreparedFrame& current, const PixelPoint& point, size_t 
                   std::span<const PairPredictor> pairs, const PairLanes& lanes,
                   const DenoiseOptions& options, std::span<Prediction> out);
 
-// `lanes` is PairLanes(pairs).
+// `lanes` is PairLanes(pairs). With AVX-512 where the processor has it, otherwise
+// sumPredictionsWithoutAvx512(), which gives the same bits (tests).
 void sumPredictions(const PreparedFrame& current, const PixelPoint& point, size_t pixel,
                     std::span<const PairPredictor> pairs, const PairLanes& lanes,
                     const DenoiseOptions& options, PixelSums& out);
+void sumPredictionsWithoutAvx512(const PreparedFrame& current, const PixelPoint& point,
+                                 size_t pixel, std::span<const PairPredictor> pairs,
+                                 const PairLanes& lanes, const DenoiseOptions& options,
+                                 PixelSums& out);
 
 // Every pixel of `current` predicted from `predictor` (for tests and inspection).
 struct PredictedFrame {

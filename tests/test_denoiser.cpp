@@ -594,4 +594,21 @@ TEST_CASE("the vector lanes predict as the one-at-a-time code does, bit for bit"
         }
     CHECK(differing == 0);
     for (int count : outcomes) CHECK(count > 0);  // accepted, offscreen, singular, id mismatch
+
+    // The sums without AVX-512 (two 8-float halves) are those of the processor's best.
+    int sumsDiffering = 0;
+    for (int y = 0; y < cur.frame.height; ++y)
+        for (int x = 0; x < cur.frame.width; ++x) {
+            const size_t p = size_t(y) * cur.frame.width + x;
+            const PixelPoint point = pixelPoint(cur, camera, x, y);
+            PixelSums best, halves;
+            sumPredictions(cur, point, p, pairs, lanes, options, best);
+            sumPredictionsWithoutAvx512(cur, point, p, pairs, lanes, options, halves);
+            sumsDiffering +=
+                std::memcmp(&best.sum, &halves.sum, sizeof best.sum) != 0 ||
+                best.count != halves.count || best.unpredictable != halves.unpredictable ||
+                best.offscreen != halves.offscreen || best.idMismatch != halves.idMismatch ||
+                best.singular != halves.singular;
+        }
+    CHECK(sumsDiffering == 0);
 }
