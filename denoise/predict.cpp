@@ -445,8 +445,6 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
         // id test, so the sums are those of tap() in the same order.
         UInt8 bad{}, laneMoves = ~UInt8{};
         const float k00 = Kinv[0][0], k01 = Kinv[0][1];
-        [[maybe_unused]] const Float16 kinvRow0 = {k00, k00, k00, k00, k00, k00, k00, k00,
-                                                   k01, k01, k01, k01, k01, k01, k01, k01};
         // Each row's columns, eight rows at a time, with the scalar operations on every lane:
         // dy = (cy + 0.5) - pj.y, lo = max(lo, centre - half width), hi = min(hi, centre + half
         // width) per narrowing axis, then ceil(lo) and floor(hi).
@@ -479,14 +477,16 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
             // scalar code's operations in its order, so the same floats.
             const float rowU = Kinv[1][0] * dy, rowV = Kinv[1][1] * dy;
             const size_t row = size_t(cy) * w;
-            [[maybe_unused]] const Float16 rowUV = {rowU, rowU, rowU, rowU, rowU, rowU, rowU, rowU,
-                                                    rowV, rowV, rowV, rowV, rowV, rowV, rowV, rowV};
             for (int c0 = cx0; c0 <= cx1; c0 += 8) {
                 const Float8 dx = (Float8{0, 1, 2, 3, 4, 5, 6, 7} + float(c0)) + 0.5f - pj.x;
                 Float8 weights;
                 Int8 inside;  // |u| < 2 and |v| < 2
                 if constexpr (std::is_same_v<V, Float16>) {
                     // u in the low eight lanes, v in the high eight: one AVX-512 pass for both.
+                    const Float16 kinvRow0 = {k00, k00, k00, k00, k00, k00, k00, k00,
+                                              k01, k01, k01, k01, k01, k01, k01, k01},
+                                  rowUV = {rowU, rowU, rowU, rowU, rowU, rowU, rowU, rowU,
+                                           rowV, rowV, rowV, rowV, rowV, rowV, rowV, rowV};
                     const Float16 uv =
                         kinvRow0 * __builtin_shufflevector(dx, dx, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2,
                                                            3, 4, 5, 6, 7) +
