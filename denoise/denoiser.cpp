@@ -163,8 +163,10 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
             f.beauty[p] + compose(result, f.ambient) - compose(current, f.ambient);
     };
 
-    // 16x16 blocks: the kernels of a block's pixels read about 20x20 pixels of each of the n - 1
-    // predictor frames, which stay in cache together (a whole row of them would not).
+    // Blocks, not rows: the kernels of a block's pixels read a patch a few pixels larger of each
+    // of the n - 1 predictor frames, which stay in cache together (a whole row of them would
+    // not). The grain is 16x16; TBB's auto partitioner hands out larger ranges, of about 500-600
+    // pixels (31x20, say).
     constexpr int kBlock = 16;
     tbb::parallel_for(tbb::blocked_range2d<int>(0, h, kBlock, 0, w, kBlock),
                       [&](const tbb::blocked_range2d<int>& block) {

@@ -352,8 +352,9 @@ __attribute__((always_inline)) inline void predictPlaced(const Placement& placem
     const int w = pred.frame.width, h = pred.frame.height;
     const glm::vec2 pj = placement.pj;
 
-    // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector (GCC vector
-    // extensions; the auto-vectoriser does not see through the tap loop). Each float is summed
+    // The weighted sum of the taps' 15 floats (and a zero) as one 16-float vector, or two halves
+    // (V; GCC vector extensions: the auto-vectoriser does not see through the tap loop). Each
+    // float is summed
     // on its own lane in an order fixed by the code, whichever instructions carry the lanes.
     static_assert(sizeof(PackedFields) == sizeof(Float16) && sizeof(Halves) == sizeof(Float16));
     V acc{};
@@ -799,9 +800,7 @@ struct FieldBytes {
     }
 };
 const FieldBytes kFieldBytes;
-}  // namespace
 
-namespace {
 template <typename V>
 __attribute__((always_inline)) inline void sumPredictionsWith(const PreparedFrame& current,
                                                               const PixelPoint& point, size_t pixel,

@@ -596,6 +596,8 @@ TEST_CASE("the vector lanes predict as the one-at-a-time code does, bit for bit"
     for (int count : outcomes) CHECK(count > 0);  // accepted, offscreen, singular, id mismatch
 
     // The sums without AVX-512 (two 8-float halves) are those of the processor's best.
+    if (!__builtin_cpu_supports("avx512f"))
+        WARN("no AVX-512 here: sumPredictions is sumPredictionsWithoutAvx512, nothing to compare");
     int sumsDiffering = 0;
     for (int y = 0; y < cur.frame.height; ++y)
         for (int x = 0; x < cur.frame.width; ++x) {

@@ -82,7 +82,10 @@ TEST_CASE("a rendered wood floor moved together with the camera renders the same
 }
 
 TEST_CASE("the AVX-512 VBMI noise lanes give perlinNoise's bits", "[wood]") {
-    if (!hasVbmi()) return;  // nothing to compare here
+    if (!hasVbmi()) {
+        WARN("no AVX-512 VBMI here: nothing to compare");
+        return;
+    }
     std::mt19937 rng(3);
     // Lattice cells on both sides of zero, past the permutation's 256-cell period, and the
     // wood's grain scale.
