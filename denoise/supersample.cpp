@@ -66,54 +66,129 @@ std::vector<SampleVariance> sampleVariances(const DenoisedFrame& d, const Frame&
     return out;
 }
 
-std::vector<uint32_t> noiseMatched(const DenoisedFrame& d, const Frame& noisy, int window,
-                                   int baseSpp, const SupersampleOptions& options) {
+// Per pixel, the expected residual variance in the beauty after e extra samples, over the
+// fields not averaged over the whole window: sum_k V_k / (c_k + e), c_k the field's worth in
+// samples. Convex and decreasing in e.
+struct PixelResidual {
+    std::array<double, kFieldCount> variance{};  // V_k, 0 for fields fully averaged
+    std::array<double, kFieldCount> worth{};     // c_k
+    double allFields = 0.0;  // sum of V_k over every field, those fully averaged included
+    double operator()(uint32_t e) const {
+        double sum = 0.0;
+        for (int k = 0; k < kFieldCount; ++k)
+            if (variance[size_t(k)] > 0.0) sum += variance[size_t(k)] / (worth[size_t(k)] + double(e));
+        return sum;
+    }
+    // The fewest extra samples (at most cap) whose next sample would lower the residual by no
+    // more than `gain`: the residual's marginal gain falls with e, so bisection finds it.
+    uint32_t samplesForGain(double gain, uint32_t cap) const {
+        auto next = [&](uint32_t e) { return (*this)(e) - (*this)(e + 1); };
+        if (next(0) <= gain) return 0;
+        if (next(cap - 1) > gain) return cap;
+        uint32_t lo = 0, hi = cap - 1;  // next(lo) > gain >= next(hi)
+        while (hi - lo > 1) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            (next(mid) > gain ? lo : hi) = mid;
+        }
+        return hi;
+    }
+};
+
+std::vector<PixelResidual> pixelResiduals(const DenoisedFrame& d, const Frame& noisy, int window,
+                                          int baseSpp, int radius) {
+    const std::vector<SampleVariance> variance = sampleVariances(d, noisy, baseSpp, radius);
+    std::vector<PixelResidual> out(variance.size());
+    tbb::parallel_for(size_t(0), out.size(), [&](size_t p) {
+        for (int k = 0; k < kFieldCount; ++k) {
+            out[p].allFields += double(variance[p].field[size_t(k)]);
+            if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
+            out[p].variance[size_t(k)] = double(variance[p].field[size_t(k)]);
+            out[p].worth[size_t(k)] = double(effectiveCount(d, k, p, window)) * baseSpp;
+        }
+    });
+    return out;
+}
+
+// The frame's mean residual variance had every field been averaged over n frames: the noise
+// level the equalising model brings each pixel down to.
+double equalisedTarget(const std::vector<PixelResidual>& r, int window, int baseSpp) {
+    double total = 0.0;
+    for (const PixelResidual& p : r) total += p.allFields;
+    return total / double(std::max<size_t>(r.size(), 1)) / double(window * baseSpp);
+}
+
+// Each pixel's residual brought down to the target (samples where the noise is, capped).
+std::vector<uint32_t> equalised(const std::vector<PixelResidual>& r, double target, uint32_t cap) {
+    std::vector<uint32_t> extra(r.size(), 0u);
+    tbb::parallel_for(size_t(0), r.size(), [&](size_t p) {
+        if (r[p](0) <= target) return;
+        if (r[p](cap) > target) {
+            extra[p] = cap;
+            return;
+        }
+        uint32_t lo = 0, hi = cap;  // residual(lo) > target >= residual(hi)
+        while (hi - lo > 1) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            (r[p](mid) > target ? lo : hi) = mid;
+        }
+        extra[p] = hi;
+    });
+    return extra;
+}
+
+// The sum of the residuals for given extra samples, in a fixed order whatever the threads.
+double totalResidual(const std::vector<PixelResidual>& r, const std::vector<uint32_t>& extra) {
+    constexpr size_t kBlock = 4096;
+    std::vector<double> partial((r.size() + kBlock - 1) / kBlock, 0.0);
+    tbb::parallel_for(size_t(0), partial.size(), [&](size_t b) {
+        for (size_t p = b * kBlock, end = std::min(r.size(), p + kBlock); p < end; ++p)
+            partial[b] += r[p](extra[p]);
+    });
+    double sum = 0.0;
+    for (double s : partial) sum += s;
+    return sum;
+}
+
+// The fewest samples for the frame's expected squared error that equalising would reach: a
+// sample goes where it lowers the error most, so every pixel takes samples until the next
+// one's gain falls below one threshold, found by bisection (the classic allocation in
+// proportion to the noise's standard deviation, not its variance).
+std::vector<uint32_t> fewestRays(const std::vector<PixelResidual>& r, double budget, uint32_t cap) {
+    std::vector<uint32_t> extra(r.size(), 0u);
+    auto allocate = [&](double gain) {
+        tbb::parallel_for(size_t(0), r.size(),
+                          [&](size_t p) { extra[p] = r[p].samplesForGain(gain, cap); });
+        return totalResidual(r, extra);
+    };
+    double lo = 0.0, hi = 0.0;  // the gain threshold: allocate(hi) > budget >= allocate(lo)
+    for (const PixelResidual& p : r) hi = std::max(hi, p(0) - p(1));
+    if (hi <= 0.0 || allocate(hi) <= budget) return std::vector<uint32_t>(r.size(), 0u);
+    for (int i = 0; i < 60 && hi - lo > 1e-9 * hi; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (allocate(mid) > budget ? hi : lo) = mid;
+    }
+    allocate(lo);
+    return extra;
+}
+
+std::vector<uint32_t> noiseModel(const DenoisedFrame& d, const Frame& noisy, int window,
+                                 int baseSpp, const SupersampleOptions& options) {
     if (noisy.width != d.frame.width || noisy.height != d.frame.height)
         throw std::invalid_argument(
             "extraSamplesFor: the noisy frame does not match the denoised one");
-    const size_t n = d.frame.pixelCount();
-    const std::vector<SampleVariance> variance = sampleVariances(d, noisy, baseSpp, options.radius);
-    // The target: the frame's mean residual variance had every field been averaged over n frames.
-    double total = 0.0;
-    for (const SampleVariance& v : variance)
-        for (float f : v.field) total += f;
-    const double target = total / double(std::max<size_t>(n, 1)) / double(window * baseSpp);
-    const uint32_t cap = uint32_t(options.maxPasses * baseSpp);
-
-    std::vector<uint32_t> extra(n, 0u);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t p = r.begin(); p < r.end(); ++p) {
-            // Expected residual variance after e extra samples, over the fields not fully averaged.
-            auto residual = [&](uint32_t e) {
-                double sum = 0.0;
-                for (int k = 0; k < kFieldCount; ++k) {
-                    if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
-                    sum += double(variance[p].field[size_t(k)]) /
-                           (double(effectiveCount(d, k, p, window)) * baseSpp + double(e));
-                }
-                return sum;
-            };
-            if (residual(0) <= target) continue;
-            if (residual(cap) > target) {
-                extra[p] = cap;
-                continue;
-            }
-            uint32_t lo = 0, hi = cap;  // residual(lo) > target >= residual(hi)
-            while (hi - lo > 1) {
-                const uint32_t mid = lo + (hi - lo) / 2;
-                (residual(mid) > target ? lo : hi) = mid;
-            }
-            extra[p] = hi;
-        }
-    });
-    return extra;
+    const std::vector<PixelResidual> r = pixelResiduals(d, noisy, window, baseSpp, options.radius);
+    const uint32_t cap = uint32_t(std::max(options.maxPasses * baseSpp, 0));
+    if (cap == 0) return std::vector<uint32_t>(r.size(), 0u);
+    std::vector<uint32_t> extra = equalised(r, options.errorScale * equalisedTarget(r, window, baseSpp), cap);
+    if (options.model == SupersampleModel::NoiseEqualised) return extra;
+    return fewestRays(r, totalResidual(r, extra), cap);
 }
 }  // namespace
 
 std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& d, const Frame& noisy, int window,
                                       int baseSpp, const SupersampleOptions& options) {
     if (options.model == SupersampleModel::WindowPasses) return windowPasses(d, window, baseSpp);
-    return noiseMatched(d, noisy, window, baseSpp, options);
+    return noiseModel(d, noisy, window, baseSpp, options);
 }
 
 Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const Frame& extra, int window,

@@ -24,12 +24,20 @@
 
 namespace mcnr {
 
-enum class SupersampleModel { WindowPasses, NoiseMatched };
+// NoiseMatched spends the fewest samples for the expected error that NoiseEqualised reaches by
+// bringing every pixel to one noise level (values stay as they were: they key resumed files).
+enum class SupersampleModel { WindowPasses, NoiseMatched, NoiseEqualised };
 
 struct SupersampleOptions {
     SupersampleModel model = SupersampleModel::NoiseMatched;
     int maxPasses = 24;  // NoiseMatched: at most this many extra base passes per pixel
     int radius = 2;      // NoiseMatched: the (2r+1)^2 neighbourhood the noise is estimated over
+    // The noise models' target: the expected squared error of a frame whose every field was
+    // averaged over the whole window, times this (above 1: fewer rays, more error). Measured on
+    // paper-wood (docs/bench/supersample-2026-12-15.md): 1 took 1.90x the base rays, 1.3 took
+    // 1.64x for 0.2 dB less, 1.7 took 1.47x for 0.4 dB less; the whole-frame gain falls slowly
+    // while the rays fall fast, so the default spends the last fifth of the rays elsewhere.
+    float errorScale = 1.3f;
 };
 
 // Extra camera samples per pixel. `noisy` is the frame as rendered (before denoising);

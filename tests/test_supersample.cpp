@@ -116,6 +116,13 @@ TEST_CASE("supersampling raises the SNR where the highlights are not predictable
     windowPasses.model = SupersampleModel::WindowPasses;
     const Result first = supersampleWith(windowPasses);
     const Result matched = supersampleWith(SupersampleOptions{});
+    SupersampleOptions equaliseOptions;
+    equaliseOptions.model = SupersampleModel::NoiseEqualised;
+    const Result equalised = supersampleWith(equaliseOptions);
+    INFO("equalised " << equalised.snr << " dB with " << equalised.samples << " samples");
+    // The same expected error for fewer samples: each goes where it lowers the error most.
+    CHECK(matched.samples < equalised.samples);
+    CHECK(matched.snr > equalised.snr - 0.3);
     INFO("not-predictable beauty SNR "
          << before << " dB; window passes " << first.snr << " dB with " << first.samples
          << " samples, noise-matched " << matched.snr << " dB with " << matched.samples << "; spot "

@@ -14,12 +14,20 @@ RunFrameKeys runFrameKeys(const Scene& scene, int frame, const DenoiseOptions& d
     keys.noisy = renderKey(scene, frame);
     if (keys.noisy.empty()) return keys;
     // Readable rather than hashed: the options are few, and %a keeps every bit of a float.
-    char text[256];
-    std::snprintf(text, sizeof text, " denoise %d %a %a %a %d %a", d.window, double(d.kernelA),
-                  double(d.svThreshold), double(d.shadow.ratio), d.shadow.radius,
-                  double(d.maxFootprint));
+    char text[512];
+    const SpatialFilterOptions& sp = d.spatial;
+    std::snprintf(text, sizeof text,
+                  " denoise %d %a %a %a %d %a depth %a blend %a unwarped %a %a"
+                  " spatial %d %a %a %a %u %d %d",
+                  d.window, double(d.kernelA), double(d.svThreshold), double(d.shadow.ratio),
+                  d.shadow.radius, double(d.maxFootprint), double(d.depthTolerance),
+                  double(d.blendThreshold), double(d.unwarpedMagnification),
+                  double(d.unwarpedTurnDegrees), sp.iterations, double(sp.sigmaValue),
+                  double(sp.sigmaNormal), double(sp.sigmaDepth), sp.fields, sp.varianceRadius,
+                  int(sp.blend));
     keys.denoised = keys.noisy + text;
-    std::snprintf(text, sizeof text, " supersample %d %d %d", int(s.model), s.maxPasses, s.radius);
+    std::snprintf(text, sizeof text, " supersample %d %d %d %a", int(s.model), s.maxPasses,
+                  s.radius, double(s.errorScale));
     keys.final = keys.denoised + text;
     return keys;
 }

@@ -210,12 +210,18 @@ void addRunCommand(CLI::App& app, int& exitCode) {
                   "settings; render the rest");
     addDenoiseOptions(*sub, cmd->denoise);
     const std::map<std::string, SupersampleModel> models = {
-        {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
+        {"noise", SupersampleModel::NoiseMatched},
+        {"equalise", SupersampleModel::NoiseEqualised},
+        {"window", SupersampleModel::WindowPasses}};
     sub->add_option("--supersample", cmd->supersample.model,
-                    "Extra samples where prediction failed: noise (to the averaged pixels' noise, "
-                    "default) or "
-                    "window ((n - accepted) base passes)")
+                    "Extra samples where prediction failed: noise (the fewest rays for the "
+                    "error of bringing every pixel to the averaged pixels' noise, default), "
+                    "equalise (every pixel to that noise) or window ((n - accepted) base passes)")
         ->transform(CLI::CheckedTransformer(models, CLI::ignore_case));
+    sub->add_option("--supersample-error", cmd->supersample.errorScale,
+                    "noise models: the expected error to reach, relative to that of a frame "
+                    "averaged over the whole window (default 1.3; above 1: fewer rays)")
+        ->check(CLI::PositiveNumber);
     sub->add_option("--max-passes", cmd->supersample.maxPasses,
                     "noise model: at most this many extra base passes per pixel (default 24)")
         ->check(CLI::Range(0, 4096));
