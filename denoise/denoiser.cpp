@@ -37,6 +37,9 @@ void DenoiseOptions::validate() const {
     if (!(depthTolerance > 0.0f) || !std::isfinite(depthTolerance))
         throw std::invalid_argument("--depth-tolerance: expected a fraction > 0, found " +
                                     std::to_string(depthTolerance));
+    if (!(spotTurnDegrees >= 0.0f) || !(spotTurnDegrees <= 180.0f))
+        throw std::invalid_argument("--spot-turn: expected degrees from 0 to 180, found " +
+                                    std::to_string(spotTurnDegrees));
     spatial.validate();
 }
 
@@ -111,7 +114,7 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     const size_t first = current >= size_t(half) ? current - size_t(half) : 0;
     const size_t last = std::min(window_.size() - 1, current + size_t(half));
     for (size_t j = first; j <= last; ++j)
-        if (j != current) predictors.emplace_back(cur, window_[j]);
+        if (j != current) predictors.emplace_back(cur, window_[j], options_.spotTurnDegrees);
     const CameraUnprojection camera(f.transforms);
 
     // The output, allocated on all threads; what passes through as rendered is copied beside

@@ -38,6 +38,7 @@ void copyAllButShading(const Frame& from, Frame& to) {
     to.beautyVariance = from.beautyVariance;
     to.coverage = from.coverage;
     to.fieldVariance = from.fieldVariance;
+    to.samplesPerPixel = from.samplesPerPixel;
     to.transforms = from.transforms;
     to.ambient = from.ambient;
 }

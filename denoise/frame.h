@@ -95,6 +95,9 @@ struct Frame {
     // variance / samples, summed over R, G, B), so the temporal blend knows how noisy the
     // pixel is. Only for renders of at least 2 samples per pixel; empty otherwise.
     std::array<std::vector<float>, kFieldCount> fieldVariance;
+    // Camera samples per pixel of the base render (0: not known or adaptive); the EXR keeps it
+    // as mcnr:spp, so that a frame says how it was sampled.
+    int samplesPerPixel = 0;
 
     FrameTransforms transforms;
     glm::vec3 ambient{0.0f};  // Ia, to recompose the beauty from the fields

@@ -61,14 +61,39 @@ glm::vec3 betweenIdVariance(const Frame& f, const Image3& field, int x, int y, i
     return c * (1.0f - c) * difference * difference;
 }
 
-std::array<Image3, kFieldCount> localVariances(const Frame& frame, int radius) {
+glm::vec3 pixelNoise(const Frame& f, int k, int x, int y, int radius) {
+    const Image3& field = f.fields[size_t(k)];
+    const glm::vec3 local = localVariance(f, field, x, y, radius);
+    const std::vector<float>& own = f.fieldVariance[size_t(k)];
+    if (own.size() != f.pixelCount()) return local;
+    const size_t centre = size_t(y) * size_t(f.width) + size_t(x);
+    for (int pass = 0; pass < 2; ++pass) {  // the neighbours localVariance() takes
+        double sum = 0.0;
+        int count = 0;
+        for (int j = std::max(0, y - radius); j <= std::min(f.height - 1, y + radius); ++j)
+            for (int i = std::max(0, x - radius); i <= std::min(f.width - 1, x + radius); ++i) {
+                const size_t q = size_t(j) * size_t(f.width) + size_t(i);
+                if (pass == 0 && f.id[q] != f.id[centre]) continue;
+                sum += double(own[q]);
+                ++count;
+            }
+        if (count >= 4 || pass == 1) {
+            const float total = float(sum / double(count));
+            const float shares = local.x + local.y + local.z;
+            return shares > 0.0f ? total * local / shares : glm::vec3(total / 3.0f);
+        }
+    }
+    return local;
+}
+
+std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius) {
     std::array<Image3, kFieldCount> out;
     for (Image3& v : out) v.resize(frame.pixelCount());
     tbb::parallel_for(0, frame.height, [&](int y) {
         for (int k = 0; k < kFieldCount; ++k)
             for (int x = 0; x < frame.width; ++x)
                 out[size_t(k)][size_t(y) * size_t(frame.width) + size_t(x)] =
-                    localVariance(frame, frame.fields[size_t(k)], x, y, radius);
+                    pixelNoise(frame, k, x, y, radius);
     });
     return out;
 }

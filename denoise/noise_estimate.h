@@ -24,7 +24,14 @@ glm::vec3 localVariance(const Frame& frame, const Image3& field, int x, int y, i
 glm::vec3 betweenIdVariance(const Frame& frame, const Image3& field, int x, int y, int radius,
                             int spp);
 
-// localVariance() of every pixel of every field.
-std::array<Image3, kFieldCount> localVariances(const Frame& frame, int radius);
+// The noise variance of one pixel value of field k at (x, y), per channel. Where the renderer
+// kept each pixel's variance (Frame::fieldVariance, from 2 or more samples), the mean of those
+// over the same neighbours as localVariance(), shared out among R, G and B as
+// localVariance() shares its own: texture is not mistaken for noise. Elsewhere
+// localVariance().
+glm::vec3 pixelNoise(const Frame& frame, int k, int x, int y, int radius);
+
+// pixelNoise() of every pixel of every field.
+std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius);
 
 }  // namespace mcnr

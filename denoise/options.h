@@ -29,6 +29,12 @@ struct DenoiseOptions {
     // most unwarpedTurnDegrees; the warped kernel elsewhere.
     float unwarpedMagnification = 1.1f;
     float unwarpedTurnDegrees = 3.0f;
+    // The spot field is rbm-predictable only where the object, the lights and the eye move as
+    // one. Where the eye and every light turn about the object by at most this many degrees
+    // between two frames, its highlights barely move on the surface: the spot is averaged
+    // too, each prediction weighted by the variance-aware blend above (which drops one that
+    // differs beyond the noise). 0: the paper's rule alone.
+    float spotTurnDegrees = 0.0f;
 
     void validate() const;  // throws std::invalid_argument naming the option
 };

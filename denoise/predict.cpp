@@ -41,16 +41,18 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
 // Per pixel and field, the variance among the same-id pixels of its 3x3 neighbourhood (summed
 // over R, G, B), from the prepared taps: the noise of one value where the renderer kept no
 // variance. Texture counts as noise here, which errs towards averaging, as the paper's plain
-// mean does.
+// mean does. Where the renderer kept each pixel's own variance, it is the mean of those over
+// the same neighbours instead (no texture in it): from 2 samples one pixel's is itself too
+// noisy (measured on paper-wood frame 15 at 2 spp, it made the blend drop good predictions:
+// predictable pixels 29.0 dB against 33.4 with no blend).
 void neighbourhoodVariances(PreparedFrame& held) {
     const Frame& f = held.frame;
-    for (int k = 0; k < kFieldCount; ++k)
-        if (f.fieldVariance[size_t(k)].empty()) held.variance[size_t(k)].resize(f.pixelCount());
+    for (int k = 0; k < kFieldCount; ++k) held.variance[size_t(k)].resize(f.pixelCount());
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t q = held.tapIndex(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
             const float* c = held.taps[q].v.data();
-            float sum[kTapFloats] = {}, sum2[kTapFloats] = {};
+            float sum[kTapFloats] = {}, sum2[kTapFloats] = {}, own[kFieldCount] = {};
             int n = 0;
             for (int j = -1; j <= 1; ++j)
                 for (int i = -1; i <= 1; ++i) {
@@ -62,15 +64,22 @@ void neighbourhoodVariances(PreparedFrame& held) {
                         sum[l] += d;
                         sum2[l] += d * d;
                     }
+                    const size_t pr = size_t(ptrdiff_t(p) + j * f.width + i);
+                    for (int k = 0; k < kFieldCount; ++k)
+                        if (!f.fieldVariance[size_t(k)].empty())
+                            own[k] += f.fieldVariance[size_t(k)][pr];
                     ++n;
                 }
             const float inv = 1.0f / float(n);
             for (int k = 0; k < kFieldCount; ++k) {
-                if (!f.fieldVariance[size_t(k)].empty()) continue;
                 float v = 0.0f;
                 for (int l = 3 * k; l < 3 * k + 3; ++l)
                     v += std::max(0.0f, sum2[l] * inv - (sum[l] * inv) * (sum[l] * inv));
-                held.variance[size_t(k)][p] = n > 1 ? v : 0.0f;
+                if (!f.fieldVariance[size_t(k)].empty())
+                    v = own[k] * inv;
+                else if (n <= 1)
+                    v = 0.0f;
+                held.variance[size_t(k)][p] = v;
             }
         }
     });
@@ -104,7 +113,6 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
         }
     });
     held.nearOccluders = nearOccludersOf(frame, shadow.radius + 1);
-    for (int k = 0; k < kFieldCount; ++k) held.variance[size_t(k)] = frame.fieldVariance[size_t(k)];
     held.frame = std::move(frame);
     neighbourhoodVariances(held);
     return held;
@@ -140,7 +148,28 @@ PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera
     return pt;
 }
 
-PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& pred)
+namespace {
+// The largest angle, in degrees, by which the eye or a light turns about object `id`'s origin,
+// seen in the object's own frame, from frame a to frame b.
+float largestTurnAbout(uint32_t id, const FrameTransforms& a, const FrameTransforms& b) {
+    if (id >= a.model.size() || id >= b.model.size()) return 180.0f;
+    const glm::mat4 toA = glm::inverse(a.model[id]), toB = glm::inverse(b.model[id]);
+    auto turn = [&](const glm::vec3& worldA, const glm::vec3& worldB) {
+        const glm::vec3 da = glm::vec3(toA * glm::vec4(worldA, 1.0f)),
+                        db = glm::vec3(toB * glm::vec4(worldB, 1.0f));
+        const float la = glm::length(da), lb = glm::length(db);
+        if (!(la > 0.0f) || !(lb > 0.0f)) return 180.0f;
+        return glm::degrees(std::acos(std::clamp(glm::dot(da, db) / (la * lb), -1.0f, 1.0f)));
+    };
+    float largest = turn(glm::vec3(glm::inverse(a.view)[3]), glm::vec3(glm::inverse(b.view)[3]));
+    for (size_t l = 0; l < a.light.size() && l < b.light.size(); ++l)
+        largest = std::max(largest, turn(glm::vec3(a.light[l][3]), glm::vec3(b.light[l][3])));
+    return largest;
+}
+}  // namespace
+
+PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& pred,
+                             float spotTurnDegrees)
     : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
     const Frame& f = pred.frame;
     const PairMotion& m = motion;
@@ -163,11 +192,15 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     const size_t ids = m.objectClass.size();
     eyeMoves.resize(ids);
     allLightsMove.resize(ids);
+    spotNearlyStill.assign(ids, 0);
     sameView = true;
     for (uint32_t id = 0; id < ids; ++id) {
         eyeMoves[id] = m.eyeMovesWith(id);
         allLightsMove[id] = m.allLightsMoveWith(id);
         sameView = sameView && eyeMoves[id];
+        if (spotTurnDegrees > 0.0f && id != kBackgroundId && m.hasId(id))
+            spotNearlyStill[id] = largestTurnAbout(id, current.frame.transforms,
+                                                   pred.frame.transforms) <= spotTurnDegrees;
     }
 }
 
@@ -450,7 +483,7 @@ __attribute__((always_inline)) inline unsigned predictableFields(const PreparedF
     unsigned take = 1u << int(Field::Albedo) | 1u << int(Field::Emission);
     if (lightsMove && (pr.moves & kOccludersMove) && m.setMovesWith(t.id, cur.nearOccluders[t.p]))
         take |= 1u << int(Field::Shadow);
-    if (lightsMove && eyeMoves) take |= 1u << int(Field::Spot);
+    if ((lightsMove && eyeMoves) || pair.spotNearlyStill[t.id]) take |= 1u << int(Field::Spot);
     if (eyeMoves && pair.allLightsMove[t.id] && (pr.moves & kMirroredMove) &&
         m.setMovesWith(t.id, f.mirrored[t.p]))
         take |= 1u << int(Field::Reflection);

@@ -40,12 +40,17 @@ struct PairPredictor {
     std::vector<uint32_t> keys;  // padded like PreparedFrame::taps
     // Per id of the current frame, whether the eye and whether every light move with it.
     std::vector<uint8_t> eyeMoves, allLightsMove;
+    // Per id: the eye and every light, seen from the object, turn by at most
+    // DenoiseOptions::spotTurnDegrees between the two frames, so the highlights barely move
+    // on its surface and its spot field may be averaged, guarded by the variance-aware blend.
+    std::vector<uint8_t> spotNearlyStill;
     // Every object moves with the eye between the two frames: the view is the same, so a
     // mixed tap sees the same silhouette as the pixel and may be averaged (temporal
     // antialiasing); otherwise a pure pixel refuses mixed taps.
     bool sameView = false;
 
-    PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor);
+    PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor,
+                  float spotTurnDegrees = 0.0f);
 };
 
 struct Prediction {

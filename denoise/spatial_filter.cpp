@@ -298,7 +298,7 @@ void SpatialFilterOptions::validate() const {
 void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
                      const SpatialFilterOptions& o) {
     if (o.iterations == 0 || window < 2) return;
-    const std::array<Image3, kFieldCount> noise = localVariances(noisy, o.varianceRadius);
+    const std::array<Image3, kFieldCount> noise = pixelNoises(noisy, o.varianceRadius);
     const Guide guide = makeGuide(noisy);
     const size_t n = noisy.pixelCount();
     std::array<FieldState, kFieldCount> states;

@@ -56,7 +56,7 @@ std::vector<SampleVariance> sampleVariances(const DenoisedFrame& d, const Frame&
                         // A noisy pixel is the mean of baseSpp samples; on an id boundary its
                         // samples also differ by the object they saw.
                         const glm::vec3 v =
-                            (localVariance(noisy, field, x, y, radius) * float(baseSpp) +
+                            (pixelNoise(noisy, k, x, y, radius) * float(baseSpp) +
                              betweenIdVariance(noisy, field, x, y, radius, baseSpp)) *
                             weight[k] * weight[k];
                         out[p].field[size_t(k)] = v.x + v.y + v.z;

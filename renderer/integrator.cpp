@@ -692,6 +692,7 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
     out.coverage.assign(out.pixelCount(), 1.0f);
     // The fields' variances tell the temporal blend how noisy a pixel is; one sample has none.
     const bool keepVariance = !rs.adaptive && rs.samplesPerPixel >= 2;
+    out.samplesPerPixel = rs.adaptive ? 0 : rs.samplesPerPixel;
     for (std::vector<float>& v : out.fieldVariance) {
         if (keepVariance)
             v.assign(out.pixelCount(), 0.0f);

@@ -4,6 +4,8 @@
 #include <limits>
 
 #include "denoise/denoiser.h"
+#include "denoise/noise_estimate.h"
+#include "denoise/predict.h"
 #include "synthetic.h"
 
 using namespace mcnr;
@@ -152,4 +154,46 @@ TEST_CASE("bad spatial stage options are refused", "[spatial]") {
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
     o.spatial.sigmaValue = std::nanf("");
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+}
+
+namespace {
+// A frame of one object whose albedo alternates between two colours pixel by pixel (texture,
+// no noise at all) and whose renderer-kept variance alternates between 0 and 2e-4: a pixel's
+// own variance from a few samples is as noisy as that.
+Frame texturedFrameWithVariance(int w, int h) {
+    Frame f(0, w, h);
+    for (uint32_t& id : f.id) id = 1;
+    for (float& z : f.z) z = 1.0f;
+    for (auto& n : f.normal) n = glm::vec3(0, 0, 1);
+    f.fieldVariance[int(Field::Albedo)].assign(f.pixelCount(), 0.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t p = size_t(y) * size_t(w) + size_t(x);
+            const bool odd = (x + y) % 2;
+            f.field(Field::Albedo)[p] = odd ? glm::vec3(0.8f, 0.5f, 0.3f) : glm::vec3(0.2f, 0.1f, 0.05f);
+            f.fieldVariance[int(Field::Albedo)][p] = odd ? 2e-4f : 0.0f;
+        }
+    return f;
+}
+}  // namespace
+
+TEST_CASE("the noise estimate takes the renderer's variances where it kept them, not the texture",
+          "[noise]") {
+    const Frame f = texturedFrameWithVariance(12, 10);
+    const glm::vec3 local = localVariance(f, f.field(Field::Albedo), 5, 5, 2);
+    const glm::vec3 noise = pixelNoise(f, int(Field::Albedo), 5, 5, 2);
+    // The checkerboard's variance is what the neighbourhood sees; the renderer saw 1e-4 on
+    // average (13 of the 25 neighbours at 2e-4), shared among R, G, B as the texture's.
+    CHECK(local.x + local.y + local.z > 0.1f);
+    CHECK(noise.x + noise.y + noise.z == Approx(2e-4 * 12.0 / 25.0).epsilon(1e-3));
+    CHECK(noise.x > noise.z);
+    // Without them, the neighbourhood's.
+    Frame bare = f;
+    for (auto& v : bare.fieldVariance) v.clear();
+    CHECK(pixelNoise(bare, int(Field::Albedo), 5, 5, 2) == local);
+    // The temporal blend's noise is the same-id 3x3 mean of the renderer's variances: one
+    // pixel's own (0 or 2e-4 here) would make it refuse good predictions or take bad ones.
+    const PreparedFrame held = prepareFrame(f, ShadowFilterOptions{});
+    const float v = held.variance[int(Field::Albedo)][5 * 12 + 5];
+    CHECK(v == Approx(2e-4 * 4.0 / 9.0).epsilon(1e-3));
 }

@@ -171,6 +171,10 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
     app.add_option("--depth-tolerance", o.depthTolerance,
                    "Depth test: a tap this fraction of the depth (plus a pixel of slope) off the "
                    "predicted point drops the prediction (default 0.02)");
+    app.add_option("--spot-turn", o.spotTurnDegrees,
+                   "Average the spot field too where the eye and lights turn about the object by "
+                   "at most this many degrees between frames (0: only where they move as one)")
+        ->default_str(std::to_string(o.spotTurnDegrees));
     app.add_option("--shadow-radius", o.shadow.radius,
                    "Shadow filter neighbourhood radius (default 1: 3x3)");
     app.add_option("--spatial-iterations", o.spatial.iterations,

@@ -131,6 +131,7 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
     spec.attribute("compression", "zip:1");
     spec.attribute("mcnr:frame", f.index);
     spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
+    if (f.samplesPerPixel > 0) spec.attribute("mcnr:spp", f.samplesPerPixel);
     if (!renderKey.empty()) spec.attribute("mcnr:render_key", renderKey);
     for (const auto& [name, value] : attributes) spec.attribute("mcnr:" + name, value);
 
@@ -198,6 +199,7 @@ Frame readFrameExr(const std::string& path) {
         offset[size_t(c)] = offset[size_t(c - 1)] + spec.channelformat(c - 1).size();
 
     Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
+    f.samplesPerPixel = std::max(0, spec.get_int_attribute("mcnr:spp", 0));
     // OpenEXR stores the three floats as a v3f, whatever array type they were written with.
     const OIIO::ParamValue* a = spec.find_attribute("mcnr:ambient");
     if (a && a->type().basetype == OIIO::TypeDesc::FLOAT && a->type().basevalues() == 3)

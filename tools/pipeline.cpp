@@ -12,7 +12,7 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 }
 
 // What extraSamplesFor and mergeSupersampled read of a noisy frame (its size, beauty, fields,
-// object ids, coverage and ambient), copied: about half of a whole frame, held from its render
+// object ids, coverage, field variances and ambient), copied: about half of a whole frame, held from its render
 // until it is supersampled n/2 frames later.
 Frame noiseEstimateInput(const Frame& noisy) {
     Frame f;
@@ -23,6 +23,8 @@ Frame noiseEstimateInput(const Frame& noisy) {
     f.fields = noisy.fields;
     f.id = noisy.id;
     f.coverage = noisy.coverage;
+    f.fieldVariance = noisy.fieldVariance;
+    f.samplesPerPixel = noisy.samplesPerPixel;
     f.ambient = noisy.ambient;
     return f;
 }

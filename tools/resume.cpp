@@ -17,12 +17,12 @@ RunFrameKeys runFrameKeys(const Scene& scene, int frame, const DenoiseOptions& d
     char text[512];
     const SpatialFilterOptions& sp = d.spatial;
     std::snprintf(text, sizeof text,
-                  " denoise %d %a %a %a %d %a depth %a blend %a unwarped %a %a"
+                  " denoise %d %a %a %a %d %a depth %a blend %a unwarped %a %a spot %a"
                   " spatial %d %a %a %a %u %d %d",
                   d.window, double(d.kernelA), double(d.svThreshold), double(d.shadow.ratio),
                   d.shadow.radius, double(d.maxFootprint), double(d.depthTolerance),
                   double(d.blendThreshold), double(d.unwarpedMagnification),
-                  double(d.unwarpedTurnDegrees), sp.iterations, double(sp.sigmaValue),
+                  double(d.unwarpedTurnDegrees), double(d.spotTurnDegrees), sp.iterations, double(sp.sigmaValue),
                   double(sp.sigmaNormal), double(sp.sigmaDepth), sp.fields, sp.varianceRadius,
                   int(sp.blend));
     keys.denoised = keys.noisy + text;
