@@ -1,5 +1,11 @@
 cmake_minimum_required(VERSION 3.25)
-project(mcnr LANGUAGES CXX)
+project(mcnr VERSION 0.1.0 LANGUAGES CXX)
+
+# Only the mcnr executable is needed to render and denoise; the tests need Catch2 and the
+# throughput benchmarks Google Benchmark, found only when these are built.
+option(MCNR_BUILD_TESTS "Build the tests (needs Catch2 v2)" ON)
+option(MCNR_BUILD_BENCHMARKS "Build mcnr_bench and mcnr_bench_denoise (needs Google Benchmark)" ON)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,12 +35,24 @@ find_package(glm REQUIRED)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(Catch2 2 REQUIRED)
-find_package(benchmark REQUIRED)
+if(MCNR_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+endif()
+if(MCNR_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
 
 add_subdirectory(denoise)
 add_subdirectory(renderer)
 add_subdirectory(tools)
 
-enable_testing()
-add_subdirectory(tests)
+if(MCNR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# cmake --install build [--prefix DIR]: the executable, the scenes (the default scene is found
+# there), the manual and the licence.
+install(TARGETS mcnr RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mcnr/scenes)
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

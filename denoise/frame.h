@@ -1,5 +1,5 @@
 // The frame the renderer fills and the denoiser consumes: separated illumination fields,
-// transformation numbers, depth and the per-frame transforms (ALGORITHM.md §1-3).
+// transformation numbers, depth and the per-frame transforms (docs/algorithm.md §1-3).
 #pragma once
 
 #include <array>
@@ -81,7 +81,7 @@ struct Frame {
     std::vector<uint32_t> sampleCount;  // camera samples taken per pixel; empty unless adaptive
     // Adaptive renders (references): per pixel and channel, the estimated variance of the
     // beauty's mean (sample variance / samples), so a comparison can take the reference's own
-    // noise out of the error (ALGORITHM.md §7). Empty otherwise.
+    // noise out of the error (docs/algorithm.md §7). Empty otherwise.
     Image3 beautyVariance;
 
     FrameTransforms transforms;

@@ -1,5 +1,5 @@
 // Motion prediction between two frames of a window (paper eq. 3) and the rigid-body classes
-// the rbm-predictability tests need (ALGORITHM.md §2-3).
+// the rbm-predictability tests need (docs/algorithm.md §2-3).
 #pragma once
 
 #include <cstdint>

@@ -836,7 +836,7 @@ __attribute__((always_inline)) inline void sumPredictionsWith(const PreparedFram
             continue;
         }
         const PairMotion& m = pair.motion;
-        // rbm-predictability of each field between frames i and j (ALGORITHM.md §2). The
+        // rbm-predictability of each field between frames i and j (docs/algorithm.md §2). The
         // lights that lit the point in either frame must move with it.
         const bool lightsMove = pr.lightsMove && m.lightsMoveWith(id, f.lightMask[pixel]);
         const bool eyeMoves = m.eyeMovesWith(id);

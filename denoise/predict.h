@@ -108,7 +108,7 @@ Prediction predict(const PixelPoint& point, uint32_t id, const PairPredictor& pa
 // The temporal filter's sums at one pixel of the current frame (paper §3): every predictor
 // of the window tried, and per field the pixel's own value (the shadow spatially filtered)
 // plus the accepted predictions of the fields that are rbm-predictable from that frame
-// (ALGORITHM.md §2), with the reasons the others were dropped.
+// (docs/algorithm.md §2), with the reasons the others were dropped.
 struct PixelSums {
     std::array<glm::vec3, kFieldCount> sum{};
     std::array<int, kFieldCount> count{};          // values summed, the pixel's own included

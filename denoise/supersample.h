@@ -1,4 +1,4 @@
-// Adaptive supersampling where the denoiser could not average (ALGORITHM.md §6, the paper's
+// Adaptive supersampling where the denoiser could not average (docs/algorithm.md §6, the paper's
 // conclusion). The renderer takes the samples; this decides how many per pixel and combines
 // them with the denoised fields.
 //

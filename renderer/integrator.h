@@ -1,4 +1,4 @@
-// The integrator: fills a Frame with the separated illumination fields (ALGORITHM.md §1),
+// The integrator: fills a Frame with the separated illumination fields (docs/algorithm.md §1),
 // the transformation numbers, depth and normals, and what the denoiser needs to decide
 // rbm-predictability (occluders, objects seen in mirrors, lights that lit the surface).
 #pragma once

@@ -1,5 +1,7 @@
 #include "scene_json.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -300,7 +302,53 @@ MeshShape loadObj(const std::string& path) {
     return mesh;
 }
 
-Scene parseScene(const std::string& text, const std::string& file) {
+namespace {
+// Sets the value that "-D a.b.c=value" names in `root`. Objects on the way must exist (the
+// last key may be new, so an optional setting can be given); arrays take an index below their
+// size.
+void applyOverride(json& root, const std::string& definition, const std::string& file) {
+    const size_t eq = definition.find('=');
+    const std::string where = "-D " + definition + ": ";
+    if (eq == std::string::npos || eq == 0)
+        throw SceneError(where + "expected key.path=value (e.g. settings.width=640)");
+    const std::string keyPath = definition.substr(0, eq), text = definition.substr(eq + 1);
+    json value = json::parse(text, nullptr, false);
+    if (value.is_discarded()) value = text;  // not JSON: a plain string
+    std::vector<std::string> keys;
+    std::stringstream ss(keyPath);
+    for (std::string key; std::getline(ss, key, '.');) keys.push_back(key);
+    if (keys.empty() || keyPath.back() == '.' ||
+        std::any_of(keys.begin(), keys.end(), [](const std::string& k) { return k.empty(); }))
+        throw SceneError(where + "expected keys joined by dots, found \"" + keyPath + "\"");
+    json* node = &root;
+    std::string path;
+    for (size_t k = 0; k < keys.size(); ++k) {
+        const std::string& key = keys[k];
+        const bool last = k + 1 == keys.size();
+        if (node->is_array()) {
+            size_t index = 0;
+            const auto [end, err] = std::from_chars(key.data(), key.data() + key.size(), index);
+            if (err != std::errc() || end != key.data() + key.size() || index >= node->size())
+                throw SceneError(where + file + ": " + (path.empty() ? "/" : path) +
+                                 " is an array of " + std::to_string(node->size()) +
+                                 ", found index \"" + key + "\"");
+            node = &(*node)[index];
+        } else if (node->is_object()) {
+            if (!last && !node->contains(key))
+                throw SceneError(where + file + ": no key " + path + "/" + key + " in the scene");
+            node = &(*node)[key];
+        } else {
+            throw SceneError(where + file + ": " + path + " is " + typeName(*node) +
+                             ", not an object or array");
+        }
+        path += "/" + key;
+    }
+    *node = std::move(value);
+}
+}  // namespace
+
+Scene parseScene(const std::string& text, const std::string& file,
+                 const std::vector<std::string>& overrides) {
     json root;
     try {
         root = json::parse(text);
@@ -322,6 +370,7 @@ Scene parseScene(const std::string& text, const std::string& file) {
     } catch (const json::exception& e) {  // e.g. a number too large for a double
         throw SceneError(file + ": malformed JSON: " + e.what());
     }
+    for (const std::string& definition : overrides) applyOverride(root, definition, file);
 
     Scene scene;
     scene.path = file;
@@ -424,12 +473,12 @@ Scene parseScene(const std::string& text, const std::string& file) {
     return scene;
 }
 
-Scene loadScene(const std::string& path) {
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw SceneError(path + ": cannot open the scene file");
     std::stringstream ss;
     ss << in.rdbuf();
-    return parseScene(ss.str(), path);
+    return parseScene(ss.str(), path, overrides);
 }
 
 }  // namespace mcnr

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "renderer/scene.h"
 
@@ -14,8 +15,14 @@ class SceneError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-Scene loadScene(const std::string& path);
-Scene parseScene(const std::string& text, const std::string& pathForMessages);
+// `overrides` are "key.path=value" (like Mitsuba's -D): each sets the JSON value at that path
+// (object keys and array indices joined by dots, e.g. settings.width=640 or
+// objects.0.radius=2) before the scene is read, so the scene's own checks apply to it. The
+// value is JSON (a number, true, [1, 2, 3]) or else a plain string. A path whose parent is not
+// in the scene is a SceneError.
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
+Scene parseScene(const std::string& text, const std::string& pathForMessages,
+                 const std::vector<std::string>& overrides = {});
 
 // Reads a Wavefront .obj (v and f records; polygons are fanned into triangles).
 MeshShape loadObj(const std::string& path);

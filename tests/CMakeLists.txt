@@ -12,6 +12,7 @@ add_executable(mcnr_tests
     test_exr.cpp
     test_kernel.cpp
     test_metrics.cpp
+    test_progress.cpp
     test_microfacet.cpp
     test_reference.cpp
     test_sampler.cpp
@@ -26,3 +27,12 @@ catch_discover_tests(mcnr_tests)
 # The executable's handling of bad input: one line, exit status 2, nothing written.
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:mcnr>
                                     ${CMAKE_SOURCE_DIR})
+
+# The command line as a person meets it: --version, help, typos, frame lists, -o, -D, progress.
+add_test(NAME cli_usage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_usage.sh $<TARGET_FILE:mcnr>
+                                ${CMAKE_SOURCE_DIR})
+
+# report.html in headless Chromium (skipped where it is not installed).
+add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh
+                                     $<TARGET_FILE:mcnr> ${CMAKE_SOURCE_DIR})
+set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77)

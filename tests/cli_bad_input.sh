@@ -1,12 +1,7 @@
 #!/usr/bin/env bash
 # Bad input to the subcommands: exit status 2, exactly one line on stderr that names the problem,
 # and no output folder left behind.
-set -u
-mcnr=$1
-src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+source "$(dirname "$0")/cli_common.sh"
 
 expect_bad_in() {  # expect_bad_in SUBCOMMAND NAME PATTERN ARGS...
     local command=$1 name=$2 pattern=$3
@@ -37,7 +32,7 @@ expect_bad unknown "/settings/colour: unknown key" "$tmp/unknown.json"
 expect_bad type "/settings/width: expected a positive integer" "$tmp/type.json"
 expect_bad radius "/objects/0/radius: expected a positive number" "$tmp/radius.json"
 expect_bad size "/settings/width: expected a positive integer, found a number 0" "$tmp/size.json"
-expect_bad frames "expected a range within 0-29" "$src/scenes/paper-gray.json" --frames 25-40
+expect_bad frames "expected frames within 0-29" "$src/scenes/paper-gray.json" --frames 25-40
 expect_bad option "--spp" "$src/scenes/paper-gray.json" --spp zero
 expect_bad huge_frame "expected frame numbers that fit an int" "$src/scenes/paper-gray.json" --frames 99999999999
 

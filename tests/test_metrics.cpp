@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 
 #include "tools/metrics.h"
+#include "tools/report.h"
 
 using namespace mcnr;
 
@@ -31,4 +33,32 @@ TEST_CASE("a pixel is predictable only when no field dropped a predictor", "[met
     d.acceptance[int(Field::Spot)].unpredictable[1] = 8;
     d.acceptance[int(Field::Albedo)].singular[2] = 1;
     CHECK(predictableMask(d) == std::vector<uint8_t>{1, 0, 0});
+}
+
+TEST_CASE("metrics.csv leaves a figure empty where its region has no pixels", "[metrics]") {
+    ReportFrame f;
+    f.frame = 7;
+    f.rays = 1000;
+    f.seconds = 0.25;
+    RegionFigures all;
+    all.pixels = 12;
+    all.snrNoisy = 10;
+    all.snrDenoised = 12;
+    all.snrFinal = 20;
+    all.psnrFinal = 30;
+    all.snrFinalRefcorr = std::numeric_limits<double>::quiet_NaN();  // no variance
+    RegionFigures empty;
+    empty.region = Region::NotPredictable;
+    empty.snrNoisy = empty.snrFinal = std::numeric_limits<double>::infinity();
+    f.regions = {all, empty};
+    const std::string csv = metricsCsv({f});
+    CHECK(csv.find("inf") == std::string::npos);
+    CHECK(csv.find("nan") == std::string::npos);
+    CHECK(csv.find("7,all,10.000,12.000,20.000,30.000,1000,0.250,,12,,,\n") != std::string::npos);
+    CHECK(csv.find("7,not_predictable,,,,,1000,0.250,,0,,,\n") != std::string::npos);
+    f.bruteSpp = 2;
+    f.bruteRays = 990;
+    f.regions[0].snrBrute = 15;
+    CHECK(metricsCsv({f}).find("7,all,10.000,12.000,20.000,30.000,1000,0.250,,12,2,990,15.000\n") !=
+          std::string::npos);
 }

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "renderer/scene_json.h"
 #include "test_helpers.h"
 #include "tools/render_options.h"
 
@@ -97,7 +98,24 @@ TEST_CASE("frame ranges outside the scene are rejected before rendering", "[scen
     CHECK(range.last == 4);
     o.frames = "28-30";
     CHECK_THROWS_WITH(loadSceneWithOverrides(o, range),
-                      Contains("--frames: expected a range within 0-29"));
+                      Contains("--frames: expected frames within 0-29"));
+    // The one grammar: a list of frames and ranges; the denoising subcommands need them
+    // consecutive.
+    std::vector<int> frames;
+    o.frames = "3,5,10-12";
+    loadSceneWithOverrides(o, frames);
+    CHECK(frames == std::vector<int>{3, 5, 10, 11, 12});
+    CHECK(frameListText(frames) == "3,5,10-12");
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, range),
+                      Contains("--frames: expected consecutive frames (the denoiser's window), "
+                               "found 3,5,10-12"));
+    o.frames = "12,10-11";
+    loadSceneWithOverrides(o, range);
+    CHECK(range.first == 10);
+    CHECK(range.last == 12);
+    o.frames = "";
+    loadSceneWithOverrides(o, frames);
+    CHECK(frames.size() == 30);
     o.frames = "5-2";
     CHECK_THROWS_AS(loadSceneWithOverrides(o, range), InputError);
     o.frames = "-1";
@@ -105,6 +123,41 @@ TEST_CASE("frame ranges outside the scene are rejected before rendering", "[scen
     o.frames = "";
     o.spp = 0;
     CHECK_THROWS_WITH(loadSceneWithOverrides(o, range), Contains("--spp"));
+}
+
+TEST_CASE("scene overrides (-D key.path=value) set a value before the scene is checked",
+          "[scene]") {
+    RenderOptions o;
+    o.scenePath = test::sourcePath("scenes/paper-gray.json");
+    std::vector<int> frames;
+    o.defines = {"settings.width=64", "settings.frames=5", "lights.0.radius=0.5"};
+    const Scene s = loadSceneWithOverrides(o, frames);
+    CHECK(s.settings.width == 64);
+    CHECK(s.settings.height == 243);
+    CHECK(frames.size() == 5);
+    CHECK(s.lights[0].radius == 0.5f);
+    // The scene's own checks apply to the value, with its key path.
+    o.defines = {"settings.width=0"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames),
+                      Contains("/settings/width: expected a positive integer"));
+    o.defines = {"settings.width=wide"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames),
+                      Contains("/settings/width: expected a positive integer, found a string"));
+    o.defines = {"settings.colour=1"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames), Contains("/settings/colour: unknown key"));
+    // Paths that name nothing in the scene.
+    o.defines = {"setings.width=64"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames),
+                      Contains("-D setings.width=64: ") && Contains("no key /setings"));
+    o.defines = {"lights.99.radius=1"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames),
+                      Contains("/lights is an array of 11, found index \"99\""));
+    o.defines = {"settings.width"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames), Contains("expected key.path=value"));
+    o.defines = {"settings..width=3"};
+    CHECK_THROWS_AS(loadSceneWithOverrides(o, frames), SceneError);
+    o.defines = {"settings.width.x=3"};
+    CHECK_THROWS_WITH(loadSceneWithOverrides(o, frames), Contains("not an object or array"));
 }
 
 TEST_CASE("obj files are read into triangles", "[scene]") {

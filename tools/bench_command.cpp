@@ -14,7 +14,7 @@ namespace {
 
 struct BenchCommand {
     RenderOptions options;  // scene, seed, light samples, threads, quiet
-    std::string outDir = "mcnr-bench";
+    std::string outDir;
     std::string frames;  // empty: 3/10, 5/10 and 7/10 of the sequence (--quick: the middle one)
     int maxSpp = 64;     // --quick: 8
     bool quick = false;
@@ -92,19 +92,20 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<BenchCommand>();
     CLI::App* sub = app.add_subcommand(
         "bench", "Sweep spp for brute force and mcnr against references: SNR, rays, seconds");
-    sub->add_option("scene", cmd->options.scenePath,
-                    "Scene file (JSON); default scenes/paper-wood.json");
-    sub->add_option("-o,--output", cmd->outDir, "Output folder (default mcnr-bench)");
+    cmd->options.addTo(*sub);
+    addOutputOption(*sub, cmd->outDir);
     sub->add_flag("--quick", cmd->quick, "Up to 8 spp and one frame: a few minutes");
-    sub->add_option("--frames", cmd->frames, "Measured frames (default: 3 spread out)");
-    sub->add_option("--max-spp", cmd->maxSpp, "Largest spp of the sweep 1, 2, 4, ... (default 64)");
-    sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.01)");
-    sub->add_option("--light-samples", cmd->options.lightSamples,
-                    "Shadow rays per light per camera sample");
-    sub->add_option("--seed", cmd->options.seed, "Random seed (overrides the scene)");
-    sub->add_option("--threads", cmd->options.threads, "Worker threads (default: all cores)");
-    sub->add_flag("--quiet", cmd->options.quiet, "No progress lines");
+    sub->add_option("--frames", cmd->frames,
+                    "Measured frames, e.g. 9,15,21 (default: 3/10, 5/10 and 7/10 of the sequence)")
+        ->type_name("LIST");
+    sub->add_option("--max-spp", cmd->maxSpp, "Largest spp of the sweep 1, 2, 4, ... (default 64)")
+        ->type_name("N");
+    sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.01)")
+        ->type_name("E");
     addDenoiseOptions(*sub, cmd->denoise);
+    sub->footer(
+        "Example:\n  mcnr bench --quick -o bench\n"
+        "  writes bench/snr_vs_spp.csv, equal_time.csv, the SVG plots and bench.md");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

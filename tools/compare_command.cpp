@@ -55,11 +55,20 @@ int run(const CompareCommand& cmd) {
 void addCompareCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<CompareCommand>();
     CLI::App* sub = app.add_subcommand("compare", "SNR and PSNR of an image against a reference");
-    sub->add_option("image", cmd->image, "The frame to measure (EXR)")->required();
-    sub->add_option("reference", cmd->reference, "The reference frame (EXR)")->required();
+    sub->add_option("image", cmd->image, "The frame to measure (EXR)")
+        ->type_name("IMAGE")
+        ->required();
+    sub->add_option("reference", cmd->reference, "The reference frame (EXR)")
+        ->type_name("REFERENCE")
+        ->required();
     sub->add_option("--mask-from", cmd->maskFrom,
                     "A denoised EXR whose acceptance channels say which pixels are predictable "
-                    "(default: the image)");
+                    "(default: the image)")
+        ->type_name("EXR");
+    sub->footer(
+        "Example:\n  mcnr compare mcnr-run/final/frame_0015.exr mcnr-run/reference/frame_0015.exr "
+        "--mask-from mcnr-run/denoised/frame_0015.exr\n"
+        "  prints the SNR and PSNR of the beauty and every field, whole frame and by region");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

@@ -114,24 +114,37 @@ int run(const DenoiseCommand& cmd) {
 }  // namespace
 
 void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
-    app.add_option("--window", o.window, "Frames in the sliding window, odd (default 9)");
-    app.add_option("--kernel-a", o.kernelA, "a of the Keys cubic kernel (default -0.75)");
+    app.add_option("--window", o.window, "Frames in the sliding window, odd (default 9)")
+        ->type_name("N");
+    app.add_option("--kernel-a", o.kernelA, "a of the Keys cubic kernel (default -0.75)")
+        ->type_name("A");
     app.add_option("--sv-threshold", o.svThreshold,
-                   "Singular-value threshold of the sharpness test (default 1.3)");
+                   "Singular-value threshold of the sharpness test (default 1.3)")
+        ->type_name("T");
     app.add_option("--shadow-ratio", o.shadow.ratio,
-                   "Intensity ratio of the shadow filter (default 2.0)");
+                   "Intensity ratio of the shadow filter (default 2.0)")
+        ->type_name("R");
     app.add_option("--shadow-radius", o.shadow.radius,
-                   "Shadow filter neighbourhood radius (default 1: 3x3)");
+                   "Shadow filter neighbourhood radius (default 1: 3x3)")
+        ->type_name("K");
 }
 
 void addDenoiseCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<DenoiseCommand>();
     CLI::App* sub = app.add_subcommand("denoise", "Denoise frames written by `mcnr render`");
-    sub->add_option("dir", cmd->inDir, "Folder with frame_NNNN.exr and sequence.json")->required();
-    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
+    sub->add_option("dir", cmd->inDir, "Folder with frame_NNNN.exr and sequence.json")
+        ->type_name("DIR")
+        ->required();
+    addOutputOption(*sub, cmd->outDir);
     addDenoiseOptions(*sub, cmd->options);
-    sub->add_option("--threads", cmd->threads, "Worker threads (default: all cores)");
-    sub->add_flag("--quiet", cmd->quiet, "No progress bar");
+    sub->add_option("--threads", cmd->threads, "Worker threads (default: all cores)")
+        ->type_name("N");
+    sub->add_flag("--quiet", cmd->quiet, "No progress or summary");
+    sub->footer(
+        "Example:\n  mcnr render scenes/paper-wood.json --frames 0-9 -o wood && mcnr denoise wood "
+        "-o wood-denoised\n"
+        "  writes wood-denoised/frame_0000.exr ... with the acceptance channels, PNGs and "
+        "frame_NNNN.accepted.png");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

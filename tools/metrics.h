@@ -1,4 +1,4 @@
-// Image quality against a reference (ALGORITHM.md §7): SNR in dB = 10 log10(sum R^2 / sum
+// Image quality against a reference (docs/algorithm.md §7): SNR in dB = 10 log10(sum R^2 / sum
 // (X - R)^2) over a region, and PSNR with the reference's peak, per field and for the beauty.
 #pragma once
 
@@ -23,7 +23,7 @@ struct ErrorSums {
     double referenceNoise = 0.0;  // sum of the reference's estimated variance, when it has one
     double snrDb() const;
     double psnrDb() const;
-    // The SNR with the reference's own noise taken out of the error (ALGORITHM.md §7): the
+    // The SNR with the reference's own noise taken out of the error (docs/algorithm.md §7): the
     // expected squared error against a noisy reference is the true one plus its variance.
     // NaN when the reference has no variance; +inf when what is left is not positive.
     double snrDbCorrected() const;

@@ -16,9 +16,14 @@ class ProgressBar {
     ProgressBar(std::string label, int totalFrames, bool quiet);
     ~ProgressBar();
 
+    // One line naming the job (describeJob), printed before any progress.
+    void announce(const std::string& line);
     // Fraction of the current frame done (from the tile callback).
     void frameProgress(int framesDone, double fractionOfCurrent);
-    void addRays(uint64_t rays) { rays_ += rays; }
+    // A frame's rays and the seconds its rendering took: the rate shown is rays over render
+    // seconds, the figure the summaries print too.
+    void addRays(uint64_t rays, double renderSeconds);
+    double mraysPerSecond() const;
     void done();
 
   private:
@@ -29,10 +34,15 @@ class ProgressBar {
     bool enabled_;   // not silenced
     bool terminal_;  // stderr is a terminal: redraw in place
     std::atomic<uint64_t> rays_{0};
+    std::atomic<double> renderSeconds_{0.0};
     std::chrono::steady_clock::time_point start_;
     std::chrono::steady_clock::time_point lastDraw_;
     std::mutex mutex_;
     bool finished_ = false;
 };
+
+// "12 s", "3 min 20 s" or, before the first tenth of the work or the first whole frame is
+// done (an estimate from an almost empty clock is mostly start-up), "estimating".
+std::string timeLeftText(double elapsedSeconds, double framesDone, int totalFrames);
 
 }  // namespace mcnr

@@ -19,13 +19,11 @@ struct ReferenceCommand {
 };
 
 int run(const ReferenceCommand& cmd) {
-    RenderOptions options = cmd.options;
-    const std::string list = options.frames;
-    options.frames.clear();
-    FrameRange all;
-    Scene scene = loadSceneWithOverrides(options, all);
-    if (list.empty()) throw InputError("--frames: expected a list of frames (e.g. 3,15,27)");
-    const std::vector<int> frames = parseFrameList(list, scene.settings.frameCount, scene.path);
+    const RenderOptions& options = cmd.options;
+    if (options.frames.empty())
+        throw InputError("--frames: expected a list of frames (e.g. 3,15,27)");
+    std::vector<int> frames;
+    Scene scene = loadSceneWithOverrides(options, frames);
     const AdaptiveSampling& a = cmd.adaptive;
     if (!(a.relError > 0.0f)) throw InputError("--rel-error: expected a positive number");
     if (a.minSpp < 2 || a.maxSpp < a.minSpp)
@@ -39,12 +37,16 @@ int run(const ReferenceCommand& cmd) {
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
                   sequenceOf(renderer));
     ProgressBar bar("reference", int(frames.size()), options.quiet);
+    char spp[96];
+    std::snprintf(spp, sizeof spp, "adaptive %d-%d spp to relative error %g", a.minSpp, a.maxSpp,
+                  double(a.relError));
+    bar.announce(describeJob(renderer.scene(), frames, cmd.outDir, spp));
     for (size_t i = 0; i < frames.size(); ++i) {
         FrameStats stats;
         const Frame f = renderer.renderFrame(frames[i], &stats, [&](int tiles, int total) {
             bar.frameProgress(int(i), double(tiles) / total);
         });
-        bar.addRays(stats.rays());
+        bar.addRays(stats.rays(), stats.seconds);
         writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f, {},
                       renderKey(renderer.scene(), frames[i]));
         writeBeautyPng(framePath(cmd.outDir, frames[i], "png"), f);
@@ -70,21 +72,20 @@ void addReferenceCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<ReferenceCommand>();
     CLI::App* sub =
         app.add_subcommand("reference", "Render adaptively supersampled reference frames");
-    sub->add_option("scene", cmd->options.scenePath,
-                    "Scene file (JSON); default scenes/paper-wood.json");
-    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
-    sub->add_option("--frames", cmd->options.frames, "Frames: a list like 3,15,27 or 0-4")
-        ->required();
+    cmd->options.addTo(*sub);
+    cmd->options.addFramesTo(*sub, "Frames to render references of, e.g. 3,15,27")->required();
+    addOutputOption(*sub, cmd->outDir);
     sub->add_option("--rel-error", cmd->adaptive.relError,
                     "Stop a pixel when the standard error of its mean is below this fraction of it "
-                    "(default 0.01)");
-    sub->add_option("--min-spp", cmd->adaptive.minSpp, "Samples every pixel takes (default 16)");
-    sub->add_option("--max-spp", cmd->adaptive.maxSpp, "Samples no pixel exceeds (default 4096)");
-    sub->add_option("--light-samples", cmd->options.lightSamples,
-                    "Shadow rays per light per camera sample");
-    sub->add_option("--seed", cmd->options.seed, "Random seed (overrides the scene)");
-    sub->add_option("--threads", cmd->options.threads, "Worker threads (default: all cores)");
-    sub->add_flag("--quiet", cmd->options.quiet, "No progress or summary");
+                    "(default 0.01)")
+        ->type_name("E");
+    sub->add_option("--min-spp", cmd->adaptive.minSpp, "Samples every pixel takes (default 16)")
+        ->type_name("N");
+    sub->add_option("--max-spp", cmd->adaptive.maxSpp, "Samples no pixel exceeds (default 4096)")
+        ->type_name("N");
+    sub->footer(
+        "Example:\n  mcnr reference scenes/paper-wood.json --frames 5,15,25 -o ref\n"
+        "  writes ref/frame_0005.exr (with spp and variance channels), PNGs and sequence.json");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

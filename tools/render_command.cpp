@@ -21,8 +21,9 @@ struct RenderCommand {
 };
 
 int run(const RenderCommand& cmd) {
-    FrameRange range;
-    Scene scene = loadSceneWithOverrides(cmd.options, range);  // throws before anything is written
+    std::vector<int> frames;
+    Scene scene = loadSceneWithOverrides(cmd.options, frames);  // throws before anything is written
+    if (cmd.denoise) consecutiveFrames(frames, "--denoise");
     std::unique_ptr<Denoiser> denoiser;
     try {
         if (cmd.denoise) denoiser = std::make_unique<Denoiser>(cmd.denoiseOptions);
@@ -46,16 +47,17 @@ int run(const RenderCommand& cmd) {
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
                   sequenceOf(renderer));
 
-    ProgressBar bar("render", range.count(), cmd.options.quiet);
+    ProgressBar bar("render", int(frames.size()), cmd.options.quiet);
+    bar.announce(describeJob(renderer.scene(), frames, cmd.outDir));
     uint64_t rays = 0;
     double seconds = 0.0;
-    for (int f = range.first; f <= range.last; ++f) {
-        const int done = f - range.first;
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const int f = frames[k], done = int(k);
         FrameStats stats;
         Frame frame = renderer.renderFrame(f, &stats, [&](int tiles, int total) {
             bar.frameProgress(done, double(tiles) / total);
         });
-        bar.addRays(stats.rays());
+        bar.addRays(stats.rays(), stats.seconds);
         rays += stats.rays();
         seconds += stats.seconds;
         writeFrameExr(framePath(cmd.outDir, f, "exr"), frame);
@@ -66,9 +68,8 @@ int run(const RenderCommand& cmd) {
     if (denoiser) writeDenoised(denoiser->finish());
     bar.done();
     if (!cmd.options.quiet)
-        std::fprintf(stderr, "rendered %d frames in %.2f s: %.3g rays, %.2f Mrays/s\n",
-                     range.count(), seconds, double(rays),
-                     seconds > 0 ? double(rays) / seconds * 1e-6 : 0.0);
+        std::fprintf(stderr, "rendered %zu frames in %.2f s: %.3g rays, %.2f Mrays/s\n",
+                     frames.size(), seconds, double(rays), bar.mraysPerSecond());
     return 0;
 }
 
@@ -79,9 +80,16 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     CLI::App* sub =
         app.add_subcommand("render", "Render a scene's frames with their illumination fields");
     cmd->options.addTo(*sub);
-    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
-    sub->add_flag("--denoise", cmd->denoise, "Denoise in process into DIR/denoised/");
+    cmd->options.addFramesTo(*sub);
+    cmd->options.addSppTo(*sub);
+    addOutputOption(*sub, cmd->outDir);
+    sub->add_flag("--denoise", cmd->denoise,
+                  "Also denoise in process into DIR/denoised/ (needs consecutive frames)");
     addDenoiseOptions(*sub, cmd->denoiseOptions);
+    sub->footer(
+        "Example:\n  mcnr render scenes/paper-gray.json --frames 0-9 --spp 4 -o gray\n"
+        "  writes gray/frame_0000.exr ... frame_0009.exr (every field), PNGs and "
+        "sequence.json");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

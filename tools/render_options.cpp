@@ -15,13 +15,33 @@
 namespace mcnr {
 
 void RenderOptions::addTo(CLI::App& app) {
-    app.add_option("scene", scenePath, "Scene file (JSON); default scenes/paper-wood.json");
-    app.add_option("--frames", frames, "Frames to render: A-B or A (default: all)");
-    app.add_option("--spp", spp, "Camera samples per pixel (overrides the scene)");
-    app.add_option("--light-samples", lightSamples, "Shadow rays per light per camera sample");
-    app.add_option("--seed", seed, "Random seed (overrides the scene)");
-    app.add_option("--threads", threads, "Worker threads (default: all cores)");
-    app.add_flag("--quiet", quiet, "No progress bar");
+    app.add_option("scene", scenePath, "Scene file (JSON); default scenes/paper-wood.json")
+        ->type_name("SCENE");
+    app.add_option("-D,--define", defines,
+                   "Set a scene value before the scene is read, e.g. -D settings.width=640 "
+                   "(repeatable)")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false);
+    app.add_option("--light-samples", lightSamples,
+                   "Shadow rays per light per camera sample (default: the scene's)")
+        ->type_name("N");
+    app.add_option("--seed", seed, "Random seed (default: the scene's)")->type_name("N");
+    app.add_option("--threads", threads, "Worker threads (default: all cores)")->type_name("N");
+    app.add_flag("--quiet", quiet, "No progress or summary");
+}
+
+CLI::Option* RenderOptions::addFramesTo(CLI::App& app, const std::string& help) {
+    return app.add_option("--frames", frames, help)->type_name("LIST");
+}
+
+void RenderOptions::addSppTo(CLI::App& app) {
+    app.add_option("--spp", spp, "Camera samples per pixel (default: the scene's)")->type_name("N");
+}
+
+void addOutputOption(CLI::App& app, std::string& outDir) {
+    outDir = "mcnr-" + app.get_name();
+    app.add_option("-o,--output", outDir, "Output folder (default " + outDir + ")")
+        ->type_name("DIR");
 }
 
 std::unique_ptr<tbb::global_control> limitThreads(int threads) {
@@ -31,13 +51,17 @@ std::unique_ptr<tbb::global_control> limitThreads(int threads) {
 }
 
 std::string defaultScenePath() {
-    const std::filesystem::path local = "scenes/paper-wood.json";
-    if (std::filesystem::exists(local)) return local.string();
-    return (std::filesystem::path(MCNR_SOURCE_DIR) / local).string();
+    const std::filesystem::path scene = "scenes/paper-wood.json";
+    // The working directory, the source tree, then where `cmake --install` put the scenes.
+    for (const std::filesystem::path& dir :
+         {std::filesystem::path("."), std::filesystem::path(MCNR_SOURCE_DIR),
+          std::filesystem::path(MCNR_DATA_DIR)})
+        if (std::filesystem::exists(dir / scene)) return (dir / scene).lexically_normal().string();
+    return scene.string();
 }
 
-Scene loadSceneWithOverrides(const RenderOptions& o, FrameRange& range) {
-    Scene scene = loadScene(o.scenePath.empty() ? defaultScenePath() : o.scenePath);
+Scene loadSceneWithOverrides(const RenderOptions& o, std::vector<int>& frames) {
+    Scene scene = loadScene(o.scenePath.empty() ? defaultScenePath() : o.scenePath, o.defines);
     RenderSettings& s = scene.settings;
     if (o.spp) {
         if (*o.spp <= 0)
@@ -54,31 +78,48 @@ Scene loadSceneWithOverrides(const RenderOptions& o, FrameRange& range) {
     if (o.threads < 0)
         throw InputError("--threads: expected a positive integer, found " +
                          std::to_string(o.threads));
-
-    range = {0, s.frameCount - 1};
-    if (!o.frames.empty()) {
-        std::smatch m;
-        static const std::regex pattern(R"(^(\d+)(?:-(\d+))?$)");
-        if (!std::regex_match(o.frames, m, pattern))
-            throw InputError("--frames: expected A-B or A (frame numbers), found \"" + o.frames +
-                             "\"");
-        auto number = [&](const std::string& digits) {
-            int v = 0;
-            const auto [end, err] =
-                std::from_chars(digits.data(), digits.data() + digits.size(), v);
-            if (err != std::errc() || end != digits.data() + digits.size())
-                throw InputError("--frames: expected frame numbers that fit an int, found \"" +
-                                 o.frames + "\"");
-            return v;
-        };
-        range.first = number(m[1]);
-        range.last = m[2].matched ? number(m[2]) : range.first;
-        if (range.first > range.last || range.last >= s.frameCount)
-            throw InputError("--frames: expected a range within 0-" +
-                             std::to_string(s.frameCount - 1) + " of " + scene.path + ", found " +
-                             o.frames);
-    }
+    frames.clear();
+    if (o.frames.empty())
+        for (int f = 0; f < s.frameCount; ++f) frames.push_back(f);
+    else
+        frames = parseFrameList(o.frames, s.frameCount, scene.path);
     return scene;
+}
+
+Scene loadSceneWithOverrides(const RenderOptions& o, FrameRange& range) {
+    std::vector<int> frames;
+    Scene scene = loadSceneWithOverrides(o, frames);
+    range = consecutiveFrames(frames, "--frames");
+    return scene;
+}
+
+FrameRange consecutiveFrames(const std::vector<int>& frames, const std::string& why) {
+    if (frames.empty()) return {0, -1};
+    if (frames.back() - frames.front() + 1 != int(frames.size()))
+        throw InputError(why + ": expected consecutive frames (the denoiser's window), found " +
+                         frameListText(frames));
+    return {frames.front(), frames.back()};
+}
+
+std::string frameListText(const std::vector<int>& frames) {
+    std::string text;
+    for (size_t i = 0; i < frames.size();) {
+        size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+        text += (text.empty() ? "" : ",") + std::to_string(frames[i]);
+        if (j > i) text += "-" + std::to_string(frames[j]);
+        i = j + 1;
+    }
+    return text;
+}
+
+std::string describeJob(const Scene& scene, const std::vector<int>& frames,
+                        const std::string& outDir, const std::string& spp) {
+    const RenderSettings& s = scene.settings;
+    const std::string samples = spp.empty() ? std::to_string(s.samplesPerPixel) + " spp" : spp;
+    return scene.path + ", " + std::to_string(s.width) + "x" + std::to_string(s.height) + ", " +
+           samples + ", frames " + frameListText(frames) + " (" + std::to_string(frames.size()) +
+           "), into " + (std::filesystem::path(outDir) / "").string();
 }
 
 }  // namespace mcnr
@@ -130,7 +171,7 @@ std::string renderKey(const Scene& scene, int frame) {
 }
 
 std::vector<int> parseFrameList(const std::string& list, int frameCount,
-                                const std::string& scenePath) {
+                                const std::string& scenePath, const std::string& option) {
     std::vector<int> frames;
     std::stringstream ss(list);
     std::string item;
@@ -139,23 +180,22 @@ std::vector<int> parseFrameList(const std::string& list, int frameCount,
         int v = 0;
         const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
         if (err != std::errc() || end != digits.data() + digits.size())
-            throw InputError("--frames: expected frame numbers that fit an int, found \"" + list +
+            throw InputError(option + ": expected frame numbers that fit an int, found \"" + list +
                              "\"");
         return v;
     };
     while (std::getline(ss, item, ',')) {
         std::smatch m;
         if (!std::regex_match(item, m, pattern))
-            throw InputError("--frames: expected a list like 3,15,27 or 0-4, found \"" + list +
-                             "\"");
+            throw InputError(option + ": expected a list like 3,5,10-20, found \"" + list + "\"");
         const int first = number(m[1]), last = m[2].matched ? number(m[2]) : first;
         if (first > last || last >= frameCount)
-            throw InputError("--frames: expected frames within 0-" +
+            throw InputError(option + ": expected frames within 0-" +
                              std::to_string(frameCount - 1) + " of " + scenePath + ", found " +
                              item);
         for (int f = first; f <= last; ++f) frames.push_back(f);
     }
-    if (frames.empty()) throw InputError("--frames: expected at least one frame");
+    if (frames.empty()) throw InputError(option + ": expected at least one frame");
     std::sort(frames.begin(), frames.end());
     frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
     return frames;

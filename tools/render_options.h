@@ -27,15 +27,25 @@ struct FrameRange {
 };
 
 struct RenderOptions {
-    std::string scenePath;  // empty: the default scene (paper-wood)
-    std::string frames;     // "A-B" or "A"; empty: all
+    std::string scenePath;             // empty: the default scene (paper-wood)
+    std::vector<std::string> defines;  // -D key.path=value, applied to the scene's JSON
+    std::string frames;                // a frame list (parseFrameList); empty: all
     std::optional<int> spp, lightSamples;
     std::optional<uint64_t> seed;
     int threads = 0;  // 0: all cores
     bool quiet = false;
 
+    // The scene, -D, --light-samples, --seed, --threads and --quiet.
     void addTo(CLI::App& app);
+    CLI::Option* addFramesTo(CLI::App& app, const std::string& help =
+                                                "Frames to render, e.g. 3,5,10-20 "
+                                                "(default: all)");
+    void addSppTo(CLI::App& app);
 };
+
+// -o,--output with the one default rule of every subcommand: mcnr-<subcommand> in the working
+// directory.
+void addOutputOption(CLI::App& app, std::string& outDir);
 
 // A limit on the worker threads for as long as it lives; none for threads <= 0.
 std::unique_ptr<tbb::global_control> limitThreads(int threads);
@@ -43,9 +53,20 @@ std::unique_ptr<tbb::global_control> limitThreads(int threads);
 // scenes/paper-wood.json, found next to the working directory or the source tree.
 std::string defaultScenePath();
 
-// Loads the scene, applies the overrides and checks the frame range; throws InputError or
-// SceneError before anything is written.
+// Loads the scene, applies -D and the overrides and checks --frames (all frames when empty);
+// throws InputError or SceneError before anything is written.
+Scene loadSceneWithOverrides(const RenderOptions& options, std::vector<int>& frames);
+// The same for the subcommands that denoise, whose window needs consecutive frames.
 Scene loadSceneWithOverrides(const RenderOptions& options, FrameRange& range);
+// The frames as one range; InputError naming `why` when they are not consecutive.
+FrameRange consecutiveFrames(const std::vector<int>& frames, const std::string& why);
+
+// One line that says what a job does, for its log: the scene, resolution, spp, frames and
+// output folder, e.g. "scenes/paper-wood.json, 320x243, 1 spp, frames 0-29 (30), into mcnr-run/".
+std::string describeJob(const Scene& scene, const std::vector<int>& frames,
+                        const std::string& outDir, const std::string& spp = {});
+// "0-4,10" for {0, 1, 2, 3, 4, 10}.
+std::string frameListText(const std::vector<int>& frames);
 
 // Names what a render of `frame` depends on: the scene file and its meshes (their bytes), the
 // settings after overrides (adaptive sampling included) and the renderer's version, as 16 hex
@@ -53,8 +74,10 @@ Scene loadSceneWithOverrides(const RenderOptions& options, FrameRange& range);
 // when the scene has no file.
 std::string renderKey(const Scene& scene, int frame);
 
-// "3,15,27" or "0-4,10": sorted, without repeats, each within [0, frameCount).
+// The one frame grammar of every subcommand: "3,15,27", "0-4,10" or "3,5,10-20"; sorted,
+// without repeats, each within [0, frameCount). Errors name `option`.
 std::vector<int> parseFrameList(const std::string& list, int frameCount,
-                                const std::string& scenePath);
+                                const std::string& scenePath,
+                                const std::string& option = "--frames");
 
 }  // namespace mcnr

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -22,7 +23,7 @@ namespace {
 
 struct RunCommand {
     RenderOptions options;
-    std::string outDir = "mcnr-out";
+    std::string outDir;
     std::string referenceFrames;  // empty: three spread over the range
     bool noReference = false;
     DenoiseOptions denoise;
@@ -43,10 +44,40 @@ struct FrameRecord {
     double seconds = 0.0;
 };
 
+// The three regions' figures of one reference frame; `brute` may be null.
+std::vector<RegionFigures> regionFigures(const FrameRecord& r, const Frame& ref,
+                                         const Frame* brute) {
+    std::vector<uint8_t> notPredictable(r.predictable.size());
+    for (size_t p = 0; p < notPredictable.size(); ++p) notPredictable[p] = !r.predictable[p];
+    std::vector<RegionFigures> figures;
+    for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
+        const std::vector<uint8_t>* mask = region == Region::All           ? nullptr
+                                           : region == Region::Predictable ? &r.predictable
+                                                                           : &notPredictable;
+        RegionFigures g;
+        g.region = region;
+        g.pixels = mask ? size_t(std::count(mask->begin(), mask->end(), 1)) : ref.pixelCount();
+        const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
+        const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
+        // The final SNR also with the reference's own noise taken out of the error.
+        const ErrorSums fin = errorSums(r.final.beauty, ref.beauty, mask, &ref.beautyVariance);
+        g.snrNoisy = noisy.snrDb();
+        g.snrDenoised = den.snrDb();
+        g.snrFinal = fin.snrDb();
+        g.psnrFinal = fin.psnrDb();
+        g.snrFinalRefcorr = fin.snrDbCorrected();
+        g.snrBrute = brute ? errorSums(brute->beauty, ref.beauty, mask).snrDb()
+                           : std::numeric_limits<double>::quiet_NaN();
+        figures.push_back(g);
+    }
+    return figures;
+}
+
 int run(const RunCommand& cmd) {
     const auto start = std::chrono::steady_clock::now();
-    FrameRange range;
-    Scene scene = loadSceneWithOverrides(cmd.options, range);
+    std::vector<int> frames;
+    Scene scene = loadSceneWithOverrides(cmd.options, frames);
+    const FrameRange range = consecutiveFrames(frames, "--frames");
     try {
         cmd.denoise.validate();
     } catch (const std::invalid_argument& e) {
@@ -55,8 +86,8 @@ int run(const RunCommand& cmd) {
     std::vector<int> referenceFrames;
     if (!cmd.noReference) {
         if (!cmd.referenceFrames.empty()) {
-            referenceFrames =
-                parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path);
+            referenceFrames = parseFrameList(cmd.referenceFrames, scene.settings.frameCount,
+                                             scene.path, "--reference-frames");
             for (int f : referenceFrames)
                 if (f < range.first || f > range.last)
                     throw InputError("--reference-frames: expected frames within --frames " +
@@ -78,10 +109,11 @@ int run(const RunCommand& cmd) {
     writeSequence((dir / "noisy" / "sequence.json").string(), sequenceOf(renderer));
     std::map<int, FrameRecord> kept;  // the reference frames' images, for the metrics
     ProgressBar bar("run", range.count(), cmd.options.quiet);
+    bar.announce(describeJob(scene, frames, cmd.outDir));
     PipelineHooks hooks;
     hooks.progress = [&](int done, double fraction) { bar.frameProgress(done, fraction); };
     hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
-        bar.addRays(stats.rays());
+        bar.addRays(stats.rays(), stats.seconds);
         writeFrameExr(framePath((dir / "noisy").string(), frame.index, "exr"), frame);
         writeBeautyPng(framePath((dir / "noisy").string(), frame.index, "png"), frame);
         if (std::find(referenceFrames.begin(), referenceFrames.end(), frame.index) !=
@@ -110,20 +142,19 @@ int run(const RunCommand& cmd) {
     const PipelineStats stats = runPipeline(renderer, range, cmd.denoise, hooks, cmd.supersample);
     bar.done();
 
-    // References, adaptively supersampled, and the metrics against them.
-    double referenceSeconds = 0;
+    // References, adaptively supersampled; brute force with as many rays as mcnr took (a
+    // plain render at spp x mcnr's ray ratio of the frame), and the metrics against them.
+    double referenceSeconds = 0, bruteSeconds = 0;
     int referencesReused = 0;
-    const std::string csvPath = (dir / "metrics.csv").string();
-    std::string csv =
-        "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds,"
-        "snr_final_refcorr_db\n";
     std::vector<Frame> references;
-    std::vector<ReportFrame> report;
+    Report report;
     if (!referenceFrames.empty()) {
         Scene refScene = scene;
         refScene.settings.adaptive = cmd.reference;
         Renderer refRenderer(refScene);
+        std::map<int, std::unique_ptr<Renderer>> bruteRenderers;  // by spp
         ProgressBar refBar("references", int(referenceFrames.size()), cmd.options.quiet);
+        references.reserve(referenceFrames.size());
         for (size_t k = 0; k < referenceFrames.size(); ++k) {
             const int f = referenceFrames[k];
             const auto tr = std::chrono::steady_clock::now();
@@ -136,66 +167,82 @@ int run(const RunCommand& cmd) {
                                                                         double(tiles) / total);
                                                }));
             referencesReused += reused;
-            refBar.addRays(refStats.rays());
-            const Frame& ref = references.back();
+            refBar.addRays(refStats.rays(), refStats.seconds);
             referenceSeconds += secondsSince(tr);
+
             const FrameRecord& r = kept.at(f);
-            std::vector<uint8_t> notPredictable(r.predictable.size());
-            for (size_t p = 0; p < notPredictable.size(); ++p)
-                notPredictable[p] = !r.predictable[p];
-            for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
-                const std::vector<uint8_t>* mask = region == Region::All ? nullptr
-                                                   : region == Region::Predictable
-                                                       ? &r.predictable
-                                                       : &notPredictable;
-                const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
-                const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
-                // The final SNR also with the reference's own noise taken out of the error.
-                const ErrorSums fin =
-                    errorSums(r.final.beauty, ref.beauty, mask, &ref.beautyVariance);
-                char line[256];
-                std::snprintf(line, sizeof line, "%d,%s,%.3f,%.3f,%.3f,%.3f,%llu,%.3f,%.3f\n", f,
-                              regionName(region), noisy.snrDb(), den.snrDb(), fin.snrDb(),
-                              fin.psnrDb(), (unsigned long long)(r.baseRays + r.extraRays),
-                              r.seconds, fin.snrDbCorrected());
-                csv += line;
-                if (region == Region::All)
-                    report.push_back({f, &r.noisy, &r.final, nullptr, r.extraSamples, noisy.snrDb(),
-                                      den.snrDb(), fin.snrDb()});
+            ReportFrame rf;
+            rf.frame = f;
+            rf.rays = r.baseRays + r.extraRays;
+            rf.seconds = r.seconds;
+            rf.extraSamples = r.extraSamples;
+            const double ratio = r.baseRays ? double(rf.rays) / double(r.baseRays) : 1.0;
+            rf.bruteSpp = std::max(1, int(std::lround(scene.settings.samplesPerPixel * ratio)));
+            const auto tb = std::chrono::steady_clock::now();
+            std::unique_ptr<Renderer>& brute = bruteRenderers[rf.bruteSpp];
+            if (!brute) {
+                Scene bruteScene = scene;
+                bruteScene.settings.samplesPerPixel = rf.bruteSpp;
+                brute = std::make_unique<Renderer>(std::move(bruteScene));
             }
+            FrameStats bruteStats;
+            const Frame bruteFrame = brute->renderFrame(f, &bruteStats);
+            rf.bruteRays = bruteStats.rays();
+            bruteSeconds += secondsSince(tb);
+            rf.regions = regionFigures(r, references.back(), &bruteFrame);
+            report.frames.push_back(std::move(rf));
         }
         refBar.done();
-        for (size_t k = 0; k < report.size(); ++k) report[k].reference = &references[k];
+        for (size_t k = 0; k < report.frames.size(); ++k) {
+            const FrameRecord& r = kept.at(report.frames[k].frame);
+            report.frames[k].noisy = &r.noisy;
+            report.frames[k].final = &r.final;
+            report.frames[k].reference = &references[k];
+        }
     }
+    const std::string csv = metricsCsv(report.frames);
+    const std::string csvPath = (dir / "metrics.csv").string();
     writeAtomically(csvPath, [&](const std::string& tmp) {
         std::ofstream out(tmp);
         out << csv;
         out.close();
         if (!out) throw std::runtime_error(csvPath + ": cannot write");
     });
-    char stages[256], rays[256];
+    char renderNote[96], reused[64], stages[320], rays[256];
+    std::snprintf(renderNote, sizeof renderNote, "%.2f Mrays/s", bar.mraysPerSecond());
+    std::snprintf(reused, sizeof reused, "%d of %d reused", referencesReused,
+                  int(referenceFrames.size()));
+    report.stages = {{"render", stats.renderSeconds, renderNote},
+                     {"denoise", stats.denoiseSeconds, ""},
+                     {"supersample", stats.supersampleSeconds, ""},
+                     {"references", referenceSeconds, reused},
+                     {"brute force at equal rays", bruteSeconds, "for the metrics only"}};
     std::snprintf(stages, sizeof stages,
-                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s "
-                  "(%d of %d reused)",
-                  stats.renderSeconds, stats.denoiseSeconds, stats.supersampleSeconds,
-                  referenceSeconds, referencesReused, int(referenceFrames.size()));
+                  "stages: render %.1f s (%.2f Mrays/s), denoise %.1f s, supersample %.1f s, "
+                  "references %.1f s (%s), brute force at equal rays %.1f s",
+                  stats.renderSeconds, bar.mraysPerSecond(), stats.denoiseSeconds,
+                  stats.supersampleSeconds, referenceSeconds, reused, bruteSeconds);
     std::snprintf(
         rays, sizeof rays,
         "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
         100.0 * stats.supersampledFraction(), double(stats.baseRays), double(stats.extraRays),
         stats.rayRatio());
     std::string whyNoVideo;
-    const std::string video = writeComparisonMp4(dir.string(), range.first, range.last,
-                                                 scene.settings.framesPerSecond, whyNoVideo);
-    const std::string videoLine = video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + video;
+    report.video = writeComparisonMp4(dir.string(), range.first, range.last,
+                                      scene.settings.framesPerSecond, whyNoVideo);
+    const std::string videoLine =
+        report.video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + report.video;
+    report.scene = scene.path;
+    report.wallSeconds = secondsSince(start);
     char total[128];
     std::snprintf(total, sizeof total,
                   "wall time %.1f s (the rest of the stages' sum: writing files, MP4, report)",
-                  secondsSince(start));
-    writeReport(dir.string(), report, csv, {"scene: " + scene.path, stages, total, rays, videoLine},
-                video);
+                  report.wallSeconds);
+    report.summary = {describeJob(scene, frames, cmd.outDir), rays, videoLine};
+    writeReport(dir.string(), report);
     if (!cmd.options.quiet) {
-        std::fprintf(stderr, "%s\n%s\n%s\n%s\n", stages, total, rays, videoLine.c_str());
+        std::fprintf(stderr, "%s\n%s\n%s\n%s\nreport: %s\n", stages, total, rays, videoLine.c_str(),
+                     (dir / "report.html").c_str());
         std::fputs(csv.c_str(), stderr);
     }
     return 0;
@@ -208,21 +255,31 @@ void addRunCommand(CLI::App& app, int& exitCode) {
     CLI::App* sub = app.add_subcommand(
         "run", "Render, denoise, supersample where prediction fails, compare with references");
     cmd->options.addTo(*sub);
-    sub->add_option("-o,--output", cmd->outDir, "Output folder (default mcnr-out)");
+    cmd->options.addFramesTo(*sub, "Frames to render, consecutive, e.g. 0-19 (default: all)");
+    cmd->options.addSppTo(*sub);
+    addOutputOption(*sub, cmd->outDir);
     sub->add_option("--reference-frames", cmd->referenceFrames,
-                    "Frames to render references for (default: 3 spread out)");
+                    "Frames to render references of, e.g. 5,15,25 (default: 3 spread out)")
+        ->type_name("LIST");
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
     addDenoiseOptions(*sub, cmd->denoise);
     const std::map<std::string, SupersampleModel> models = {
         {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
     sub->add_option("--supersample", cmd->supersample.model,
-                    "Extra samples where prediction failed: noise (to the averaged pixels' noise, "
-                    "default) or "
-                    "window ((n - accepted) base passes)")
-        ->transform(CLI::CheckedTransformer(models, CLI::ignore_case));
+                    "Extra samples where prediction failed: noise (down to the averaged pixels' "
+                    "noise) or window ((n - accepted) base passes) (default noise)")
+        ->transform(CLI::CheckedTransformer(models, CLI::ignore_case).description(""))
+        ->type_name("MODEL");
     sub->add_option("--max-passes", cmd->supersample.maxPasses,
-                    "noise model: at most this many extra base passes per pixel (default 24)")
-        ->check(CLI::Range(0, 4096));
+                    "noise model: at most this many extra base passes per pixel, 0-4096 "
+                    "(default 24)")
+        ->check(CLI::Range(0, 4096).description(""))
+        ->type_name("P");
+    sub->footer(
+        "Example:\n  mcnr run scenes/paper-gray.json --frames 0-19 -D settings.width=160 "
+        "-D settings.height=122 -o gray\n"
+        "  writes gray/noisy, denoised, final, reference, metrics.csv, side_by_side_NNNN.png, "
+        "noisy_vs_final.mp4 and report.html");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

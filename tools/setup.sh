@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what mcnr needs from Debian 12 (only what is missing), then configures and builds
-# into build/. Idempotent and quiet when everything is already there.
+# into build/. Idempotent and quiet when everything is already there. The README's "Building"
+# table says what each package is for: keep the two lists alike.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
