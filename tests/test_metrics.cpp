@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "tools/metrics.h"
@@ -61,4 +64,38 @@ TEST_CASE("metrics.csv leaves a figure empty where its region has no pixels", "[
     f.regions[0].snrBrute = 15;
     CHECK(metricsCsv({f}).find("7,all,10.000,12.000,20.000,30.000,1000,0.250,,12,2,990,15.000\n") !=
           std::string::npos);
+}
+
+TEST_CASE("report.html says 'no pixels' for an empty region and labels every panel", "[report]") {
+    const auto dir = std::filesystem::temp_directory_path() / "mcnr_test_report_empty_region";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    Frame noisy(3, 4, 3), reference(3, 4, 3);
+    for (size_t p = 0; p < noisy.pixelCount(); ++p) {
+        noisy.beauty[p] = glm::vec3(0.5f + 0.01f * float(p));
+        reference.beauty[p] = glm::vec3(0.5f);
+    }
+    ReportFrame f;
+    f.frame = 3;
+    f.noisy = f.final = &noisy;
+    f.reference = &reference;
+    RegionFigures all, empty;
+    all.pixels = 12;
+    empty.region = Region::NotPredictable;
+    f.regions = {all, empty};
+    Report report;
+    report.scene = "test.json";
+    report.frames = {f};
+    report.stages = {{"render", 1.5, "2.00 Mrays/s"}};
+    writeReport(dir.string(), report);
+    std::ifstream in(dir / "report.html");
+    const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    CHECK(html.find("<td>0</td><td colspan=\"6\" class=\"name\">no pixels</td>") !=
+          std::string::npos);
+    CHECK(html.find("inf") == std::string::npos);
+    CHECK(html.find("<span>noisy</span><span>final</span><span>reference</span><span>error</span>"
+                    "<span>supersampled</span>") != std::string::npos);
+    CHECK(html.find("<td class=\"name\">render</td><td>1.5</td>") != std::string::npos);
+    CHECK(std::filesystem::exists(dir / "side_by_side_0003.png"));
+    std::filesystem::remove_all(dir);
 }
