@@ -1,4 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
+# The version mcnr reports (mcnr --version, the EXRs' software attribute): tools/version.h.in.
 project(mcnr VERSION 0.1.0 LANGUAGES CXX)
 
 # Only the mcnr executable is needed to render and denoise; the tests need Catch2 and the

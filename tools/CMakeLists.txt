@@ -1,15 +1,15 @@
+# mcnr's version, from project(VERSION): #include "tools/version.h".
+configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/tools/version.h @ONLY)
+
 # What the executables share: file formats, options, progress.
 add_library(mcnr_tools bench.cpp bench_command.cpp cli_help.cpp compare_command.cpp denoise_command.cpp frame_io.cpp metrics.cpp pipeline.cpp progress.cpp
                        reference_command.cpp render_command.cpp render_options.cpp report.cpp run_command.cpp
                        svg_plot.cpp)
-target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(mcnr_tools PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Where `cmake --install` puts the scenes: the default scene of an installed mcnr.
 set_source_files_properties(render_options.cpp PROPERTIES COMPILE_DEFINITIONS
                             MCNR_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mcnr")
-# The version from project(), for --version and the files' metadata.
-configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/tools/version.h @ONLY)
-target_include_directories(mcnr_tools PUBLIC ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(mcnr_tools PUBLIC mcnr_renderer OpenImageIO::OpenImageIO CLI11::CLI11
                                         nlohmann_json::nlohmann_json)
 
