@@ -30,3 +30,7 @@ if(MCNR_BUILD_BENCHMARKS)
   # Its kernel-arithmetic floor multiplies and adds without FMA, as the denoiser does.
   set_source_files_properties(bench_denoise.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
+
+# The stages of rendering one scene, timed (the glTF scale measurement, docs/bench/).
+add_executable(mcnr_scene_timing scene_timing.cpp)
+target_link_libraries(mcnr_scene_timing PRIVATE mcnr_renderer)
