@@ -2,6 +2,7 @@
 // the JSON path (and line:column where the parser knows it) and what was expected.
 #pragma once
 
+#include <istream>
 #include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
@@ -37,5 +38,7 @@ RenderSettings readSettingsJson(const nlohmann::json& j, RenderSettings base,
 
 // Reads a Wavefront .obj (v and f records; polygons are fanned into triangles).
 MeshShape loadObj(const std::string& path);
+// The same from a stream; `path` is for messages.
+MeshShape parseObj(std::istream& in, const std::string& path);
 
 }  // namespace mcnr

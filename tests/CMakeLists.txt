@@ -5,20 +5,25 @@ add_executable(mcnr_tests
     test_animation.cpp
     test_bench.cpp
     test_camera.cpp
+    test_chunk.cpp
     test_composition.cpp
     test_denoise_files.cpp
     test_denoiser.cpp
     test_denoiser_quality.cpp
     test_determinism.cpp
     test_exr.cpp
+    test_frame_writer.cpp
     test_gltf.cpp
     test_kernel.cpp
     test_metrics.cpp
     test_progress.cpp
     test_microfacet.cpp
+    test_nonfinite.cpp
     test_reference.cpp
     test_sampler.cpp
     test_scene_json.cpp
+    test_spatial_filter.cpp
+    test_shots.cpp
     test_supersample.cpp
     test_sphere_light.cpp
     test_wood.cpp)
@@ -27,6 +32,10 @@ target_compile_definitions(mcnr_tests PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DI
                                               MCNR_EXE="$<TARGET_FILE:mcnr>")
 add_dependencies(mcnr_tests mcnr)
 catch_discover_tests(mcnr_tests)
+
+# Bit-identical frames in two output folders, for the shell tests of chunks and resume.
+add_executable(mcnr_same_pixels same_pixels.cpp)
+target_link_libraries(mcnr_same_pixels PRIVATE OpenImageIO::OpenImageIO)
 
 # The executable's handling of bad input: one line, exit status 2, nothing written.
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:mcnr>
@@ -40,3 +49,9 @@ add_test(NAME cli_usage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_usage.sh $<
 add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh
                                      $<TARGET_FILE:mcnr> ${CMAKE_SOURCE_DIR})
 set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77)
+# One writer per output folder, and a killed run's temporaries removed by the next.
+add_test(NAME cli_output_dir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_dir.sh $<TARGET_FILE:mcnr>
+                                     ${CMAKE_SOURCE_DIR})
+# Chunks (with their halos) and a killed, resumed run give one run's pixels and metrics.
+add_test(NAME cli_chunks_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_chunks_resume.sh $<TARGET_FILE:mcnr>
+                                        ${CMAKE_SOURCE_DIR} $<TARGET_FILE:mcnr_same_pixels>)

@@ -161,7 +161,9 @@ TEST_CASE(
     const Frame input = frames[4];
     const double inputSharpness = sharpness(input, input.field(Field::Albedo));
 
-    const auto out = denoiseAll(frames, DenoiseOptions{});
+    DenoiseOptions temporalOnly;  // the temporal stage's sharpness, without the spatial stage
+    temporalOnly.spatial.iterations = 0;
+    const auto out = denoiseAll(frames, temporalOnly);
     const DenoisedFrame& mid = out[4];
     const double outputSharpness = sharpness(mid.frame, mid.frame.field(Field::Albedo));
     // Frames 0-2 show the wall at 0.66x, 0.57x, 0.76x... of its size now: M has a singular
@@ -170,7 +172,7 @@ TEST_CASE(
     CHECK(mid.acceptance[int(Field::Albedo)].singular[centre] == 3);
     CHECK(mid.acceptance[int(Field::Albedo)].accepted[centre] == 6);
 
-    DenoiseOptions permissive;
+    DenoiseOptions permissive = temporalOnly;
     permissive.svThreshold = 100.0f;
     const auto blurred = denoiseAll(frames, permissive);
     const double blurredSharpness =
@@ -318,7 +320,9 @@ TEST_CASE("a highlight under a moving eye passes through unfiltered", "[denoiser
         frames.push_back(test::syntheticFrame(i, 32, 24, cam, {o}, {0.05f, 4}));
     }
     const Frame input = frames[2];
-    const auto out = denoiseAll(frames, DenoiseOptions{});
+    DenoiseOptions temporalOnly;  // the spatial stage would filter the highlight
+    temporalOnly.spatial.iterations = 0;
+    const auto out = denoiseAll(frames, temporalOnly);
     const DenoisedFrame& mid = out[2];
     int albedoChanged = 0;
     for (size_t p = 0; p < input.pixelCount(); ++p) {
@@ -345,7 +349,9 @@ TEST_CASE("a moving occluder makes the shadow unpredictable, a rigid one does no
             for (IdSet& s : f.occluders) s.insert(2);
             frames.push_back(std::move(f));
         }
-        const auto out = denoiseAll(frames, DenoiseOptions{});
+        DenoiseOptions temporalOnly;  // the spatial stage would filter the moving shadow
+        temporalOnly.spatial.iterations = 0;
+        const auto out = denoiseAll(frames, temporalOnly);
         const size_t p = 6 * 16 + 8;
         INFO("moving " << moving);
         CHECK(out[1].acceptance[int(Field::Shadow)].accepted[p] == (moving ? 1 : 3));

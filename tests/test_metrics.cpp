@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <stdexcept>
 
 #include "tools/metrics.h"
 #include "tools/report.h"
@@ -98,4 +99,13 @@ TEST_CASE("report.html says 'no pixels' for an empty region and labels every pan
     CHECK(html.find("<td class=\"name\">render</td><td>1.5</td>") != std::string::npos);
     CHECK(std::filesystem::exists(dir / "side_by_side_0003.png"));
     std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a mask of another size than the images is refused, not read past", "[metrics]") {
+    const Image3 image(6, glm::vec3(1.0f)), reference(6, glm::vec3(2.0f));
+    const std::vector<uint8_t> shortMask(4, 1);
+    CHECK_THROWS_AS(errorSums(image, reference, &shortMask), std::invalid_argument);
+    CHECK_THROWS_AS(errorSums(Image3(5), reference), std::invalid_argument);
+    Frame a(0, 3, 2), b(0, 3, 2);
+    CHECK_THROWS_AS(compareFrames(a, b, &shortMask), std::invalid_argument);
 }

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "tools/memory.h"
+#include "tools/output_dir.h"
 #include "tools/render_options.h"
 
 namespace mcnr {
@@ -56,10 +58,7 @@ std::vector<std::string> frameChannelNames() {
 
 void writeAtomically(const std::string& path,
                      const std::function<void(const std::string&)>& write) {
-    const std::filesystem::path p(path);
-    // Keep the extension last: OpenImageIO picks the format from it.
-    const std::filesystem::path tmp =
-        p.parent_path() / (p.stem().string() + ".tmp" + p.extension().string());
+    const std::filesystem::path tmp = temporaryPathFor(path), p(path);
     try {
         write(tmp.string());
         std::filesystem::rename(tmp, p);
@@ -70,8 +69,17 @@ void writeAtomically(const std::string& path,
     }
 }
 
+void writeTextFile(const std::string& path, const std::string& text) {
+    writeAtomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp);
+        out << text;
+        out.close();  // flush before checking, so a full disk is caught here
+        if (!out) throw std::runtime_error(path + ": cannot write");
+    });
+}
+
 void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraChannel> extra,
-                   const std::string& renderKey) {
+                   const std::string& renderKey, const FileAttributes& attributes) {
     const size_t n = f.pixelCount();
     if (!f.sampleCount.empty()) extra.push_back({"spp", f.sampleCount});
     if (!f.beautyVariance.empty())
@@ -119,6 +127,7 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
     spec.attribute("mcnr:frame", f.index);
     spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
     if (!renderKey.empty()) spec.attribute("mcnr:render_key", renderKey);
+    for (const auto& [name, value] : attributes) spec.attribute("mcnr:" + name, value);
 
     writeAtomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
@@ -147,6 +156,20 @@ std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path,
     }
     return in;
 }
+
+// Before the pixels are allocated: a header that declares more than the file can hold (a
+// truncated or damaged file) or than the machine has.
+void checkDecodedSize(const std::string& path, uint64_t bytes) {
+    // OpenEXR's codecs compress by less than this (deflate by at most 1032:1).
+    constexpr uint64_t kMaxRatio = 4096;
+    std::error_code ec;
+    const uint64_t fileBytes = std::filesystem::file_size(path, ec);
+    if (!ec && bytes > fileBytes * kMaxRatio)
+        throw std::runtime_error(path + ": its header declares " + formatBytes(bytes) +
+                                 " of pixels, more than a file of " + std::to_string(fileBytes) +
+                                 " bytes can hold (truncated or damaged?)");
+    checkMemory(bytes, path, "its pixels");
+}
 }  // namespace
 
 glm::ivec2 checkFrameExr(const std::string& path) {
@@ -161,6 +184,7 @@ Frame readFrameExr(const std::string& path) {
     const OIIO::ImageSpec& spec = in->spec();
     // One read in each channel's own format: ids stay exact, and no float is cast to an int.
     const size_t pixelBytes = spec.pixel_bytes(true);
+    checkDecodedSize(path, uint64_t(pixelBytes) * uint64_t(spec.width) * uint64_t(spec.height));
     std::vector<unsigned char> native(pixelBytes * size_t(spec.width) * size_t(spec.height));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, native.data()))
         throw std::runtime_error(path + ": " + in->geterror());
@@ -248,7 +272,8 @@ std::vector<std::string> acceptanceChannelNames() {
     return names;
 }
 
-void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
+void writeDenoisedExr(const std::string& path, const DenoisedFrame& d,
+                      const std::string& renderKey) {
     const std::vector<std::string> names = acceptanceChannelNames();
     std::vector<ExtraChannel> extra;
     for (int k = 0; k < kFieldCount; ++k) {
@@ -257,7 +282,7 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
              {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.occluded, &a.unpredictable})
             extra.push_back({names[extra.size()], std::vector<uint32_t>(v->begin(), v->end())});
     }
-    writeFrameExr(path, d.frame, extra);
+    writeFrameExr(path, d.frame, extra, renderKey);
 }
 
 void writePng(const std::string& path, int w, int h, int channels,
@@ -287,7 +312,7 @@ void writeAcceptancePng(const std::string& path, const DenoisedFrame& d, int win
     writePng(path, stripW, h, 1, px);
 }
 
-std::string readRenderKey(const std::string& path) {
+FileAttributes readFileAttributes(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return {};
     auto in = OIIO::ImageInput::open(path);
@@ -295,7 +320,19 @@ std::string readRenderKey(const std::string& path) {
         (void)OIIO::geterror();  // clear it: an unreadable file is just not reused
         return {};
     }
-    return in->spec().get_string_attribute("mcnr:render_key");
+    FileAttributes attributes;
+    for (const OIIO::ParamValue& p : in->spec().extra_attribs) {
+        const std::string name = p.name().string();
+        if (name.rfind("mcnr:", 0) == 0 && p.type() == OIIO::TypeDesc::STRING)
+            attributes[name.substr(5)] = p.get_string();
+    }
+    return attributes;
+}
+
+std::string readRenderKey(const std::string& path) {
+    const FileAttributes a = readFileAttributes(path);
+    const auto key = a.find("render_key");
+    return key == a.end() ? std::string() : key->second;
 }
 
 Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
@@ -303,7 +340,15 @@ Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool&
     const std::string path = dir.empty() ? "" : framePath(dir, frame, "exr");
     const std::string key = renderKey(renderer.scene(), frame);
     reused = !path.empty() && !key.empty() && readRenderKey(path) == key;
-    if (reused) return readFrameExr(path);
+    if (reused) {
+        // A file cut short or damaged since keeps its header and key: rendered again.
+        try {
+            return readFrameExr(path);
+        } catch (const std::exception&) {
+            (void)OIIO::geterror();
+            reused = false;
+        }
+    }
     Frame f = renderer.renderFrame(frame, stats, progress);
     if (!path.empty()) {
         std::filesystem::create_directories(dir);
@@ -347,7 +392,12 @@ glm::mat4 matrixFrom(const json& a, const std::string& where) {
         throw std::runtime_error(where + ": expected 16 numbers (column-major)");
     glm::mat4 m;
     for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) m[c][r] = a[size_t(c * 4 + r)].get<float>();
+        for (int r = 0; r < 4; ++r) {
+            const json& v = a[size_t(c * 4 + r)];
+            if (!v.is_number() || !std::isfinite(v.get<float>()))
+                throw std::runtime_error(where + ": expected 16 finite numbers, found " + v.dump());
+            m[c][r] = v.get<float>();
+        }
     return m;
 }
 }  // namespace
@@ -362,6 +412,7 @@ Sequence sequenceOf(const Renderer& renderer) {
     for (const Object& o : scene.objects) s.objectNames.push_back(o.name);
     for (const SphereLight& l : scene.lights) s.lightNames.push_back(l.name);
     for (int f = 0; f < scene.settings.frameCount; ++f) s.frames.push_back(renderer.transforms(f));
+    if (!scene.path.empty()) s.renderKeys = renderKeys(scene, 0, scene.settings.frameCount);
     return s;
 }
 
@@ -395,6 +446,7 @@ void writeSequence(const std::string& path, const Sequence& s) {
         json lights = json::array();
         for (const glm::mat4& m : t.light) lights.push_back(matrixJson(m));
         fr["lights"] = lights;
+        if (!s.renderKeys.empty()) fr["render_key"] = s.renderKeys[f];
         // Ids of the objects no model matrix predicts (skinned, morphed); absent: none.
         json deforming = json::array();
         for (size_t id = 0; id < t.deforming.size(); ++id)
@@ -403,12 +455,7 @@ void writeSequence(const std::string& path, const Sequence& s) {
         frames.push_back(fr);
     }
     j["frames"] = frames;
-    writeAtomically(path, [&](const std::string& tmp) {
-        std::ofstream out(tmp);
-        out << j.dump(1) << "\n";
-        out.close();  // flush before checking, so a full disk is caught here
-        if (!out) throw std::runtime_error(path + ": cannot write");
-    });
+    writeTextFile(path, j.dump(1) + "\n");
 }
 
 Sequence readSequence(const std::string& path) {
@@ -438,6 +485,13 @@ Sequence readSequence(const std::string& path) {
                                          where + "/models/" + std::to_string(id));
             for (const json& l : fr.at("lights"))
                 t.light.push_back(matrixFrom(l, where + "/lights"));
+            if (fr.contains("render_key")) {
+                if (s.renderKeys.size() != s.frames.size())
+                    throw std::runtime_error(where + "/render_key: expected one in every frame");
+                s.renderKeys.push_back(fr["render_key"].get<std::string>());
+            } else if (!s.renderKeys.empty()) {
+                throw std::runtime_error(where + ": expected a render_key as in frame 0");
+            }
             if (fr.contains("deforming")) {
                 t.deforming.assign(s.objectNames.size() + 1, 0);
                 for (const json& id : fr.at("deforming")) {

@@ -9,6 +9,7 @@
 #include "tools/cli_help.h"
 #include "tools/compare_command.h"
 #include "tools/denoise_command.h"
+#include "tools/gather_command.h"
 #include "tools/memory.h"
 #include "tools/reference_command.h"
 #include "tools/render_command.h"
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
     mcnr::addDenoiseCommand(app, exitCode);
     mcnr::addReferenceCommand(app, exitCode);
     mcnr::addCompareCommand(app, exitCode);
+    mcnr::addGatherCommand(app, exitCode);
     mcnr::addBenchCommand(app, exitCode);
     addHelpCommand(app);
     try {

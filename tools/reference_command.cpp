@@ -6,8 +6,11 @@
 
 #include "renderer/integrator.h"
 #include "tools/frame_io.h"
+#include "tools/output_dir.h"
+#include "tools/output_folder.h"
 #include "tools/progress.h"
 #include "tools/render_options.h"
+#include "tools/resume.h"
 
 namespace mcnr {
 namespace {
@@ -16,6 +19,7 @@ struct ReferenceCommand {
     RenderOptions options;  // scene, seed, light samples, threads, quiet (frames: a list here)
     std::string outDir;
     AdaptiveSampling adaptive;
+    bool resume = false;
 };
 
 int run(const ReferenceCommand& cmd) {
@@ -31,8 +35,10 @@ int run(const ReferenceCommand& cmd) {
                          std::to_string(a.minSpp) + " and " + std::to_string(a.maxSpp));
     scene.settings.adaptive = a;
 
+    checkSceneFits(scene, 1);
     const auto threads = limitThreads(options.threads);
-    std::filesystem::create_directories(cmd.outDir);
+    createOutputFolder(cmd.outDir);
+    const OutputLock lock(cmd.outDir);
     Renderer renderer(std::move(scene));
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
                   sequenceOf(renderer));
@@ -42,13 +48,17 @@ int run(const ReferenceCommand& cmd) {
                   double(a.relError));
     bar.announce(describeJob(renderer.scene(), frames, cmd.outDir, spp));
     for (size_t i = 0; i < frames.size(); ++i) {
+        const std::string key = renderKey(renderer.scene(), frames[i]);
+        if (cmd.resume && frameComplete(cmd.outDir, frames[i], key)) {
+            if (!options.quiet) std::fprintf(stderr, "reference frame %d: kept\n", frames[i]);
+            continue;
+        }
         FrameStats stats;
         const Frame f = renderer.renderFrame(frames[i], &stats, [&](int tiles, int total) {
             bar.frameProgress(int(i), double(tiles) / total);
         });
         bar.addRays(stats.rays(), stats.seconds);
-        writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f, {},
-                      renderKey(renderer.scene(), frames[i]));
+        writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f, {}, key);
         writeBeautyPng(framePath(cmd.outDir, frames[i], "png"), f);
         if (!options.quiet) {
             uint64_t samples = 0;
@@ -86,6 +96,8 @@ void addReferenceCommand(CLI::App& app, int& exitCode) {
     sub->footer(
         "Example:\n  mcnr reference scenes/paper-wood.json --frames 5,15,25 -o ref\n"
         "  writes ref/frame_0005.exr (with spp and variance channels), PNGs and sequence.json");
+    sub->add_flag("--resume", cmd->resume,
+                  "Keep the frames already complete in the folder for the same scene and settings");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

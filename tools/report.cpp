@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -372,12 +371,7 @@ void writeReport(const std::string& dir, const Report& report) {
     }
     html << kMediaCheck << "</body></html>\n";
     const std::string path = (std::filesystem::path(dir) / "report.html").string();
-    writeAtomically(path, [&](const std::string& tmp) {
-        std::ofstream out(tmp);
-        out << html.str();
-        out.close();
-        if (!out) throw std::runtime_error(path + ": cannot write");
-    });
+    writeTextFile(path, html.str());
 }
 
 }  // namespace mcnr

@@ -4,19 +4,27 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+<<<<<<< HEAD
 #include <fstream>
 #include <limits>
+=======
+>>>>>>> main
 #include <map>
 #include <memory>
 
 #include "renderer/integrator.h"
+#include "tools/chunk.h"
 #include "tools/denoise_command.h"
 #include "tools/frame_io.h"
+#include "tools/memory.h"
 #include "tools/metrics.h"
+#include "tools/output_dir.h"
+#include "tools/output_folder.h"
 #include "tools/pipeline.h"
 #include "tools/progress.h"
 #include "tools/render_options.h"
-#include "tools/report.h"
+#include "tools/resume.h"
+#include "tools/run_summary.h"
 
 namespace mcnr {
 namespace {
@@ -26,6 +34,7 @@ struct RunCommand {
     std::string outDir;
     std::string referenceFrames;  // empty: three spread over the range
     bool noReference = false;
+    bool resume = false;
     DenoiseOptions denoise;
     SupersampleOptions supersample;
     AdaptiveSampling reference{0.02f, 16, 1024};
@@ -35,14 +44,41 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-// Per frame, what the metrics need of it.
-struct FrameRecord {
-    Frame noisy, denoised, final;
-    std::vector<uint8_t> predictable;
-    std::vector<uint32_t> extraSamples;
-    uint64_t baseRays = 0, extraRays = 0;
-    double seconds = 0.0;
-};
+std::vector<int> chooseReferenceFrames(const RunCommand& cmd, const Scene& scene,
+                                       FrameRange range) {
+    std::vector<int> referenceFrames;
+    if (cmd.noReference) return referenceFrames;
+    if (!cmd.referenceFrames.empty()) {
+        referenceFrames =
+            parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path);
+        for (int f : referenceFrames)
+            if (f < range.first || f > range.last)
+                throw InputError("--reference-frames: expected frames within --frames " +
+                                 std::to_string(range.first) + "-" + std::to_string(range.last) +
+                                 ", found " + std::to_string(f));
+    } else {
+        for (int k = 1; k <= 5; k += 2)
+            referenceFrames.push_back(range.first + range.count() * k / 6);
+        referenceFrames.erase(std::unique(referenceFrames.begin(), referenceFrames.end()),
+                              referenceFrames.end());
+    }
+    return referenceFrames;
+}
+
+// The frames of the range that still need rendering, denoising or supersampling: all of them,
+// or on --resume those whose noisy, denoised or final files are not complete with their keys.
+std::vector<int> framesToDo(const RunCommand& cmd, const std::filesystem::path& dir,
+                            FrameRange range, const std::map<int, RunFrameKeys>& keys) {
+    std::vector<int> todo;
+    for (int f = range.first; f <= range.last; ++f) {
+        const RunFrameKeys& k = keys.at(f);
+        if (!cmd.resume || !frameComplete((dir / "noisy").string(), f, k.noisy) ||
+            !frameComplete((dir / "denoised").string(), f, k.denoised) ||
+            !frameComplete((dir / "final").string(), f, k.final))
+            todo.push_back(f);
+    }
+    return todo;
+}
 
 // The three regions' figures of one reference frame; `brute` may be null.
 std::vector<RegionFigures> regionFigures(const FrameRecord& r, const Frame& ref,
@@ -83,6 +119,7 @@ int run(const RunCommand& cmd) {
     } catch (const std::invalid_argument& e) {
         throw InputError(e.what());
     }
+<<<<<<< HEAD
     std::vector<int> referenceFrames;
     if (!cmd.noReference) {
         if (!cmd.referenceFrames.empty()) {
@@ -100,19 +137,55 @@ int run(const RunCommand& cmd) {
                                   referenceFrames.end());
         }
     }
+=======
+    const std::vector<int> referenceFrames = chooseReferenceFrames(cmd, scene, range);
+    checkSceneFits(scene, runFramesHeld(cmd.denoise.window, int(referenceFrames.size())));
+>>>>>>> main
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
+    createOutputFolder(cmd.outDir);
+    const OutputLock lock(dir.string());
     for (const char* sub : {"noisy", "denoised", "final", "reference"})
-        std::filesystem::create_directories(dir / sub);
+        if (sub != std::string("reference") || !referenceFrames.empty())
+            createOutputFolder((dir / sub).string());
+    // A previous run's metrics and report must not sit beside this run's frames if it stops.
+    for (const char* stale : {"metrics.csv", "report.html"}) std::filesystem::remove(dir / stale);
+    const std::string noisyDir = (dir / "noisy").string(),
+                      denoisedDir = (dir / "denoised").string(),
+                      finalDir = (dir / "final").string();
 
     Renderer renderer(scene);
     writeSequence((dir / "noisy" / "sequence.json").string(), sequenceOf(renderer));
+<<<<<<< HEAD
     std::map<int, FrameRecord> kept;  // the reference frames' images, for the metrics
     ProgressBar bar("run", range.count(), cmd.options.quiet);
     bar.announce(describeJob(scene, frames, cmd.outDir));
+=======
+    std::map<int, RunFrameKeys> keys;
+    for (int f = range.first; f <= range.last; ++f)
+        keys[f] = runFrameKeys(renderer.scene(), f, cmd.denoise, cmd.supersample);
+    // Only A..B is written; the halo around it (and, on --resume, the windows of the frames
+    // left to do) is rendered for the windows' sake. See chunk.h.
+    const std::vector<int> todo = framesToDo(cmd, dir, range, keys);
+    const std::vector<FrameRange> toRender =
+        rangesToRender(todo, cmd.denoise.window, scene.settings.frameCount);
+    int pushed = 0, framesToPush = 0;
+    for (const FrameRange& r : toRender) framesToPush += r.count();
+    auto inRange = [&](int f) { return f >= range.first && f <= range.last; };
+
+    ProgressBar bar("run", framesToPush, cmd.options.quiet);
+>>>>>>> main
     PipelineHooks hooks;
-    hooks.progress = [&](int done, double fraction) { bar.frameProgress(done, fraction); };
+    hooks.progress = [&](int done, double fraction) { bar.frameProgress(pushed + done, fraction); };
+    hooks.stored = [&](int f) -> std::optional<Frame> {
+        if (!cmd.resume || !inRange(f) || !frameComplete(noisyDir, f, keys.at(f).noisy))
+            return std::nullopt;
+        Frame frame = readFrameExr(framePath(noisyDir, f, "exr"));
+        frame.transforms = renderer.transforms(f);
+        return frame;
+    };
     hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
+<<<<<<< HEAD
         bar.addRays(stats.rays(), stats.seconds);
         writeFrameExr(framePath((dir / "noisy").string(), frame.index, "exr"), frame);
         writeBeautyPng(framePath((dir / "noisy").string(), frame.index, "png"), frame);
@@ -122,32 +195,46 @@ int run(const RunCommand& cmd) {
             kept[frame.index].baseRays = stats.rays();
             kept[frame.index].seconds = stats.seconds;
         }
+=======
+        bar.addRays(stats.rays());
+        if (!inRange(frame.index)) return;  // the halo
+        writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, {},
+                      keys.at(frame.index).noisy, costAttributes(stats.rays(), stats.seconds));
+        writeBeautyPng(framePath(noisyDir, frame.index, "png"), frame);
+>>>>>>> main
     };
+    hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
     hooks.finished = [&](const PipelineFrame& p) {
         const int i = p.denoised.frame.index;
-        writeDenoisedExr(framePath((dir / "denoised").string(), i, "exr"), p.denoised);
-        writeBeautyPng(framePath((dir / "denoised").string(), i, "png"), p.denoised.frame);
-        writeFrameExr(framePath((dir / "final").string(), i, "exr"), p.final);
-        writeBeautyPng(framePath((dir / "final").string(), i, "png"), p.final);
-        if (kept.count(i)) {
-            FrameRecord& r = kept[i];
-            r.denoised = p.denoised.frame;
-            r.final = p.final;
-            r.predictable = predictableMask(p.denoised);
-            r.extraRays = p.extraRays;
-            r.seconds += p.supersampleSeconds;
-            r.extraSamples = p.extraSamples;
-        }
+        writeDenoisedExr(framePath(denoisedDir, i, "exr"), p.denoised, keys.at(i).denoised);
+        writeBeautyPng(framePath(denoisedDir, i, "png"), p.denoised.frame);
+        FileAttributes cost = costAttributes(p.extraRays, p.supersampleSeconds);
+        cost["supersampled_pixels"] = std::to_string(std::count_if(
+            p.extraSamples.begin(), p.extraSamples.end(), [](uint32_t e) { return e > 0; }));
+        cost["pixels"] = std::to_string(p.extraSamples.size());
+        writeFrameExr(framePath(finalDir, i, "exr"), p.final, {}, keys.at(i).final, cost);
+        writeBeautyPng(framePath(finalDir, i, "png"), p.final);
     };
-    const PipelineStats stats = runPipeline(renderer, range, cmd.denoise, hooks, cmd.supersample);
+    PipelineStats stats;
+    for (const FrameRange& r : toRender) {
+        stats.add(runPipeline(renderer, r, cmd.denoise, hooks, cmd.supersample));
+        pushed += r.count();
+    }
     bar.done();
 
+<<<<<<< HEAD
     // References, adaptively supersampled; brute force with as many rays as mcnr took (a
     // plain render at spp x mcnr's ray ratio of the frame), and the metrics against them.
     double referenceSeconds = 0, bruteSeconds = 0;
     int referencesReused = 0;
     std::vector<Frame> references;
     Report report;
+=======
+    // References, adaptively supersampled; one already on disk for the same scene, settings
+    // and seed is reused.
+    double referenceSeconds = 0;
+    int referencesReused = 0;
+>>>>>>> main
     if (!referenceFrames.empty()) {
         Scene refScene = scene;
         refScene.settings.adaptive = cmd.reference;
@@ -156,17 +243,14 @@ int run(const RunCommand& cmd) {
         ProgressBar refBar("references", int(referenceFrames.size()), cmd.options.quiet);
         references.reserve(referenceFrames.size());
         for (size_t k = 0; k < referenceFrames.size(); ++k) {
-            const int f = referenceFrames[k];
             const auto tr = std::chrono::steady_clock::now();
-            // A reference already on disk for the same scene, settings and seed is reused.
             bool reused = false;
             FrameStats refStats;
-            references.push_back(reuseOrRender(refRenderer, f, (dir / "reference").string(), reused,
-                                               &refStats, [&](int tiles, int total) {
-                                                   refBar.frameProgress(int(k),
-                                                                        double(tiles) / total);
-                                               }));
+            reuseOrRender(
+                refRenderer, referenceFrames[k], (dir / "reference").string(), reused, &refStats,
+                [&](int tiles, int total) { refBar.frameProgress(int(k), double(tiles) / total); });
             referencesReused += reused;
+<<<<<<< HEAD
             refBar.addRays(refStats.rays(), refStats.seconds);
             referenceSeconds += secondsSince(tr);
 
@@ -244,6 +328,31 @@ int run(const RunCommand& cmd) {
         std::fprintf(stderr, "%s\n%s\n%s\n%s\nreport: %s\n", stages, total, rays, videoLine.c_str(),
                      (dir / "report.html").c_str());
         std::fputs(csv.c_str(), stderr);
+=======
+            refBar.addRays(refStats.rays());
+            referenceSeconds += secondsSince(tr);
+        }
+        refBar.done();
+    }
+    char stages[256];
+    std::snprintf(stages, sizeof stages,
+                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s "
+                  "(%d of %d reused); %d of %d frames done now",
+                  stats.renderSeconds, stats.denoiseSeconds, stats.supersampleSeconds,
+                  referenceSeconds, referencesReused, int(referenceFrames.size()), int(todo.size()),
+                  range.count());
+    char total[128];
+    std::snprintf(total, sizeof total,
+                  "wall time %.1f s (beyond the stages: waiting for the writer, MP4, report)",
+                  secondsSince(start));
+    const RunSummary summary =
+        writeRunSummary(dir.string(), range, referenceFrames, scene.settings.framesPerSecond,
+                        {"scene: " + scene.path, stages, total});
+    if (!cmd.options.quiet) {
+        std::fprintf(stderr, "%s\n%s\n", stages, total);
+        for (const std::string& line : summary.lines) std::fprintf(stderr, "%s\n", line.c_str());
+        std::fputs(summary.csv.c_str(), stderr);
+>>>>>>> main
     }
     return 0;
 }
@@ -259,9 +368,17 @@ void addRunCommand(CLI::App& app, int& exitCode) {
     cmd->options.addSppTo(*sub);
     addOutputOption(*sub, cmd->outDir);
     sub->add_option("--reference-frames", cmd->referenceFrames,
+<<<<<<< HEAD
                     "Frames to render references of, e.g. 5,15,25 (default: 3 spread out)")
         ->type_name("LIST");
+=======
+                    "Frames to render references for (default: 3 spread out)")
+        ->check(nonEmpty("a list of frames (e.g. 3,15,27)"));
+>>>>>>> main
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
+    sub->add_flag("--resume", cmd->resume,
+                  "Keep the frames already complete in the output folder for the same scene and "
+                  "settings; render the rest");
     addDenoiseOptions(*sub, cmd->denoise);
     const std::map<std::string, SupersampleModel> models = {
         {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
