@@ -15,7 +15,7 @@ same_frames() {  # same_frames DIR_A DIR_B WHAT FIRST LAST: noisy/denoised/final
     "$same_pixels" "$1" "$2" "$4" "$5" >/dev/null 2>"$tmp/differ" || { echo "FAIL $3:"; cat "$tmp/differ"; fail=1; }
 }
 same_metrics() {  # same_metrics CSV_A CSV_B WHAT: all columns but seconds (the 8th)
-    if ! cmp -s <(cut -d, -f1-7,9 "$1") <(cut -d, -f1-7,9 "$2"); then
+    if ! cmp -s <(cut -d, -f1-7,9- "$1") <(cut -d, -f1-7,9- "$2"); then
         echo "FAIL $3: metrics.csv differs"; diff "$1" "$2"; fail=1
     fi
     [[ $(grep -c ',all,' "$1") -eq 2 ]] || { echo "FAIL $3: expected 2 reference rows"; cat "$1"; fail=1; }

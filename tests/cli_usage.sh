@@ -18,7 +18,7 @@ check "mcnr help lists the subcommands" $?
 "$mcnr" >"$tmp/bare" 2>&1
 cmp -s "$tmp/help" "$tmp/bare"; check "mcnr alone prints the help" $?
 
-for sub in run render denoise reference compare bench; do
+for sub in run render denoise reference compare bench gather; do
     "$mcnr" help "$sub" >"$tmp/help_$sub" 2>&1 || { check "help $sub" 1 "exit status"; continue; }
     "$mcnr" "$sub" --help >"$tmp/help2_$sub" 2>&1
     cmp -s "$tmp/help_$sub" "$tmp/help2_$sub"; check "mcnr help $sub = mcnr $sub --help" $?

@@ -95,7 +95,7 @@ done
 ls -d "$tmp"/out/chunks/*/ | grep -q "0-2/" || fail "no chunk 0-2"
 [[ $(ls -d "$tmp"/out/chunks/*/ | wc -l) -eq 3 ]] || fail "expected 3 chunks, found $(ls "$tmp/out/chunks")"
 "$same_pixels" "$tmp/one" "$tmp/out" 0 8 >"$tmp/same.txt" 2>&1 || fail "the gathered frames differ from one run's: $(cat "$tmp/same.txt")"
-cmp -s <(cut -d, -f1-7,9 "$tmp/one/metrics.csv") <(cut -d, -f1-7,9 "$tmp/out/metrics.csv") \
+cmp -s <(cut -d, -f1-7,9- "$tmp/one/metrics.csv") <(cut -d, -f1-7,9- "$tmp/out/metrics.csv") \
     || fail "metrics.csv differs: $(diff "$tmp/one/metrics.csv" "$tmp/out/metrics.csv")"
 [[ -f $tmp/out/report.html ]] || fail "no report.html"
 echo "ok slurm: 3 chunks + gather on $host in ${SECONDS} s; $(cat "$tmp/same.txt"), metrics.csv equal"

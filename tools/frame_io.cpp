@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -335,8 +336,14 @@ std::string readRenderKey(const std::string& path) {
     return key == a.end() ? std::string() : key->second;
 }
 
+FileAttributes costAttributes(uint64_t rays, double seconds) {
+    char s[64];
+    std::snprintf(s, sizeof s, "%.17g", seconds);
+    return {{"rays", std::to_string(rays)}, {"seconds", s}};
+}
+
 Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
-                    FrameStats* stats, const TileProgress& progress) {
+                    FrameStats* stats, const TileProgress& progress, FileAttributes attributes) {
     const std::string path = dir.empty() ? "" : framePath(dir, frame, "exr");
     const std::string key = renderKey(renderer.scene(), frame);
     reused = !path.empty() && !key.empty() && readRenderKey(path) == key;
@@ -349,10 +356,13 @@ Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool&
             reused = false;
         }
     }
+    FrameStats own;
+    if (!stats) stats = &own;
     Frame f = renderer.renderFrame(frame, stats, progress);
     if (!path.empty()) {
         std::filesystem::create_directories(dir);
-        writeFrameExr(path, f, {}, key);
+        attributes.merge(costAttributes(stats->rays(), stats->seconds));
+        writeFrameExr(path, f, {}, key, attributes);
         writeBeautyPng(framePath(dir, frame, "png"), f);
     }
     return f;

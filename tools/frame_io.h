@@ -30,6 +30,9 @@ struct ExtraChannel {
 // String attributes of a frame file, each stored as mcnr:NAME: what `mcnr run`'s metrics need
 // of a frame written by another process (rays, seconds; see run_summary.h).
 using FileAttributes = std::map<std::string, std::string>;
+// The attributes that record what a frame cost: the rays traced and the seconds taken (for the
+// metrics of a later process; see run_summary.h).
+FileAttributes costAttributes(uint64_t rays, double seconds);
 
 // A frame with sample counts (a reference) also gets an `spp` channel, and one with a beauty
 // variance `variance.R`, `variance.G`, `variance.B` (float). A non-empty renderKey
@@ -45,9 +48,11 @@ FileAttributes readFileAttributes(const std::string& path);
 
 // Frame `frame` of the renderer's scene: read from DIR/frame_NNNN.exr when that file's
 // render key matches (the same scene, settings and seed), else rendered and written there
-// (the EXR with its key, and the PNG). An empty `dir` only renders. `reused` says which.
+// (the EXR with its key, its cost and `attributes`, and the PNG). An empty `dir` only renders.
+// `reused` says which.
 Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
-                    FrameStats* stats = nullptr, const TileProgress& progress = {});
+                    FrameStats* stats = nullptr, const TileProgress& progress = {},
+                    FileAttributes attributes = {});
 // Reads every channel back (transforms are not in the EXR: see readSequence). Throws
 // std::runtime_error naming the file and the missing channel.
 Frame readFrameExr(const std::string& path);

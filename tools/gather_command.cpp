@@ -98,6 +98,16 @@ void place(const std::string& from, const std::string& to) {
     });
 }
 
+// The chunk's brute force at equal rays of reference frame f, when it has one (chunks written
+// before there was one have none: the report then leaves it out).
+void placeBruteForce(const std::string& chunk, const std::string& out, int f) {
+    const std::string from = bruteForceDir(chunk), to = bruteForceDir(out);
+    std::error_code ec;
+    if (!fs::is_regular_file(framePath(from, f, "exr"), ec)) return;
+    fs::create_directories(to);
+    for (const char* ext : {"exr", "png"}) place(framePath(from, f, ext), framePath(to, f, ext));
+}
+
 int run(const GatherCommand& cmd) {
     const std::string sequencePath = "noisy/sequence.json";
     const std::string sequenceText = readText((fs::path(cmd.chunks[0]) / sequencePath).string());
@@ -148,18 +158,22 @@ int run(const GatherCommand& cmd) {
                 for (const char* ext : {"exr", "png"})
                     place(framePath((fs::path(c.dir) / stage).string(), f, ext),
                           framePath((out / stage).string(), f, ext));
-        for (int f : c.references)
+        for (int f : c.references) {
             for (const char* ext : {"exr", "png"})
                 place(framePath((fs::path(c.dir) / "reference").string(), f, ext),
                       framePath((out / "reference").string(), f, ext));
+            placeBruteForce(c.dir, out.string(), f);
+        }
         references.insert(references.end(), c.references.begin(), c.references.end());
         held += (held.empty() ? "" : ", ") + c.dir + " (" + std::to_string(c.frames.front()) + "-" +
                 std::to_string(c.frames.back()) + ")";
     }
     std::sort(references.begin(), references.end());
+    Report head;
+    head.scene = sequence.scene;
+    head.summary = {"scene: " + sequence.scene, "gathered from " + held};
     const RunSummary summary =
-        writeRunSummary(out.string(), range, references, sequence.framesPerSecond,
-                        {"scene: " + sequence.scene, "gathered from " + held});
+        writeRunSummary(out.string(), range, references, sequence.framesPerSecond, std::move(head));
     if (!cmd.quiet) {
         std::fprintf(stderr, "gathered frames %d-%d from %zu chunks\n", range.first, range.last,
                      chunks.size());
@@ -177,9 +191,16 @@ void addGatherCommand(CLI::App& app, int& exitCode) {
         "gather",
         "Gather the output folders of `mcnr run --frames A-B` chunks into one, with "
         "the metrics and the report over all their frames");
-    sub->add_option("chunks", cmd->chunks, "The chunks' output folders")->required();
-    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
+    sub->add_option("chunks", cmd->chunks, "The chunks' output folders")
+        ->required()
+        ->type_name("DIR...");
+    addOutputOption(*sub, cmd->outDir);
     sub->add_flag("--quiet", cmd->quiet, "No summary");
+    sub->footer(
+        "Example:\n  mcnr run scenes/paper-wood.json --frames 0-14 -o a && mcnr run "
+        "scenes/paper-wood.json --frames 15-29 -o b && mcnr gather a b -o all\n"
+        "  writes all/noisy, denoised, final, reference, metrics.csv and report.html over "
+        "frames 0-29");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

@@ -175,6 +175,21 @@ void metricsTable(std::ostringstream& html, const std::vector<ReportFrame>& fram
     html << "</tbody></table>\n";
 }
 
+// The stage times, and the wall time when one process wrote the folder.
+void stageTable(std::ostringstream& html, const Report& report) {
+    html << "<h2>Stage times</h2>\n<table>\n<thead><tr><th class=\"name\">stage</th>"
+            "<th>seconds</th><th class=\"name\">note</th></tr></thead>\n<tbody>\n";
+    for (const ReportStage& st : report.stages)
+        html << "<tr><td class=\"name\">" << xmlEscape(st.name) << "</td><td>"
+             << htmlNumber(st.seconds, 1) << "</td><td class=\"name\">" << xmlEscape(st.note)
+             << "</td></tr>\n";
+    if (report.wallSeconds >= 0)
+        html << "<tr><th class=\"name\">wall time</th><th>" << htmlNumber(report.wallSeconds, 1)
+             << "</th><td class=\"name\">the stages and writing the files, MP4 and "
+                "report</td></tr>\n";
+    html << "</tbody></table>\n";
+}
+
 // When denoising alone gains little over the whole frame, one sentence on why.
 std::string denoisedGainNote(const std::vector<ReportFrame>& frames) {
     double denoisedGain = 0, finalGain = 0;
@@ -327,15 +342,7 @@ void writeReport(const std::string& dir, const Report& report) {
             ".wide{overflow-x:auto}\n</style>\n</head><body>\n<h1>mcnr run</h1>\n";
     for (const std::string& line : report.summary) html << "<p>" << xmlEscape(line) << "</p>\n";
 
-    html << "<h2>Stage times</h2>\n<table>\n<thead><tr><th class=\"name\">stage</th>"
-            "<th>seconds</th><th class=\"name\">note</th></tr></thead>\n<tbody>\n";
-    for (const ReportStage& st : report.stages)
-        html << "<tr><td class=\"name\">" << xmlEscape(st.name) << "</td><td>"
-             << htmlNumber(st.seconds, 1) << "</td><td class=\"name\">" << xmlEscape(st.note)
-             << "</td></tr>\n";
-    html << "<tr><th class=\"name\">wall time</th><th>" << htmlNumber(report.wallSeconds, 1)
-         << "</th><td class=\"name\">the stages and writing the files, MP4 and "
-            "report</td></tr>\n</tbody></table>\n";
+    if (!report.stages.empty()) stageTable(html, report);
 
     if (!report.frames.empty()) {
         html << "<h2>Frames</h2>\n<p>Each strip: the noisy render, mcnr's final frame "

@@ -44,7 +44,7 @@ struct Report {
     std::string scene;                 // the scene file
     std::vector<std::string> summary;  // lines under the title
     std::vector<ReportStage> stages;
-    double wallSeconds = 0;
+    double wallSeconds = -1;  // < 0: not one process's (a folder gathered from chunks)
     std::vector<ReportFrame> frames;
     std::string video;  // a file in the folder, or empty
 };

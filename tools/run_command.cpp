@@ -4,11 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-<<<<<<< HEAD
-#include <fstream>
-#include <limits>
-=======
->>>>>>> main
 #include <map>
 #include <memory>
 
@@ -49,8 +44,8 @@ std::vector<int> chooseReferenceFrames(const RunCommand& cmd, const Scene& scene
     std::vector<int> referenceFrames;
     if (cmd.noReference) return referenceFrames;
     if (!cmd.referenceFrames.empty()) {
-        referenceFrames =
-            parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path);
+        referenceFrames = parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path,
+                                         "--reference-frames");
         for (int f : referenceFrames)
             if (f < range.first || f > range.last)
                 throw InputError("--reference-frames: expected frames within --frames " +
@@ -80,33 +75,70 @@ std::vector<int> framesToDo(const RunCommand& cmd, const std::filesystem::path& 
     return todo;
 }
 
-// The three regions' figures of one reference frame; `brute` may be null.
-std::vector<RegionFigures> regionFigures(const FrameRecord& r, const Frame& ref,
-                                         const Frame* brute) {
-    std::vector<uint8_t> notPredictable(r.predictable.size());
-    for (size_t p = 0; p < notPredictable.size(); ++p) notPredictable[p] = !r.predictable[p];
-    std::vector<RegionFigures> figures;
-    for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
-        const std::vector<uint8_t>* mask = region == Region::All           ? nullptr
-                                           : region == Region::Predictable ? &r.predictable
-                                                                           : &notPredictable;
-        RegionFigures g;
-        g.region = region;
-        g.pixels = mask ? size_t(std::count(mask->begin(), mask->end(), 1)) : ref.pixelCount();
-        const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
-        const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
-        // The final SNR also with the reference's own noise taken out of the error.
-        const ErrorSums fin = errorSums(r.final.beauty, ref.beauty, mask, &ref.beautyVariance);
-        g.snrNoisy = noisy.snrDb();
-        g.snrDenoised = den.snrDb();
-        g.snrFinal = fin.snrDb();
-        g.psnrFinal = fin.psnrDb();
-        g.snrFinalRefcorr = fin.snrDbCorrected();
-        g.snrBrute = brute ? errorSums(brute->beauty, ref.beauty, mask).snrDb()
-                           : std::numeric_limits<double>::quiet_NaN();
-        figures.push_back(g);
+struct References {
+    double seconds = 0;
+    int reused = 0;
+};
+
+// References, adaptively supersampled; one already on disk for the same scene, settings and
+// seed is reused.
+References renderReferences(const RunCommand& cmd, const Scene& scene,
+                            const std::filesystem::path& dir, const std::vector<int>& frames) {
+    References done;
+    if (frames.empty()) return done;
+    Scene refScene = scene;
+    refScene.settings.adaptive = cmd.reference;
+    Renderer refRenderer(refScene);
+    ProgressBar bar("references", int(frames.size()), cmd.options.quiet);
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const auto t = std::chrono::steady_clock::now();
+        bool reused = false;
+        FrameStats stats;
+        reuseOrRender(
+            refRenderer, frames[k], (dir / "reference").string(), reused, &stats,
+            [&](int tiles, int total) { bar.frameProgress(int(k), double(tiles) / total); });
+        done.reused += reused;
+        bar.addRays(stats.rays(), stats.seconds);
+        done.seconds += secondsSince(t);
     }
-    return figures;
+    bar.done();
+    return done;
+}
+
+using BruteForce = References;
+
+// Brute force at equal rays, for the report: each reference frame rendered plainly at the spp
+// that casts about as many rays as mcnr's frame took. The rays are read from the frame's files,
+// so a resumed run or a chunk picks the same spp and reuses DIR/brute's frame when its key
+// (which holds the spp) matches.
+BruteForce renderBruteForce(const RunCommand& cmd, const Scene& scene,
+                            const std::filesystem::path& dir, const std::vector<int>& frames) {
+    BruteForce done;
+    if (frames.empty()) return done;
+    std::map<int, std::unique_ptr<Renderer>> renderers;  // by spp
+    ProgressBar bar("brute force", int(frames.size()), cmd.options.quiet);
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const auto t = std::chrono::steady_clock::now();
+        const int spp =
+            bruteForceSpp(scene.settings.samplesPerPixel, frameCost(dir.string(), frames[k]));
+        std::unique_ptr<Renderer>& renderer = renderers[spp];
+        if (!renderer) {
+            Scene bruteScene = scene;
+            bruteScene.settings.samplesPerPixel = spp;
+            renderer = std::make_unique<Renderer>(std::move(bruteScene));
+        }
+        bool reused = false;
+        FrameStats stats;
+        reuseOrRender(
+            *renderer, frames[k], bruteForceDir(dir.string()), reused, &stats,
+            [&](int tiles, int total) { bar.frameProgress(int(k), double(tiles) / total); },
+            {{"spp", std::to_string(spp)}});
+        done.reused += reused;
+        bar.addRays(stats.rays(), stats.seconds);
+        done.seconds += secondsSince(t);
+    }
+    bar.done();
+    return done;
 }
 
 int run(const RunCommand& cmd) {
@@ -119,35 +151,15 @@ int run(const RunCommand& cmd) {
     } catch (const std::invalid_argument& e) {
         throw InputError(e.what());
     }
-<<<<<<< HEAD
-    std::vector<int> referenceFrames;
-    if (!cmd.noReference) {
-        if (!cmd.referenceFrames.empty()) {
-            referenceFrames = parseFrameList(cmd.referenceFrames, scene.settings.frameCount,
-                                             scene.path, "--reference-frames");
-            for (int f : referenceFrames)
-                if (f < range.first || f > range.last)
-                    throw InputError("--reference-frames: expected frames within --frames " +
-                                     std::to_string(range.first) + "-" +
-                                     std::to_string(range.last) + ", found " + std::to_string(f));
-        } else {
-            for (int k = 1; k <= 5; k += 2)
-                referenceFrames.push_back(range.first + range.count() * k / 6);
-            referenceFrames.erase(std::unique(referenceFrames.begin(), referenceFrames.end()),
-                                  referenceFrames.end());
-        }
-    }
-=======
     const std::vector<int> referenceFrames = chooseReferenceFrames(cmd, scene, range);
     checkSceneFits(scene, runFramesHeld(cmd.denoise.window, int(referenceFrames.size())));
->>>>>>> main
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
     createOutputFolder(cmd.outDir);
     const OutputLock lock(dir.string());
-    for (const char* sub : {"noisy", "denoised", "final", "reference"})
-        if (sub != std::string("reference") || !referenceFrames.empty())
-            createOutputFolder((dir / sub).string());
+    for (const char* sub : {"noisy", "denoised", "final"}) createOutputFolder((dir / sub).string());
+    if (!referenceFrames.empty())
+        for (const char* sub : {"reference", "brute"}) createOutputFolder((dir / sub).string());
     // A previous run's metrics and report must not sit beside this run's frames if it stops.
     for (const char* stale : {"metrics.csv", "report.html"}) std::filesystem::remove(dir / stale);
     const std::string noisyDir = (dir / "noisy").string(),
@@ -156,11 +168,6 @@ int run(const RunCommand& cmd) {
 
     Renderer renderer(scene);
     writeSequence((dir / "noisy" / "sequence.json").string(), sequenceOf(renderer));
-<<<<<<< HEAD
-    std::map<int, FrameRecord> kept;  // the reference frames' images, for the metrics
-    ProgressBar bar("run", range.count(), cmd.options.quiet);
-    bar.announce(describeJob(scene, frames, cmd.outDir));
-=======
     std::map<int, RunFrameKeys> keys;
     for (int f = range.first; f <= range.last; ++f)
         keys[f] = runFrameKeys(renderer.scene(), f, cmd.denoise, cmd.supersample);
@@ -174,7 +181,7 @@ int run(const RunCommand& cmd) {
     auto inRange = [&](int f) { return f >= range.first && f <= range.last; };
 
     ProgressBar bar("run", framesToPush, cmd.options.quiet);
->>>>>>> main
+    bar.announce(describeJob(scene, frames, cmd.outDir));
     PipelineHooks hooks;
     hooks.progress = [&](int done, double fraction) { bar.frameProgress(pushed + done, fraction); };
     hooks.stored = [&](int f) -> std::optional<Frame> {
@@ -185,23 +192,11 @@ int run(const RunCommand& cmd) {
         return frame;
     };
     hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
-<<<<<<< HEAD
         bar.addRays(stats.rays(), stats.seconds);
-        writeFrameExr(framePath((dir / "noisy").string(), frame.index, "exr"), frame);
-        writeBeautyPng(framePath((dir / "noisy").string(), frame.index, "png"), frame);
-        if (std::find(referenceFrames.begin(), referenceFrames.end(), frame.index) !=
-            referenceFrames.end()) {
-            kept[frame.index].noisy = frame;
-            kept[frame.index].baseRays = stats.rays();
-            kept[frame.index].seconds = stats.seconds;
-        }
-=======
-        bar.addRays(stats.rays());
         if (!inRange(frame.index)) return;  // the halo
         writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, {},
                       keys.at(frame.index).noisy, costAttributes(stats.rays(), stats.seconds));
         writeBeautyPng(framePath(noisyDir, frame.index, "png"), frame);
->>>>>>> main
     };
     hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
     hooks.finished = [&](const PipelineFrame& p) {
@@ -222,137 +217,42 @@ int run(const RunCommand& cmd) {
     }
     bar.done();
 
-<<<<<<< HEAD
-    // References, adaptively supersampled; brute force with as many rays as mcnr took (a
-    // plain render at spp x mcnr's ray ratio of the frame), and the metrics against them.
-    double referenceSeconds = 0, bruteSeconds = 0;
-    int referencesReused = 0;
-    std::vector<Frame> references;
-    Report report;
-=======
-    // References, adaptively supersampled; one already on disk for the same scene, settings
-    // and seed is reused.
-    double referenceSeconds = 0;
-    int referencesReused = 0;
->>>>>>> main
-    if (!referenceFrames.empty()) {
-        Scene refScene = scene;
-        refScene.settings.adaptive = cmd.reference;
-        Renderer refRenderer(refScene);
-        std::map<int, std::unique_ptr<Renderer>> bruteRenderers;  // by spp
-        ProgressBar refBar("references", int(referenceFrames.size()), cmd.options.quiet);
-        references.reserve(referenceFrames.size());
-        for (size_t k = 0; k < referenceFrames.size(); ++k) {
-            const auto tr = std::chrono::steady_clock::now();
-            bool reused = false;
-            FrameStats refStats;
-            reuseOrRender(
-                refRenderer, referenceFrames[k], (dir / "reference").string(), reused, &refStats,
-                [&](int tiles, int total) { refBar.frameProgress(int(k), double(tiles) / total); });
-            referencesReused += reused;
-<<<<<<< HEAD
-            refBar.addRays(refStats.rays(), refStats.seconds);
-            referenceSeconds += secondsSince(tr);
-
-            const FrameRecord& r = kept.at(f);
-            ReportFrame rf;
-            rf.frame = f;
-            rf.rays = r.baseRays + r.extraRays;
-            rf.seconds = r.seconds;
-            rf.extraSamples = r.extraSamples;
-            const double ratio = r.baseRays ? double(rf.rays) / double(r.baseRays) : 1.0;
-            rf.bruteSpp = std::max(1, int(std::lround(scene.settings.samplesPerPixel * ratio)));
-            const auto tb = std::chrono::steady_clock::now();
-            std::unique_ptr<Renderer>& brute = bruteRenderers[rf.bruteSpp];
-            if (!brute) {
-                Scene bruteScene = scene;
-                bruteScene.settings.samplesPerPixel = rf.bruteSpp;
-                brute = std::make_unique<Renderer>(std::move(bruteScene));
-            }
-            FrameStats bruteStats;
-            const Frame bruteFrame = brute->renderFrame(f, &bruteStats);
-            rf.bruteRays = bruteStats.rays();
-            bruteSeconds += secondsSince(tb);
-            rf.regions = regionFigures(r, references.back(), &bruteFrame);
-            report.frames.push_back(std::move(rf));
-        }
-        refBar.done();
-        for (size_t k = 0; k < report.frames.size(); ++k) {
-            const FrameRecord& r = kept.at(report.frames[k].frame);
-            report.frames[k].noisy = &r.noisy;
-            report.frames[k].final = &r.final;
-            report.frames[k].reference = &references[k];
-        }
-    }
-    const std::string csv = metricsCsv(report.frames);
-    const std::string csvPath = (dir / "metrics.csv").string();
-    writeAtomically(csvPath, [&](const std::string& tmp) {
-        std::ofstream out(tmp);
-        out << csv;
-        out.close();
-        if (!out) throw std::runtime_error(csvPath + ": cannot write");
-    });
-    char renderNote[96], reused[64], stages[320], rays[256];
+    const References refs = renderReferences(cmd, scene, dir, referenceFrames);
+    const BruteForce brute = renderBruteForce(cmd, scene, dir, referenceFrames);
+    char renderNote[96], reused[64], bruteReused[64], done[64];
     std::snprintf(renderNote, sizeof renderNote, "%.2f Mrays/s", bar.mraysPerSecond());
-    std::snprintf(reused, sizeof reused, "%d of %d reused", referencesReused,
+    std::snprintf(reused, sizeof reused, "%d of %d reused", refs.reused,
                   int(referenceFrames.size()));
-    report.stages = {{"render", stats.renderSeconds, renderNote},
-                     {"denoise", stats.denoiseSeconds, ""},
-                     {"supersample", stats.supersampleSeconds, ""},
-                     {"references", referenceSeconds, reused},
-                     {"brute force at equal rays", bruteSeconds, "for the metrics only"}};
+    std::snprintf(bruteReused, sizeof bruteReused, "%d of %d reused", brute.reused,
+                  int(referenceFrames.size()));
+    std::snprintf(done, sizeof done, "%d of %d frames done now", int(todo.size()), range.count());
+    Report head;
+    head.scene = scene.path;
+    head.stages = {{"render", stats.renderSeconds, renderNote + std::string("; ") + done},
+                   {"denoise", stats.denoiseSeconds, ""},
+                   {"supersample", stats.supersampleSeconds, ""},
+                   {"references", refs.seconds, reused},
+                   {"brute force at equal rays", brute.seconds,
+                    bruteReused + std::string("; for the metrics only")}};
+    char stages[400];
     std::snprintf(stages, sizeof stages,
-                  "stages: render %.1f s (%.2f Mrays/s), denoise %.1f s, supersample %.1f s, "
-                  "references %.1f s (%s), brute force at equal rays %.1f s",
-                  stats.renderSeconds, bar.mraysPerSecond(), stats.denoiseSeconds,
-                  stats.supersampleSeconds, referenceSeconds, reused, bruteSeconds);
-    std::snprintf(
-        rays, sizeof rays,
-        "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
-        100.0 * stats.supersampledFraction(), double(stats.baseRays), double(stats.extraRays),
-        stats.rayRatio());
-    std::string whyNoVideo;
-    report.video = writeComparisonMp4(dir.string(), range.first, range.last,
-                                      scene.settings.framesPerSecond, whyNoVideo);
-    const std::string videoLine =
-        report.video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + report.video;
-    report.scene = scene.path;
-    report.wallSeconds = secondsSince(start);
+                  "stages: render %.1f s (%s), denoise %.1f s, supersample %.1f s, references "
+                  "%.1f s (%s), brute force at equal rays %.1f s (%s); %s",
+                  stats.renderSeconds, renderNote, stats.denoiseSeconds, stats.supersampleSeconds,
+                  refs.seconds, reused, brute.seconds, bruteReused, done);
+    head.wallSeconds = secondsSince(start);
     char total[128];
     std::snprintf(total, sizeof total,
-                  "wall time %.1f s (the rest of the stages' sum: writing files, MP4, report)",
-                  report.wallSeconds);
-    report.summary = {describeJob(scene, frames, cmd.outDir), rays, videoLine};
-    writeReport(dir.string(), report);
-    if (!cmd.options.quiet) {
-        std::fprintf(stderr, "%s\n%s\n%s\n%s\nreport: %s\n", stages, total, rays, videoLine.c_str(),
-                     (dir / "report.html").c_str());
-        std::fputs(csv.c_str(), stderr);
-=======
-            refBar.addRays(refStats.rays());
-            referenceSeconds += secondsSince(tr);
-        }
-        refBar.done();
-    }
-    char stages[256];
-    std::snprintf(stages, sizeof stages,
-                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s "
-                  "(%d of %d reused); %d of %d frames done now",
-                  stats.renderSeconds, stats.denoiseSeconds, stats.supersampleSeconds,
-                  referenceSeconds, referencesReused, int(referenceFrames.size()), int(todo.size()),
-                  range.count());
-    char total[128];
-    std::snprintf(total, sizeof total,
-                  "wall time %.1f s (beyond the stages: waiting for the writer, MP4, report)",
-                  secondsSince(start));
-    const RunSummary summary =
-        writeRunSummary(dir.string(), range, referenceFrames, scene.settings.framesPerSecond,
-                        {"scene: " + scene.path, stages, total});
+                  "wall time %.1f s (beyond the stages: writing the files, MP4, report)",
+                  head.wallSeconds);
+    head.summary = {describeJob(scene, frames, cmd.outDir)};
+    const RunSummary summary = writeRunSummary(dir.string(), range, referenceFrames,
+                                               scene.settings.framesPerSecond, std::move(head));
     if (!cmd.options.quiet) {
         std::fprintf(stderr, "%s\n%s\n", stages, total);
         for (const std::string& line : summary.lines) std::fprintf(stderr, "%s\n", line.c_str());
         std::fputs(summary.csv.c_str(), stderr);
->>>>>>> main
+        std::fprintf(stderr, "report: %s\n", (dir / "report.html").c_str());
     }
     return 0;
 }
@@ -368,13 +268,9 @@ void addRunCommand(CLI::App& app, int& exitCode) {
     cmd->options.addSppTo(*sub);
     addOutputOption(*sub, cmd->outDir);
     sub->add_option("--reference-frames", cmd->referenceFrames,
-<<<<<<< HEAD
                     "Frames to render references of, e.g. 5,15,25 (default: 3 spread out)")
-        ->type_name("LIST");
-=======
-                    "Frames to render references for (default: 3 spread out)")
+        ->type_name("LIST")
         ->check(nonEmpty("a list of frames (e.g. 3,15,27)"));
->>>>>>> main
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
     sub->add_flag("--resume", cmd->resume,
                   "Keep the frames already complete in the output folder for the same scene and "

@@ -1,20 +1,25 @@
 #include "run_summary.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
 
 #include "tools/metrics.h"
-#include "tools/report.h"
 
 namespace mcnr {
 namespace {
 
-// A frame of the run, read back.
+// A reference frame of the run, read back.
 struct FrameRecord {
-    Frame noisy, denoised, final;
+    Frame noisy, denoised, final, reference;
+    std::optional<Frame> brute;
     std::vector<uint8_t> predictable;
-    uint64_t rays = 0;     // base + extra
-    double seconds = 0.0;  // rendering + supersampling
+    FrameCost cost;
+    int bruteSpp = 0;
+    uint64_t bruteRays = 0;
 };
 
 std::string path(const std::string& dir, const char* stage, int frame) {
@@ -44,12 +49,62 @@ FrameRecord readRecord(const std::string& dir, int f) {
     r.noisy = readFrame(path(dir, "noisy", f));
     r.denoised = readFrame(path(dir, "denoised", f));
     r.final = readFrame(path(dir, "final", f));
+    r.reference = readFrame(path(dir, "reference", f));
     r.predictable = predictableMaskFromExr(path(dir, "denoised", f));
-    const FileAttributes base = readFileAttributes(path(dir, "noisy", f));
-    const FileAttributes extra = readFileAttributes(path(dir, "final", f));
-    r.rays = uint64_t(number(base, "rays") + number(extra, "rays"));
-    r.seconds = number(base, "seconds") + number(extra, "seconds");
+    r.cost = frameCost(dir, f);
+    // Brute force is optional: folders written before it (or gathered from such) have none.
+    const std::string brute = framePath(bruteForceDir(dir), f, "exr");
+    if (std::filesystem::exists(brute)) {
+        r.brute = readFrame(brute);
+        const FileAttributes a = readFileAttributes(brute);
+        r.bruteSpp = int(number(a, "spp"));
+        r.bruteRays = uint64_t(number(a, "rays"));
+    }
     return r;
+}
+
+// The three regions' figures of one reference frame.
+std::vector<RegionFigures> regionFigures(const FrameRecord& r) {
+    const Frame& ref = r.reference;
+    std::vector<uint8_t> notPredictable(r.predictable.size());
+    for (size_t p = 0; p < notPredictable.size(); ++p) notPredictable[p] = !r.predictable[p];
+    std::vector<RegionFigures> figures;
+    for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
+        const std::vector<uint8_t>* mask = region == Region::All           ? nullptr
+                                           : region == Region::Predictable ? &r.predictable
+                                                                           : &notPredictable;
+        RegionFigures g;
+        g.region = region;
+        g.pixels = mask ? size_t(std::count(mask->begin(), mask->end(), 1)) : ref.pixelCount();
+        const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
+        const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
+        // The final SNR also with the reference's own noise taken out of the error.
+        const ErrorSums fin = errorSums(r.final.beauty, ref.beauty, mask, &ref.beautyVariance);
+        g.snrNoisy = noisy.snrDb();
+        g.snrDenoised = den.snrDb();
+        g.snrFinal = fin.snrDb();
+        g.psnrFinal = fin.psnrDb();
+        g.snrFinalRefcorr = fin.snrDbCorrected();
+        g.snrBrute = r.brute ? errorSums(r.brute->beauty, ref.beauty, mask).snrDb()
+                             : std::numeric_limits<double>::quiet_NaN();
+        figures.push_back(g);
+    }
+    return figures;
+}
+
+ReportFrame reportFrame(int f, const FrameRecord& r) {
+    ReportFrame rf;
+    rf.frame = f;
+    rf.noisy = &r.noisy;
+    rf.final = &r.final;
+    rf.reference = &r.reference;
+    rf.extraSamples = r.final.sampleCount;
+    rf.rays = r.cost.baseRays + r.cost.extraRays;
+    rf.seconds = r.cost.seconds;
+    rf.bruteSpp = r.brute ? r.bruteSpp : 0;
+    rf.bruteRays = r.bruteRays;
+    rf.regions = regionFigures(r);
+    return rf;
 }
 
 // The rays and supersampled pixels of every frame in the range, from the EXRs' headers.
@@ -72,61 +127,67 @@ std::string raysLine(const std::string& dir, FrameRange range) {
     return line;
 }
 
+// A folder gathered from chunks was made by several processes: its stage times are the sums of
+// the seconds its frames' files record (denoising records none).
+std::vector<ReportStage> stagesFromFiles(const std::string& dir, FrameRange range,
+                                         const std::vector<int>& referenceFrames) {
+    double render = 0, supersample = 0, references = 0, brute = 0;
+    for (int f = range.first; f <= range.last; ++f) {
+        render += number(readFileAttributes(path(dir, "noisy", f)), "seconds");
+        supersample += number(readFileAttributes(path(dir, "final", f)), "seconds");
+    }
+    for (int f : referenceFrames) {
+        references += number(readFileAttributes(path(dir, "reference", f)), "seconds");
+        brute += number(readFileAttributes(framePath(bruteForceDir(dir), f, "exr")), "seconds");
+    }
+    const std::string note = "the sum of the frames' own times";
+    return {{"render", render, note},
+            {"supersample", supersample, note},
+            {"references", references, note},
+            {"brute force at equal rays", brute, "for the metrics only"}};
+}
+
 }  // namespace
 
-const char* const kMetricsHeader =
-    "frame,region,snr_noisy_db,snr_denoised_db,snr_final_db,psnr_final_db,rays,seconds,"
-    "snr_final_refcorr_db\n";
+FrameCost frameCost(const std::string& dir, int frame) {
+    const FileAttributes base = readFileAttributes(path(dir, "noisy", frame));
+    const FileAttributes extra = readFileAttributes(path(dir, "final", frame));
+    FrameCost c;
+    c.baseRays = uint64_t(number(base, "rays"));
+    c.extraRays = uint64_t(number(extra, "rays"));
+    c.seconds = number(base, "seconds") + number(extra, "seconds");
+    return c;
+}
 
-FileAttributes costAttributes(uint64_t rays, double seconds) {
-    char s[64];
-    std::snprintf(s, sizeof s, "%.17g", seconds);
-    return {{"rays", std::to_string(rays)}, {"seconds", s}};
+int bruteForceSpp(int spp, const FrameCost& cost) {
+    const double ratio =
+        cost.baseRays ? double(cost.baseRays + cost.extraRays) / double(cost.baseRays) : 1.0;
+    return std::max(1, int(std::lround(spp * ratio)));
+}
+
+std::string bruteForceDir(const std::string& dir) {
+    return (std::filesystem::path(dir) / "brute").string();
 }
 
 RunSummary writeRunSummary(const std::string& dir, FrameRange range,
                            const std::vector<int>& referenceFrames, double framesPerSecond,
-                           std::vector<std::string> head) {
+                           Report head) {
     RunSummary summary;
-    summary.csv = kMetricsHeader;
     std::vector<FrameRecord> records;
-    std::vector<Frame> references;
-    records.reserve(referenceFrames.size());
-    references.reserve(referenceFrames.size());
-    std::vector<ReportFrame> report;
+    records.reserve(referenceFrames.size());  // the report points into them
     for (int f : referenceFrames) {
         records.push_back(readRecord(dir, f));
-        references.push_back(readFrame(path(dir, "reference", f)));
-        const FrameRecord& r = records.back();
-        const Frame& ref = references.back();
-        std::vector<uint8_t> notPredictable(r.predictable.size());
-        for (size_t p = 0; p < notPredictable.size(); ++p) notPredictable[p] = !r.predictable[p];
-        for (Region region : {Region::All, Region::Predictable, Region::NotPredictable}) {
-            const std::vector<uint8_t>* mask = region == Region::All           ? nullptr
-                                               : region == Region::Predictable ? &r.predictable
-                                                                               : &notPredictable;
-            const ErrorSums noisy = errorSums(r.noisy.beauty, ref.beauty, mask);
-            const ErrorSums den = errorSums(r.denoised.beauty, ref.beauty, mask);
-            // The final SNR also with the reference's own noise taken out of the error.
-            const ErrorSums fin = errorSums(r.final.beauty, ref.beauty, mask, &ref.beautyVariance);
-            char line[256];
-            std::snprintf(line, sizeof line, "%d,%s,%.3f,%.3f,%.3f,%.3f,%llu,%.3f,%.3f\n", f,
-                          regionName(region), noisy.snrDb(), den.snrDb(), fin.snrDb(), fin.psnrDb(),
-                          (unsigned long long)r.rays, r.seconds, fin.snrDbCorrected());
-            summary.csv += line;
-            if (region == Region::All)
-                report.push_back({f, &r.noisy, &r.final, &ref, r.final.sampleCount, noisy.snrDb(),
-                                  den.snrDb(), fin.snrDb()});
-        }
+        head.frames.push_back(reportFrame(f, records.back()));
     }
+    summary.csv = metricsCsv(head.frames);
     writeTextFile((std::filesystem::path(dir) / "metrics.csv").string(), summary.csv);
     summary.lines.push_back(raysLine(dir, range));
     std::string whyNoVideo;
-    const std::string video =
-        writeComparisonMp4(dir, range.first, range.last, framesPerSecond, whyNoVideo);
-    summary.lines.push_back(video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + video);
-    head.insert(head.end(), summary.lines.begin(), summary.lines.end());
-    writeReport(dir, report, summary.csv, head, video);
+    head.video = writeComparisonMp4(dir, range.first, range.last, framesPerSecond, whyNoVideo);
+    summary.lines.push_back(head.video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + head.video);
+    head.summary.insert(head.summary.end(), summary.lines.begin(), summary.lines.end());
+    if (head.stages.empty()) head.stages = stagesFromFiles(dir, range, referenceFrames);
+    writeReport(dir, head);
     return summary;
 }
 

@@ -9,28 +9,38 @@
 
 #include "tools/frame_io.h"
 #include "tools/render_options.h"
+#include "tools/report.h"
 
 namespace mcnr {
 
-// What a run records in each noisy EXR (the base render) and final EXR (the supersampling, and
-// supersampled_pixels): rays traced and seconds taken, for the metrics of a later process.
-FileAttributes costAttributes(uint64_t rays, double seconds);
+// What mcnr's frame `frame` of DIR cost, from the attributes of its noisy EXR (the base render)
+// and final EXR (the supersampling).
+struct FrameCost {
+    uint64_t baseRays = 0, extraRays = 0;
+    double seconds = 0.0;  // rendering + supersampling
+};
+FrameCost frameCost(const std::string& dir, int frame);
 
-// The header of metrics.csv. Timing-dependent: `seconds`; every other column is a function
-// of the pixels and the deterministic ray counts.
-extern const char* const kMetricsHeader;
+// Brute force at equal rays: the spp of a plain render that casts about as many rays as mcnr
+// did for a frame (the scene's spp times the frame's ray ratio), at least 1.
+int bruteForceSpp(int spp, const FrameCost& cost);
+
+// DIR/brute/frame_NNNN.exr, rendered by `mcnr run` at bruteForceSpp for each reference frame
+// (its spp in the attribute mcnr:spp, its cost as costAttributes).
+std::string bruteForceDir(const std::string& dir);
 
 struct RunSummary {
     std::string csv;                 // metrics.csv's text
     std::vector<std::string> lines;  // the rays and supersampled pixels, the MP4 (or why none)
 };
 
-// Reads DIR/{noisy,denoised,final}/ for `range` and DIR/reference/ for `referenceFrames`, and
-// writes DIR/metrics.csv, DIR/noisy_vs_final.mp4 and DIR/report.html; `head` are the report's
-// first lines (the scene, the writing process's timings). Throws InputError naming a missing or
-// unreadable file.
+// Reads DIR/{noisy,denoised,final}/ for `range` and DIR/reference/ (and DIR/brute/, where a
+// frame is there) for `referenceFrames`, and writes DIR/metrics.csv, DIR/noisy_vs_final.mp4 and
+// DIR/report.html. `head` has the report's scene, first lines and the writing process's stage
+// times; without stages, those recorded in the frames' files are shown. Throws InputError
+// naming a missing or unreadable file.
 RunSummary writeRunSummary(const std::string& dir, FrameRange range,
                            const std::vector<int>& referenceFrames, double framesPerSecond,
-                           std::vector<std::string> head);
+                           Report head);
 
 }  // namespace mcnr
