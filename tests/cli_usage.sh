@@ -83,7 +83,8 @@ sum_rate=$(grep -o '^rendered 3 frames.* [0-9.]* Mrays/s' "$tmp/progress" | grep
 "$mcnr" run "$gray" "${tiny[@]}" --frames 0-4 --window 3 --reference-frames 2 -o "$tmp/r" 2>"$tmp/run_progress" >/dev/null
 head -1 "$tmp/run_progress" | grep -qx "run: $gray, 32x24, 1 spp, frames 0-4 (5), into $tmp/r/"
 check "run's first line names the job" $? "$(head -1 "$tmp/run_progress")"
-bar_rate=$(grep -o '^run: 5.0/5 frames, [0-9.]* Mrays/s' "$tmp/run_progress" | grep -o '[0-9.]* Mrays')
+# The bar counts the halo frame (5) that frame 4's window needs.
+bar_rate=$(grep -o '^run: [0-9.]*/[0-9]* frames, [0-9.]* Mrays/s' "$tmp/run_progress" | tail -1 | grep -o '[0-9.]* Mrays')
 sum_rate=$(grep -o '^stages: render [0-9.]* s ([0-9.]* Mrays/s' "$tmp/run_progress" | grep -o '[0-9.]* Mrays')
 [[ -n $bar_rate && $bar_rate == "$sum_rate" ]]; check "run: bar's Mrays/s ($bar_rate) = stages' ($sum_rate)" $? "$(cat "$tmp/run_progress")"
 

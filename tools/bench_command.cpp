@@ -140,18 +140,26 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
         "bench", "Sweep spp for brute force and mcnr against references: SNR, rays, seconds");
     sub->add_option("scenes", cmd->scenes,
                     "Scene files (JSON); default scenes/paper-wood.json. With several, each "
-                    "scene's results go to DIR/<scene name>/");
+                    "scene's results go to DIR/<scene name>/")
+        ->type_name("SCENE...");
     addOutputOption(*sub, cmd->outDir);
     sub->add_flag("--quick", cmd->quick, "Up to 8 spp and one frame: a few minutes");
-    sub->add_option("--frames", cmd->frames, "Measured frames (default: 3 spread out)")
+    sub->add_option("--frames", cmd->frames,
+                    "Measured frames, e.g. 9,15,21 (default: 3 spread out)")
+        ->type_name("LIST")
         ->check(nonEmpty("a list of frames (e.g. 3,15,27)"));
-    sub->add_option("--max-spp", cmd->maxSpp, "Largest spp of the sweep 1, 2, 4, ... (default 64)");
-    sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.01)");
+    sub->add_option("--max-spp", cmd->maxSpp, "Largest spp of the sweep 1, 2, 4, ... (default 64)")
+        ->type_name("N");
+    sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.01)")
+        ->type_name("E");
     sub->add_option("--light-samples", cmd->options.lightSamples,
-                    "Shadow rays per light per camera sample");
-    sub->add_option("--seed", cmd->options.seed, "Random seed (overrides the scene)")
+                    "Shadow rays per light per camera sample (default: the scene's)")
+        ->type_name("N");
+    sub->add_option("--seed", cmd->options.seed, "Random seed (default: the scene's)")
+        ->type_name("N")
         ->check(nonNegativeInteger());
-    sub->add_option("--threads", cmd->options.threads, "Worker threads (default: all cores)");
+    sub->add_option("--threads", cmd->options.threads, "Worker threads (default: all cores)")
+        ->type_name("N");
     sub->add_flag("--quiet", cmd->options.quiet, "No progress lines");
     addDenoiseOptions(*sub, cmd->denoise);
     sub->footer(

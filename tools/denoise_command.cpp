@@ -125,7 +125,6 @@ int run(const DenoiseCommand& cmd) {
         checkFrame(path, index, seq, seqPath);
     }
     createOutputFolder(cmd.outDir);
-    const auto threads = limitThreads(cmd.threads);
     const OutputLock lock(cmd.outDir);
 
     Denoiser denoiser(cmd.options);
@@ -170,37 +169,58 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
     app.add_option("--shadow-ratio", o.shadow.ratio,
                    "Intensity ratio of the shadow filter (default 2.0)")
         ->type_name("R");
+    app.add_option("--blend-threshold", o.blendThreshold,
+                   "Variance-aware blend: a prediction further from the pixel than this many times "
+                   "the noise both carry is down-weighted, 0: the paper's plain mean (default 3)")
+        ->type_name("K");
+    app.add_option("--depth-tolerance", o.depthTolerance,
+                   "Depth test: a tap this fraction of the depth (plus a pixel of slope) off the "
+                   "predicted point drops the prediction (default 0.02)")
+        ->type_name("F");
     app.add_option("--shadow-radius", o.shadow.radius,
                    "Shadow filter neighbourhood radius (default 1: 3x3)")
         ->type_name("K");
+    // The defaults are the options' own, so that the help cannot drift from them.
     app.add_option("--spatial-iterations", o.spatial.iterations,
-                   "A-trous passes of the spatial stage after the temporal mean (0: off)")
-        ->default_str(std::to_string(o.spatial.iterations));
+                   "A-trous passes of the spatial stage after the temporal mean, 0: off "
+                   "(default " +
+                       std::to_string(o.spatial.iterations) + ")")
+        ->type_name("N");
+    char sigma[32];
+    std::snprintf(sigma, sizeof sigma, "%g", double(o.spatial.sigmaValue));
     app.add_option("--spatial-sigma-value", o.spatial.sigmaValue,
-                   "Spatial stage: edge-stopping on the field value, in standard deviations")
-        ->default_str(std::to_string(o.spatial.sigmaValue));
-    app.add_option(
-           "--spatial-blend", o.spatial.blend,
-           "Spatial stage blend: error (least expected error) or window ((n - a) / (n - 1))")
-        ->transform(CLI::CheckedTransformer(std::map<std::string, SpatialBlend>{
-            {"error", SpatialBlend::MinimumError}, {"window", SpatialBlend::Window}}));
+                   "Spatial stage: edge-stopping on the field value, in standard deviations "
+                   "(default " +
+                       std::string(sigma) + ")")
+        ->type_name("S");
+    app.add_option("--spatial-blend", o.spatial.blend,
+                   "Spatial stage blend: error (least expected error) or window ((n - a) / (n - "
+                   "1)) (default " +
+                       std::string(o.spatial.blend == SpatialBlend::Window ? "window" : "error") +
+                       ")")
+        ->transform(CLI::CheckedTransformer(
+                        std::map<std::string, SpatialBlend>{{"error", SpatialBlend::MinimumError},
+                                                            {"window", SpatialBlend::Window}})
+                        .description(""))
+        ->type_name("BLEND");
     app.add_option_function<std::string>(
-        "--spatial-fields",
-        [&o](const std::string& list) {
-            o.spatial.fields = 0;
-            std::stringstream names(list);
-            for (std::string name; std::getline(names, name, ',');) {
-                const auto it = std::find(kFieldNames.begin(), kFieldNames.end(), name);
-                if (it == kFieldNames.end())
-                    throw CLI::ValidationError(
-                        "--spatial-fields",
-                        "expected field names from albedo,emission,shadow,reflection,spot, "
-                        "found \"" +
-                            name + "\"");
-                o.spatial.fields |= 1u << unsigned(it - kFieldNames.begin());
-            }
-        },
-        "Fields the spatial stage filters, comma-separated (default: all)");
+           "--spatial-fields",
+           [&o](const std::string& list) {
+               o.spatial.fields = 0;
+               std::stringstream names(list);
+               for (std::string name; std::getline(names, name, ',');) {
+                   const auto it = std::find(kFieldNames.begin(), kFieldNames.end(), name);
+                   if (it == kFieldNames.end())
+                       throw CLI::ValidationError(
+                           "--spatial-fields",
+                           "expected field names from albedo,emission,shadow,reflection,spot, "
+                           "found \"" +
+                               name + "\"");
+                   o.spatial.fields |= 1u << unsigned(it - kFieldNames.begin());
+               }
+           },
+           "Fields the spatial stage filters, comma-separated (default: all)")
+        ->type_name("FIELDS");
 }
 
 void addDenoiseCommand(CLI::App& app, int& exitCode) {
