@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(mcnr LANGUAGES CXX)
+# The version mcnr reports (mcnr --version, the EXRs' software attribute): tools/version.h.in.
+project(mcnr VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -18,6 +18,7 @@ Frame::Frame(int index_, int width_, int height_) : index(index_), width(width_)
     for (Image3& f : fields) f.assign(n, glm::vec3(0.0f));
     id.assign(n, kBackgroundId);
     z.assign(n, 0.0f);
+    alpha.assign(n, 0.0f);
     normal.assign(n, glm::vec3(0.0f));
     occluders.assign(n, IdSet{});
     mirrored.assign(n, IdSet{});
@@ -30,6 +31,7 @@ void copyAllButShading(const Frame& from, Frame& to) {
     to.height = from.height;
     to.id = from.id;
     to.z = from.z;
+    to.alpha = from.alpha;
     to.normal = from.normal;
     to.occluders = from.occluders;
     to.mirrored = from.mirrored;

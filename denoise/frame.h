@@ -74,6 +74,7 @@ struct Frame {
     std::array<Image3, kFieldCount> fields;
     std::vector<uint32_t> id;  // object seen through the pixel centre
     std::vector<float> z;      // camera-space depth at the pixel centre; +inf for the background
+    std::vector<float> alpha;  // fraction of the pixel's camera samples that hit an object
     Image3 normal;             // world-space shading normal at the pixel centre
     std::vector<IdSet> occluders;     // objects that blocked any of the pixel's shadow rays
     std::vector<IdSet> mirrored;      // objects seen along the pixel's mirror reflection path

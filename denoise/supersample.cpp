@@ -147,6 +147,8 @@ Frame mergeSupersampled(const DenoisedFrame& d, const Frame& extra, int window, 
             out.fields[k][p] = (base * d.frame.fields[k][p] + e * extra.fields[k][p]) / (base + e);
         }
         out.beauty[p] = d.frame.beauty[p] + compose(out, p) - compose(d.frame, p);
+        const float base = float(baseSpp);
+        out.alpha[p] = (base * d.frame.alpha[p] + e * extra.alpha[p]) / (base + e);
     }
     return out;
 }

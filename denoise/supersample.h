@@ -37,7 +37,8 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, const Frame
 // Each field averaged over a < n values is combined with the extra samples by sample count:
 // (a * baseSpp * denoised + e * extra) / (a * baseSpp + e); fields averaged over all n frames
 // keep their denoised value (the new samples go only where they are needed). The beauty is
-// recomposed; sampleCount holds the extra samples taken.
+// recomposed, the alpha is the hit fraction over the base and the extra samples, and
+// sampleCount holds the extra samples taken.
 Frame mergeSupersampled(const DenoisedFrame& denoised, const Frame& extra, int window, int baseSpp);
 
 }  // namespace mcnr

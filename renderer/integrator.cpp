@@ -40,6 +40,7 @@ struct Renderer::PixelSamples {
     IdSet occluders, mirrored;
     uint32_t lightMask = 0;
     int valid = 0;
+    int hits = 0;                        // valid samples that hit an object, for the alpha
     double lumSum = 0.0, lumSum2 = 0.0;  // beauty luminance, for adaptive sampling
     glm::dvec3 beauty2{0.0};             // sum of squares, for the reference's variance
 };
@@ -363,6 +364,7 @@ void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
     out.field(Field::Shadow)[pixel] = sum.shadow * inv;
     out.field(Field::Reflection)[pixel] = sum.reflection * inv;
     out.field(Field::Spot)[pixel] = sum.spot * inv;
+    out.alpha[pixel] = float(hits) * inv;
 }
 
 void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, PixelSamples& acc,
@@ -387,6 +389,7 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray
         return;
     }
     ++acc.valid;
+    acc.hits += hit.objectId != kBackgroundId;
     if (rs.adaptive) {  // what only adaptive sampling reads
         const double lum = (double(b.x) + b.y + b.z) / 3.0;
         acc.lumSum += lum;

@@ -26,3 +26,10 @@ catch_discover_tests(mcnr_tests)
 # The executable's handling of bad input: one line, exit status 2, nothing written.
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:mcnr>
                                     ${CMAKE_SOURCE_DIR})
+
+# The EXRs as oiiotool, idiff and Blender see them (Blender's check is skipped without it).
+add_test(NAME exr_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exr_tools.sh $<TARGET_FILE:mcnr>
+                                ${CMAKE_SOURCE_DIR})
+add_test(NAME exr_blender COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender_check.sh $<TARGET_FILE:mcnr>
+                                  ${CMAKE_SOURCE_DIR})
+set_tests_properties(exr_blender PROPERTIES SKIP_RETURN_CODE 77)

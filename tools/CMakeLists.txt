@@ -1,8 +1,11 @@
+# mcnr's version, from project(VERSION): #include "tools/version.h".
+configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/tools/version.h @ONLY)
+
 # What the executables share: file formats, options, progress.
-add_library(mcnr_tools bench.cpp bench_command.cpp compare_command.cpp denoise_command.cpp frame_io.cpp metrics.cpp pipeline.cpp progress.cpp
+add_library(mcnr_tools bench.cpp bench_command.cpp compare_command.cpp cryptomatte.cpp denoise_command.cpp frame_io.cpp metrics.cpp pipeline.cpp progress.cpp
                        reference_command.cpp render_command.cpp render_options.cpp report.cpp run_command.cpp
                        svg_plot.cpp)
-target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(mcnr_tools PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(mcnr_tools PUBLIC mcnr_renderer OpenImageIO::OpenImageIO CLI11::CLI11
                                         nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <regex>
 
@@ -16,6 +17,7 @@ namespace {
 struct DenoiseCommand {
     std::string inDir, outDir;
     DenoiseOptions options;
+    ColourDepth colour = ColourDepth::Half;
     int threads = 0;
     bool quiet = false;
 };
@@ -82,11 +84,12 @@ int run(const DenoiseCommand& cmd) {
     std::filesystem::create_directories(cmd.outDir);
 
     Denoiser denoiser(cmd.options);
+    const ExrHeader header = exrHeaderFor(seq, cmd.colour);
     ProgressBar bar("denoise", int(frames.size()), cmd.quiet);
     int done = 0;
     auto write = [&](const std::vector<DenoisedFrame>& ready) {
         for (const DenoisedFrame& d : ready) {
-            writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d);
+            writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d, header);
             writeBeautyPng(framePath(cmd.outDir, d.frame.index, "png"), d.frame);
             writeAcceptancePng(framePath(cmd.outDir, d.frame.index, "accepted.png"), d,
                                cmd.options.window);
@@ -124,12 +127,21 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
                    "Shadow filter neighbourhood radius (default 1: 3x3)");
 }
 
+void addColourDepthOption(CLI::App& app, ColourDepth& colour) {
+    const std::map<std::string, ColourDepth> depths = {{"half", ColourDepth::Half},
+                                                       {"float", ColourDepth::Float}};
+    app.add_option("--exr-colour", colour,
+                   "Colour of the denoised and final EXRs: half (default) or float")
+        ->transform(CLI::CheckedTransformer(depths, CLI::ignore_case));
+}
+
 void addDenoiseCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<DenoiseCommand>();
     CLI::App* sub = app.add_subcommand("denoise", "Denoise frames written by `mcnr render`");
     sub->add_option("dir", cmd->inDir, "Folder with frame_NNNN.exr and sequence.json")->required();
     sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
     addDenoiseOptions(*sub, cmd->options);
+    addColourDepthOption(*sub, cmd->colour);
     sub->add_option("--threads", cmd->threads, "Worker threads (default: all cores)");
     sub->add_flag("--quiet", cmd->quiet, "No progress bar");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });

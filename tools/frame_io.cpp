@@ -2,6 +2,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -10,7 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "tools/cryptomatte.h"
 #include "tools/render_options.h"
+#include "tools/version.h"
 
 namespace mcnr {
 namespace {
@@ -18,40 +22,188 @@ namespace {
 constexpr int kIdChannels = IdSet::kCapacity;
 const char* kAxes[3] = {"X", "Y", "Z"};
 const char* kRgb[3] = {"R", "G", "B"};
+const char* kCryptomatteLayer = "CryptoObject";
 
-// Channel layout: how many there are and which hold uint32.
-constexpr int kFloatRgbChannels = 3 * (1 + kFieldCount);  // beauty + fields
-constexpr int kIdChannel = kFloatRgbChannels;
-constexpr int kZChannel = kIdChannel + 1;
-constexpr int kNChannel = kZChannel + 1;
-constexpr int kOccluderChannel = kNChannel + 3;
+// The frame file's channels, in the order written: R G B A and the fields (colour: half or
+// float), then N, Z, IndexOB.X and the Cryptomatte ranks (always float).
+constexpr int kFieldChannel = 4;
+constexpr int kColourChannels = kFieldChannel + 3 * kFieldCount;
+constexpr int kNChannel = kColourChannels;
+constexpr int kZChannel = kNChannel + 3;
+constexpr int kIndexChannel = kZChannel + 1;
+constexpr int kCryptoChannel = kIndexChannel + 1;
+constexpr int kFrameChannels = kCryptoChannel + 4;
+
+// The bookkeeping file's channels (uint32), before the extra ones.
+constexpr int kOccluderChannel = 1;
 constexpr int kMirroredChannel = kOccluderChannel + kIdChannels;
 constexpr int kLightsChannel = kMirroredChannel + kIdChannels;
-constexpr int kChannelCount = kLightsChannel + 1;
-
-bool isUintChannel(int c) {
-    return c == kIdChannel || c >= kOccluderChannel;
-}
+constexpr int kBookkeepingChannels = kLightsChannel + 1;
 
 uint32_t floatBits(float f) {
-    uint32_t u;
-    std::memcpy(&u, &f, 4);
-    return u;
+    return std::bit_cast<uint32_t>(f);
+}
+
+std::string software() {
+    return std::string("mcnr ") + kVersion;
+}
+
+// OpenEXR's camera space is left-handed (+z forward); the view matrix is OpenGL's (-z forward).
+// glm's column-major storage is Imath's row-vector M44f storage.
+glm::mat4 worldToCamera(const FrameTransforms& t) {
+    return glm::mat4(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1) * t.view;
+}
+// World -> OpenEXR's NDC: (0, 0) and (1, 1) the display window's upper left and lower right
+// corners, after the divide by w.
+glm::mat4 worldToNdc(const FrameTransforms& t) {
+    const glm::mat4 toUnit = glm::mat4(1.0f / float(t.width), 0, 0, 0, 0, 1.0f / float(t.height), 0,
+                                       0, 0, 0, 1, 0, 0, 0, 0, 1);
+    return toUnit * t.viewport() * t.projection * t.view;
+}
+
+std::string objectName(const ExrHeader& h, uint32_t id) {
+    return id <= h.objectNames.size() ? h.objectNames[id - 1] : "object_" + std::to_string(id);
+}
+
+void addFrameAttributes(OIIO::ImageSpec& spec, const Frame& f, const ExrHeader& h) {
+    // zip at level 1: a quarter faster to write than the default level, 5% larger.
+    spec.attribute("compression", "zip:1");
+    spec.attribute("Software", software());
+    spec.attribute("mcnr:frame", f.index);
+    if (!h.renderKey.empty()) spec.attribute("mcnr:render_key", h.renderKey);
+}
+
+void writeExr(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc format,
+              const void* data) {
+    writeAtomically(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out)
+            throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
+        if (!out->open(tmp, spec) || !out->write_image(format, data) || !out->close())
+            throw std::runtime_error(path + ": " + out->geterror());
+    });
+}
+
+// The compositor's file: float pixels, converted by OpenImageIO to each channel's format.
+void writeFramePart(const std::string& path, const Frame& f, const ExrHeader& h) {
+    const size_t n = f.pixelCount();
+    const bool half = h.colour == ColourDepth::Half;
+    // The Cryptomatte manifest: every object of the scene, or every id seen.
+    std::vector<std::string> names = h.objectNames;
+    if (names.empty()) {
+        const uint32_t most = f.id.empty() ? 0 : *std::max_element(f.id.begin(), f.id.end());
+        for (uint32_t id = 1; id <= most && id < 1024; ++id) names.push_back(objectName(h, id));
+    }
+    std::vector<float> idOf(names.size() + 1, 0.0f);
+    for (size_t id = 1; id <= names.size(); ++id) idOf[id] = cryptomatteId(names[id - 1]);
+
+    std::vector<float> data(n * kFrameChannels);
+    for (size_t i = 0; i < n; ++i) {
+        float* px = &data[i * kFrameChannels];
+        for (int c = 0; c < 3; ++c) px[c] = f.beauty[i][c];
+        px[3] = f.alpha[i];
+        for (int k = 0; k < kFieldCount; ++k)
+            for (int c = 0; c < 3; ++c) px[kFieldChannel + 3 * k + c] = f.fields[k][i][c];
+        if (half)  // the largest half rather than inf
+            for (int c = 0; c < kColourChannels; ++c)
+                px[c] = std::clamp(px[c], -kHalfMax, kHalfMax);
+        for (int c = 0; c < 3; ++c) px[kNChannel + c] = f.normal[i][c];
+        px[kZChannel] = std::isinf(f.z[i]) && f.z[i] > 0 ? kBackgroundDepth : f.z[i];
+        const uint32_t id = f.id[i];
+        px[kIndexChannel] = float(id);
+        // Rank 0: the object at the pixel centre, covering the samples that hit an object.
+        // Rank 1 (B, A) is left empty: the renderer keeps one id per pixel.
+        const bool named = id != kBackgroundId && id < idOf.size();
+        px[kCryptoChannel] = named ? idOf[id] : 0.0f;
+        px[kCryptoChannel + 1] = named ? f.alpha[i] : 0.0f;
+        px[kCryptoChannel + 2] = px[kCryptoChannel + 3] = 0.0f;
+    }
+    OIIO::ImageSpec spec(f.width, f.height, kFrameChannels, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = frameChannelNames();
+    spec.channelformats.assign(kFrameChannels, OIIO::TypeDesc::FLOAT);
+    if (half)
+        std::fill_n(spec.channelformats.begin(), kColourChannels,
+                    OIIO::TypeDesc(OIIO::TypeDesc::HALF));
+    spec.alpha_channel = 3;
+    spec.z_channel = kZChannel;
+    addFrameAttributes(spec, f, h);
+    spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
+    if (!h.scene.empty()) spec.attribute("mcnr:scene", h.scene);
+    // As pbrt-v4 writes them.
+    if (f.transforms.width > 0) {
+        const glm::mat4 toCamera = worldToCamera(f.transforms), toNdc = worldToNdc(f.transforms);
+        spec.attribute("worldToCamera", OIIO::TypeMatrix44, &toCamera[0][0]);
+        spec.attribute("worldToNDC", OIIO::TypeMatrix44, &toNdc[0][0]);
+    }
+    int spp = h.samplesPerPixel;
+    if (spp == 0 && !f.sampleCount.empty()) {
+        uint64_t sum = 0;
+        for (uint32_t s : f.sampleCount) sum += s;
+        spp = int(std::lround(double(sum) / double(n)));
+    }
+    if (spp > 0) spec.attribute("samplesPerPixel", spp);
+    if (h.renderSeconds >= 0.0) spec.attribute("renderTimeSeconds", float(h.renderSeconds));
+    const std::string key = "cryptomatte/" + cryptomatteKey(kCryptomatteLayer) + "/";
+    spec.attribute(key + "name", kCryptomatteLayer);
+    spec.attribute(key + "hash", "MurmurHash3_32");
+    spec.attribute(key + "conversion", "uint32_to_float32");
+    spec.attribute(key + "manifest", cryptomatteManifest(names));
+    writeExr(path, spec, OIIO::TypeDesc::FLOAT, data.data());
+}
+
+// The denoiser's file: uint32 and float channels, 4 bytes each, written as they are.
+void writeBookkeepingPart(const std::string& path, const Frame& f, const ExrHeader& h,
+                          const std::vector<ExtraChannel>& extra) {
+    const size_t n = f.pixelCount();
+    const size_t total = kBookkeepingChannels + extra.size();
+    std::vector<uint32_t> data(n * total);
+    for (size_t i = 0; i < n; ++i) {
+        uint32_t* px = &data[i * total];
+        px[0] = f.id[i];
+        for (int k = 0; k < kIdChannels; ++k) {
+            px[kOccluderChannel + k] = f.occluders[i].ids[k];
+            px[kMirroredChannel + k] = f.mirrored[i].ids[k];
+        }
+        px[kLightsChannel] = f.lightMask[i];
+        for (size_t e = 0; e < extra.size(); ++e) px[kBookkeepingChannels + e] = extra[e].values[i];
+    }
+    OIIO::ImageSpec spec(f.width, f.height, int(total), OIIO::TypeDesc::UINT32);
+    spec.channelnames = bookkeepingChannelNames();
+    spec.channelformats.assign(total, OIIO::TypeDesc::UINT32);
+    for (size_t e = 0; e < extra.size(); ++e) {
+        spec.channelnames.push_back(extra[e].name);
+        if (extra[e].isFloat) spec.channelformats[kBookkeepingChannels + e] = OIIO::TypeDesc::FLOAT;
+    }
+    addFrameAttributes(spec, f, h);
+    // TypeUnknown: the buffer is in each channel's own format.
+    writeExr(path, spec, OIIO::TypeUnknown, data.data());
 }
 
 }  // namespace
 
 std::vector<std::string> frameChannelNames() {
-    std::vector<std::string> names = {"R", "G", "B"};
+    std::vector<std::string> names = {"R", "G", "B", "A"};
     for (const char* field : kFieldNames)
         for (const char* c : kRgb) names.push_back(std::string(field) + "." + c);
-    names.push_back("id");
-    names.push_back("Z");
     for (const char* a : kAxes) names.push_back(std::string("N.") + a);
+    names.push_back("Z");
+    names.push_back("IndexOB.X");
+    for (const char* c : {"R", "G", "B", "A"})
+        names.push_back(std::string(kCryptomatteLayer) + "00." + c);
+    return names;
+}
+
+std::vector<std::string> bookkeepingChannelNames() {
+    std::vector<std::string> names = {"id"};
     for (int i = 0; i < kIdChannels; ++i) names.push_back("occluders." + std::to_string(i));
     for (int i = 0; i < kIdChannels; ++i) names.push_back("mirrored." + std::to_string(i));
     names.push_back("lights");
     return names;
+}
+
+std::string bookkeepingPath(const std::string& framePath) {
+    std::filesystem::path p(framePath);
+    return (p.parent_path() / (p.stem().string() + ".mcnr" + p.extension().string())).string();
 }
 
 void writeAtomically(const std::string& path,
@@ -70,8 +222,29 @@ void writeAtomically(const std::string& path,
     }
 }
 
-void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraChannel> extra,
-                   const std::string& renderKey) {
+ExrHeader exrHeaderFor(const Renderer& renderer, int frame, ColourDepth colour,
+                       double renderSeconds) {
+    const Scene& scene = renderer.scene();
+    ExrHeader h;
+    h.colour = colour;
+    h.renderKey = renderKey(scene, frame);
+    h.scene = scene.path;
+    for (const Object& o : scene.objects) h.objectNames.push_back(o.name);
+    if (!scene.settings.adaptive) h.samplesPerPixel = scene.settings.samplesPerPixel;
+    h.renderSeconds = renderSeconds;
+    return h;
+}
+
+ExrHeader exrHeaderFor(const Sequence& sequence, ColourDepth colour) {
+    ExrHeader h;
+    h.colour = colour;
+    h.scene = sequence.scene;
+    h.objectNames = sequence.objectNames;
+    return h;
+}
+
+void writeFrameExr(const std::string& path, const Frame& f, const ExrHeader& header,
+                   std::vector<ExtraChannel> extra) {
     const size_t n = f.pixelCount();
     if (!f.sampleCount.empty()) extra.push_back({"spp", f.sampleCount});
     if (!f.beautyVariance.empty())
@@ -80,110 +253,107 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
             for (size_t i = 0; i < n; ++i) v.values[i] = floatBits(f.beautyVariance[i][c]);
             extra.push_back(std::move(v));
         }
-    const size_t total = kChannelCount + extra.size();
-    std::vector<uint32_t> data(n * total);
-    for (size_t i = 0; i < n; ++i) {
-        uint32_t* px = &data[i * total];
-        for (size_t e = 0; e < extra.size(); ++e) px[kChannelCount + e] = extra[e].values[i];
-        for (int c = 0; c < 3; ++c) px[c] = floatBits(f.beauty[i][c]);
-        for (int k = 0; k < kFieldCount; ++k)
-            for (int c = 0; c < 3; ++c) px[3 + 3 * k + c] = floatBits(f.fields[k][i][c]);
-        px[kIdChannel] = f.id[i];
-        px[kZChannel] = floatBits(f.z[i]);
-        for (int c = 0; c < 3; ++c) px[kNChannel + c] = floatBits(f.normal[i][c]);
-        for (int k = 0; k < kIdChannels; ++k) {
-            px[kOccluderChannel + k] = f.occluders[i].ids[k];
-            px[kMirroredChannel + k] = f.mirrored[i].ids[k];
-        }
-        px[kLightsChannel] = f.lightMask[i];
-    }
-    OIIO::ImageSpec spec(f.width, f.height, int(total), OIIO::TypeDesc::FLOAT);
-    spec.channelnames = frameChannelNames();
-    for (const ExtraChannel& e : extra) spec.channelnames.push_back(e.name);
-    spec.channelformats.assign(total, OIIO::TypeDesc::UINT32);
-    for (int c = 0; c < kChannelCount; ++c)
-        if (!isUintChannel(c)) spec.channelformats[size_t(c)] = OIIO::TypeDesc::FLOAT;
-    for (size_t e = 0; e < extra.size(); ++e)
-        if (extra[e].isFloat) spec.channelformats[kChannelCount + e] = OIIO::TypeDesc::FLOAT;
-    // zip at level 1: a quarter faster to write than the default level, 5% larger.
-    spec.attribute("compression", "zip:1");
-    spec.attribute("mcnr:frame", f.index);
-    spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
-    if (!renderKey.empty()) spec.attribute("mcnr:render_key", renderKey);
-
-    writeAtomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out)
-            throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
-        // TypeUnknown: the buffer is in each channel's own format (all 4 bytes wide here).
-        if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeUnknown, data.data()) ||
-            !out->close())
-            throw std::runtime_error(path + ": " + out->geterror());
-    });
+    // The bookkeeping first: a frame file is only there when its bookkeeping is.
+    writeBookkeepingPart(bookkeepingPath(path), f, header, extra);
+    writeFramePart(path, f, header);
 }
 
 namespace {
-std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path,
-                                               std::vector<int>& fileChannel) {
+struct OpenFrame {
+    std::unique_ptr<OIIO::ImageInput> frame, bookkeeping;
+    std::vector<int> frameChannel, bookkeepingChannel;  // file channel of each expected one
+};
+
+std::unique_ptr<OIIO::ImageInput> openExr(const std::string& path) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw std::runtime_error(path + ": cannot read: " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
-    const std::vector<std::string> names = frameChannelNames();
-    fileChannel.resize(names.size());
+    return in;
+}
+
+std::vector<int> findChannels(const std::string& path, const OIIO::ImageSpec& spec,
+                              const std::vector<std::string>& names, bool uint32) {
+    std::vector<int> index(names.size());
     for (size_t c = 0; c < names.size(); ++c) {
-        fileChannel[c] = spec.channelindex(names[c]);
-        if (fileChannel[c] < 0) throw std::runtime_error(path + ": missing channel " + names[c]);
-        if (isUintChannel(int(c)) && spec.channelformat(fileChannel[c]) != OIIO::TypeDesc::UINT32)
+        index[c] = spec.channelindex(names[c]);
+        if (index[c] < 0) throw std::runtime_error(path + ": missing channel " + names[c]);
+        if (uint32 && spec.channelformat(index[c]) != OIIO::TypeDesc::UINT32)
             throw std::runtime_error(path + ": channel " + names[c] + " is not uint32");
     }
-    return in;
+    return index;
+}
+
+OpenFrame openFrameExr(const std::string& path) {
+    OpenFrame o;
+    o.frame = openExr(path);
+    const OIIO::ImageSpec& spec = o.frame->spec();
+    // The ids are the bookkeeping file's; IndexOB and the Cryptomatte ranks are for compositors.
+    std::vector<std::string> names = frameChannelNames();
+    names.resize(kIndexChannel);
+    o.frameChannel = findChannels(path, spec, names, false);
+    const std::string bpath = bookkeepingPath(path);
+    o.bookkeeping = openExr(bpath);
+    const OIIO::ImageSpec& b = o.bookkeeping->spec();
+    o.bookkeepingChannel = findChannels(bpath, b, bookkeepingChannelNames(), true);
+    if (b.width != spec.width || b.height != spec.height ||
+        b.get_int_attribute("mcnr:frame", -1) != spec.get_int_attribute("mcnr:frame", -1) ||
+        b.get_string_attribute("mcnr:render_key") != spec.get_string_attribute("mcnr:render_key"))
+        throw std::runtime_error(bpath + ": expected the bookkeeping of " + path +
+                                 " (the same size, frame and render key), found another's");
+    return o;
 }
 }  // namespace
 
 glm::ivec2 checkFrameExr(const std::string& path) {
-    std::vector<int> fileChannel;
-    const auto in = openFrameExr(path, fileChannel);
-    return {in->spec().width, in->spec().height};
+    const OpenFrame o = openFrameExr(path);
+    return {o.frame->spec().width, o.frame->spec().height};
 }
 
 Frame readFrameExr(const std::string& path) {
-    std::vector<int> fileChannel;
-    auto in = openFrameExr(path, fileChannel);
-    const OIIO::ImageSpec& spec = in->spec();
-    // One read in each channel's own format: ids stay exact, and no float is cast to an int.
-    const size_t pixelBytes = spec.pixel_bytes(true);
-    std::vector<unsigned char> native(pixelBytes * size_t(spec.width) * size_t(spec.height));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, native.data()))
-        throw std::runtime_error(path + ": " + in->geterror());
-    std::vector<size_t> offset(size_t(spec.nchannels));
-    for (int c = 1; c < spec.nchannels; ++c)
-        offset[size_t(c)] = offset[size_t(c - 1)] + spec.channelformat(c - 1).size();
-
-    Frame f(spec.get_int_attribute("mcnr:frame", 0), spec.width, spec.height);
+    OpenFrame o = openFrameExr(path);
+    const OIIO::ImageSpec& spec = o.frame->spec();
+    const int w = spec.width, h = spec.height;
+    Frame f(spec.get_int_attribute("mcnr:frame", 0), w, h);
     // OpenEXR stores the three floats as a v3f, whatever array type they were written with.
     const OIIO::ParamValue* a = spec.find_attribute("mcnr:ambient");
     if (a && a->type().basetype == OIIO::TypeDesc::FLOAT && a->type().basevalues() == 3)
         std::memcpy(&f.ambient[0], a->data(), 3 * sizeof(float));
+
+    // Every channel as float: half widens exactly, float is copied.
+    std::vector<float> px(size_t(spec.nchannels) * f.pixelCount());
+    if (!o.frame->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
+        throw std::runtime_error(path + ": " + o.frame->geterror());
     for (size_t i = 0; i < f.pixelCount(); ++i) {
-        const unsigned char* px = native.data() + i * pixelBytes;
-        auto fl = [&](int c) {
-            const int fc = fileChannel[size_t(c)];
-            float v;
-            OIIO::convert_pixel_values(spec.channelformat(fc), px + offset[size_t(fc)],
-                                       OIIO::TypeDesc::FLOAT, &v, 1);
-            return v;
-        };
+        const float* p = &px[i * size_t(spec.nchannels)];
+        auto fl = [&](int c) { return p[o.frameChannel[size_t(c)]]; };
+        for (int c = 0; c < 3; ++c) f.beauty[i][c] = fl(c);
+        f.alpha[i] = fl(3);
+        for (int k = 0; k < kFieldCount; ++k)
+            for (int c = 0; c < 3; ++c) f.fields[k][i][c] = fl(kFieldChannel + 3 * k + c);
+        for (int c = 0; c < 3; ++c) f.normal[i][c] = fl(kNChannel + c);
+        const float z = fl(kZChannel);
+        f.z[i] = z == kBackgroundDepth ? std::numeric_limits<float>::infinity() : z;
+    }
+
+    // The bookkeeping in each channel's own format: ids stay exact, no float is cast to an int.
+    const std::string bpath = bookkeepingPath(path);
+    const OIIO::ImageSpec& b = o.bookkeeping->spec();
+    const size_t pixelBytes = b.pixel_bytes(true);
+    std::vector<unsigned char> native(pixelBytes * f.pixelCount());
+    if (!o.bookkeeping->read_image(0, 0, 0, b.nchannels, OIIO::TypeUnknown, native.data()))
+        throw std::runtime_error(bpath + ": " + o.bookkeeping->geterror());
+    std::vector<size_t> offset(size_t(b.nchannels));
+    for (int c = 1; c < b.nchannels; ++c)
+        offset[size_t(c)] = offset[size_t(c - 1)] + b.channelformat(c - 1).size();
+    auto word = [&](size_t i, int fileChannel, auto& out) {
+        std::memcpy(&out, native.data() + i * pixelBytes + offset[size_t(fileChannel)], 4);
+    };
+    for (size_t i = 0; i < f.pixelCount(); ++i) {
         auto ui = [&](int c) {
             uint32_t v;
-            std::memcpy(&v, px + offset[size_t(fileChannel[size_t(c)])], sizeof v);
+            word(i, o.bookkeepingChannel[size_t(c)], v);
             return v;
         };
-        for (int c = 0; c < 3; ++c) f.beauty[i][c] = fl(c);
-        for (int k = 0; k < kFieldCount; ++k)
-            for (int c = 0; c < 3; ++c) f.fields[k][i][c] = fl(3 + 3 * k + c);
-        f.id[i] = ui(kIdChannel);
-        f.z[i] = fl(kZChannel);
-        for (int c = 0; c < 3; ++c) f.normal[i][c] = fl(kNChannel + c);
+        f.id[i] = ui(0);
         for (int k = 0; k < kIdChannels; ++k) {
             f.occluders[i].ids[k] = ui(kOccluderChannel + k);
             f.mirrored[i].ids[k] = ui(kMirroredChannel + k);
@@ -191,29 +361,23 @@ Frame readFrameExr(const std::string& path) {
         f.lightMask[i] = ui(kLightsChannel);
     }
     // A reference's sample counts.
-    const int sppChannel = spec.channelindex("spp");
-    if (sppChannel >= 0 && spec.channelformat(sppChannel) == OIIO::TypeDesc::UINT32) {
+    const int sppChannel = b.channelindex("spp");
+    if (sppChannel >= 0 && b.channelformat(sppChannel) == OIIO::TypeDesc::UINT32) {
         f.sampleCount.resize(f.pixelCount());
-        for (size_t i = 0; i < f.pixelCount(); ++i)
-            std::memcpy(&f.sampleCount[i],
-                        native.data() + i * pixelBytes + offset[size_t(sppChannel)],
-                        sizeof(uint32_t));
+        for (size_t i = 0; i < f.pixelCount(); ++i) word(i, sppChannel, f.sampleCount[i]);
     }
     // A reference's variance of the beauty's mean.
     int varianceChannel[3];
     bool hasVariance = true;
     for (int c = 0; c < 3; ++c) {
-        varianceChannel[c] = spec.channelindex(std::string("variance.") + "RGB"[c]);
+        varianceChannel[c] = b.channelindex(std::string("variance.") + "RGB"[c]);
         hasVariance = hasVariance && varianceChannel[c] >= 0 &&
-                      spec.channelformat(varianceChannel[c]) == OIIO::TypeDesc::FLOAT;
+                      b.channelformat(varianceChannel[c]) == OIIO::TypeDesc::FLOAT;
     }
     if (hasVariance) {
         f.beautyVariance.resize(f.pixelCount());
         for (size_t i = 0; i < f.pixelCount(); ++i)
-            for (int c = 0; c < 3; ++c)
-                std::memcpy(&f.beautyVariance[i][c],
-                            native.data() + i * pixelBytes + offset[size_t(varianceChannel[c])],
-                            sizeof(float));
+            for (int c = 0; c < 3; ++c) word(i, varianceChannel[c], f.beautyVariance[i][c]);
     }
     return f;
 }
@@ -227,7 +391,7 @@ std::vector<std::string> acceptanceChannelNames() {
     return names;
 }
 
-void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
+void writeDenoisedExr(const std::string& path, const DenoisedFrame& d, const ExrHeader& header) {
     const std::vector<std::string> names = acceptanceChannelNames();
     std::vector<ExtraChannel> extra;
     for (int k = 0; k < kFieldCount; ++k) {
@@ -236,7 +400,7 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d) {
              {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.unpredictable})
             extra.push_back({names[extra.size()], std::vector<uint32_t>(v->begin(), v->end())});
     }
-    writeFrameExr(path, d.frame, extra);
+    writeFrameExr(path, d.frame, header, extra);
 }
 
 void writePng(const std::string& path, int w, int h, int channels,
@@ -267,14 +431,20 @@ void writeAcceptancePng(const std::string& path, const DenoisedFrame& d, int win
 }
 
 std::string readRenderKey(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return {};
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        (void)OIIO::geterror();  // clear it: an unreadable file is just not reused
-        return {};
+    std::string key;
+    for (const std::string& p : {path, bookkeepingPath(path)}) {
+        std::error_code ec;
+        if (!std::filesystem::exists(p, ec)) return {};
+        auto in = OIIO::ImageInput::open(p);
+        if (!in) {
+            (void)OIIO::geterror();  // clear it: an unreadable file is just not reused
+            return {};
+        }
+        const std::string k = in->spec().get_string_attribute("mcnr:render_key");
+        if (p != path && k != key) return {};
+        key = k;
     }
-    return in->spec().get_string_attribute("mcnr:render_key");
+    return key;
 }
 
 Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
@@ -283,10 +453,12 @@ Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool&
     const std::string key = renderKey(renderer.scene(), frame);
     reused = !path.empty() && !key.empty() && readRenderKey(path) == key;
     if (reused) return readFrameExr(path);
+    FrameStats own;
+    if (!stats) stats = &own;
     Frame f = renderer.renderFrame(frame, stats, progress);
     if (!path.empty()) {
         std::filesystem::create_directories(dir);
-        writeFrameExr(path, f, {}, key);
+        writeFrameExr(path, f, exrHeaderFor(renderer, frame, ColourDepth::Float, stats->seconds));
         writeBeautyPng(framePath(dir, frame, "png"), f);
     }
     return f;

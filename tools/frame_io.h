@@ -15,11 +15,41 @@
 
 namespace mcnr {
 
-// The EXR's channels, in the order written: R G B, albedo.R ... spot.B, id, Z, N.X N.Y N.Z,
-// then the predictability record: occluders.0-3, mirrored.0-3, lights.
+// A frame is two OpenEXR files (docs/exr-layout.md):
+// - frame_NNNN.exr, for compositors: R G B A, the fields (albedo.R ... spot.B), N.X N.Y N.Z, Z
+//   (kBackgroundDepth on the background), IndexOB.X (the object id as a float) and the
+//   Cryptomatte layer CryptoObject00.R/G/B/A with its manifest; half or float colour;
+// - frame_NNNN.mcnr.exr, the denoiser's bookkeeping: id, occluders.0-3, mirrored.0-3, lights
+//   (uint32), then any extra channels (a reference's spp and variance, the denoised frame's
+//   acceptance counts).
 std::vector<std::string> frameChannelNames();
+std::vector<std::string> bookkeepingChannelNames();
+// frame_NNNN.exr -> frame_NNNN.mcnr.exr
+std::string bookkeepingPath(const std::string& framePath);
 
-// Extra per-pixel integer channels (the denoiser's acceptance counts), written as uint32.
+// The depth written where no object was hit (the Frame holds +inf there): Cycles' value, finite
+// so that difference tools and compositors do not meet inf. Read back as +inf.
+inline constexpr float kBackgroundDepth = 1e10f;
+// The largest finite half: colour written as half is clamped to +-kHalfMax rather than
+// overflow to inf.
+inline constexpr float kHalfMax = 65504.0f;
+
+enum class ColourDepth { Half, Float };
+
+// What a frame's files say about themselves besides the Frame's pixels.
+struct ExrHeader {
+    ColourDepth colour = ColourDepth::Float;  // R G B A and the fields; the rest is always float
+    std::string renderKey;                 // see renderKey in render_options.h; empty: not written
+    std::string scene;                     // the scene file
+    std::vector<std::string> objectNames;  // index = object id - 1, for the Cryptomatte manifest
+    int samplesPerPixel = 0;               // 0: the mean of sampleCount, or not written
+    double renderSeconds = -1.0;           // < 0: not written
+};
+// The header of frame `frame` rendered by `renderer`: its render key, scene, names and spp.
+ExrHeader exrHeaderFor(const Renderer& renderer, int frame, ColourDepth colour,
+                       double renderSeconds = -1.0);
+
+// Extra per-pixel channels of the bookkeeping file (the denoiser's acceptance counts), uint32.
 struct ExtraChannel {
     std::string name;
     std::vector<uint32_t> values;
@@ -27,11 +57,11 @@ struct ExtraChannel {
 };
 
 // A frame with sample counts (a reference) also gets an `spp` channel, and one with a beauty
-// variance `variance.R`, `variance.G`, `variance.B` (float). A non-empty renderKey
-// (see renderKey in render_options.h) is stored as the attribute mcnr:render_key.
-void writeFrameExr(const std::string& path, const Frame& frame,
-                   std::vector<ExtraChannel> extra = {}, const std::string& renderKey = {});
-// The mcnr:render_key of an EXR; empty when the file is missing, unreadable or has none.
+// variance `variance.R`, `variance.G`, `variance.B` (float), in the bookkeeping file.
+void writeFrameExr(const std::string& path, const Frame& frame, const ExrHeader& header = {},
+                   std::vector<ExtraChannel> extra = {});
+// The mcnr:render_key of a frame; empty when either file is missing, unreadable, has none or
+// they differ.
 std::string readRenderKey(const std::string& path);
 
 // Frame `frame` of the renderer's scene: read from DIR/frame_NNNN.exr when that file's
@@ -39,8 +69,9 @@ std::string readRenderKey(const std::string& path);
 // (the EXR with its key, and the PNG). An empty `dir` only renders. `reused` says which.
 Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool& reused,
                     FrameStats* stats = nullptr, const TileProgress& progress = {});
-// Reads every channel back (transforms are not in the EXR: see readSequence). Throws
-// std::runtime_error naming the file and the missing channel.
+// Reads both files back (transforms are not in them: see readSequence): the Frame that was
+// written, bit for bit when its colour was written as float. Throws std::runtime_error naming
+// the file and the missing channel.
 Frame readFrameExr(const std::string& path);
 
 void writeBeautyPng(const std::string& path, const Frame& frame);
@@ -48,17 +79,19 @@ void writeBeautyPng(const std::string& path, const Frame& frame);
 void writePng(const std::string& path, int width, int height, int channels,
               const std::vector<uint8_t>& pixels);
 
-// A denoised frame: the frame's channels plus, per field, <field>.accepted,
-// <field>.dropped.id, <field>.dropped.offscreen, <field>.dropped.sv, <field>.dropped.unpredictable.
-void writeDenoisedExr(const std::string& path, const DenoisedFrame& frame);
+// A denoised frame: the frame's channels plus, per field in the bookkeeping file,
+// <field>.accepted, <field>.dropped.id, <field>.dropped.offscreen, <field>.dropped.sv,
+// <field>.dropped.unpredictable.
+void writeDenoisedExr(const std::string& path, const DenoisedFrame& frame,
+                      const ExrHeader& header = {});
 std::vector<std::string> acceptanceChannelNames();
 
 // The accepted counts as a strip of grey panels, one per field (albedo | emission | shadow |
 // reflection | spot); white = all `window` frames averaged, black = none.
 void writeAcceptancePng(const std::string& path, const DenoisedFrame& frame, int window);
 
-// Checks that an EXR has every channel readFrameExr needs, without reading its pixels, and
-// returns its size.
+// Checks that a frame's two files have every channel readFrameExr needs, without reading their
+// pixels, and returns the size.
 glm::ivec2 checkFrameExr(const std::string& path);
 
 // DIR/frame_NNNN.exr and .png
@@ -78,6 +111,9 @@ Sequence sequenceOf(const Renderer& renderer);
 
 void writeSequence(const std::string& path, const Sequence& sequence);
 Sequence readSequence(const std::string& path);
+
+// The header of a frame denoised from files: sequence.json's scene and object names.
+ExrHeader exrHeaderFor(const Sequence& sequence, ColourDepth colour);
 
 // Writes `path` through a temporary file in the same folder, renamed when `write` returns.
 void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "tools/frame_io.h"
+
 namespace mcnr {
 
 const char* regionName(Region r) {
@@ -65,7 +67,8 @@ std::vector<uint8_t> predictableMask(const DenoisedFrame& d) {
 }
 
 std::vector<uint8_t> predictableMaskFromExr(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
+    // The acceptance channels are in the frame's bookkeeping file.
+    auto in = OIIO::ImageInput::open(bookkeepingPath(path));
     if (!in) return {};
     const OIIO::ImageSpec& spec = in->spec();
     std::vector<int> dropChannels;

@@ -45,8 +45,8 @@ int run(const ReferenceCommand& cmd) {
             bar.frameProgress(int(i), double(tiles) / total);
         });
         bar.addRays(stats.rays());
-        writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f, {},
-                      renderKey(renderer.scene(), frames[i]));
+        writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f,
+                      exrHeaderFor(renderer, frames[i], ColourDepth::Float, stats.seconds));
         writeBeautyPng(framePath(cmd.outDir, frames[i], "png"), f);
         if (!options.quiet) {
             uint64_t samples = 0;

@@ -18,6 +18,7 @@ struct RenderCommand {
     std::string outDir;
     bool denoise = false;
     DenoiseOptions denoiseOptions;
+    ColourDepth colour = ColourDepth::Half;  // of the denoised frames
 };
 
 int run(const RenderCommand& cmd) {
@@ -33,16 +34,17 @@ int run(const RenderCommand& cmd) {
     const auto threads = limitThreads(cmd.options.threads);
     std::filesystem::create_directories(cmd.outDir);
     if (denoiser) std::filesystem::create_directories(denoisedDir);
+
+    Renderer renderer(std::move(scene));
     auto writeDenoised = [&](const std::vector<DenoisedFrame>& ready) {
         for (const DenoisedFrame& d : ready) {
-            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d);
+            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d,
+                             exrHeaderFor(renderer, d.frame.index, cmd.colour));
             writeBeautyPng(framePath(denoisedDir, d.frame.index, "png"), d.frame);
             writeAcceptancePng(framePath(denoisedDir, d.frame.index, "accepted.png"), d,
                                cmd.denoiseOptions.window);
         }
     };
-
-    Renderer renderer(std::move(scene));
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
                   sequenceOf(renderer));
 
@@ -58,7 +60,9 @@ int run(const RenderCommand& cmd) {
         bar.addRays(stats.rays());
         rays += stats.rays();
         seconds += stats.seconds;
-        writeFrameExr(framePath(cmd.outDir, f, "exr"), frame);
+        // Float: `mcnr denoise` reads these back and must see what the denoiser saw here.
+        writeFrameExr(framePath(cmd.outDir, f, "exr"), frame,
+                      exrHeaderFor(renderer, f, ColourDepth::Float, stats.seconds));
         writeBeautyPng(framePath(cmd.outDir, f, "png"), frame);
         // In process: the frame goes to the denoiser's window with no file in between.
         if (denoiser) writeDenoised(denoiser->push(std::move(frame)));
@@ -82,6 +86,7 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
     sub->add_flag("--denoise", cmd->denoise, "Denoise in process into DIR/denoised/");
     addDenoiseOptions(*sub, cmd->denoiseOptions);
+    addColourDepthOption(*sub, cmd->colour);
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

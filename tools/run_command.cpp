@@ -28,6 +28,8 @@ struct RunCommand {
     DenoiseOptions denoise;
     SupersampleOptions supersample;
     AdaptiveSampling reference{0.02f, 16, 1024};
+    ColourDepth colour = ColourDepth::Half;                           // of denoised/ and final/
+    std::vector<std::string> write = {"final", "denoised", "noisy"};  // the folders written
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t) {
@@ -69,21 +71,34 @@ int run(const RunCommand& cmd) {
                                   referenceFrames.end());
         }
     }
+    auto writes = [&](const char* folder) {
+        return std::find(cmd.write.begin(), cmd.write.end(), folder) != cmd.write.end();
+    };
+    const bool writeNoisy = writes("noisy"), writeDenoised = writes("denoised"),
+               writeFinal = writes("final");
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
-    for (const char* sub : {"noisy", "denoised", "final", "reference"})
-        std::filesystem::create_directories(dir / sub);
+    for (const char* sub : {"noisy", "denoised", "final"})
+        if (writes(sub)) std::filesystem::create_directories(dir / sub);
+    if (!referenceFrames.empty()) std::filesystem::create_directories(dir / "reference");
 
     Renderer renderer(scene);
-    writeSequence((dir / "noisy" / "sequence.json").string(), sequenceOf(renderer));
-    std::map<int, FrameRecord> kept;  // the reference frames' images, for the metrics
+    if (writeNoisy) writeSequence((dir / "noisy" / "sequence.json").string(), sequenceOf(renderer));
+    std::map<int, FrameRecord> kept;
+    std::map<int, double> renderSeconds;  // of the frames in the window, for the final headers  //
+                                          // the reference frames' images, for the metrics
     ProgressBar bar("run", range.count(), cmd.options.quiet);
     PipelineHooks hooks;
     hooks.progress = [&](int done, double fraction) { bar.frameProgress(done, fraction); };
     hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
         bar.addRays(stats.rays());
-        writeFrameExr(framePath((dir / "noisy").string(), frame.index, "exr"), frame);
-        writeBeautyPng(framePath((dir / "noisy").string(), frame.index, "png"), frame);
+        renderSeconds[frame.index] = stats.seconds;
+        if (writeNoisy) {
+            // Float: `mcnr denoise` reads these back and must see what the denoiser saw here.
+            writeFrameExr(framePath((dir / "noisy").string(), frame.index, "exr"), frame,
+                          exrHeaderFor(renderer, frame.index, ColourDepth::Float, stats.seconds));
+            writeBeautyPng(framePath((dir / "noisy").string(), frame.index, "png"), frame);
+        }
         if (std::find(referenceFrames.begin(), referenceFrames.end(), frame.index) !=
             referenceFrames.end()) {
             kept[frame.index].noisy = frame;
@@ -93,10 +108,19 @@ int run(const RunCommand& cmd) {
     };
     hooks.finished = [&](const PipelineFrame& p) {
         const int i = p.denoised.frame.index;
-        writeDenoisedExr(framePath((dir / "denoised").string(), i, "exr"), p.denoised);
-        writeBeautyPng(framePath((dir / "denoised").string(), i, "png"), p.denoised.frame);
-        writeFrameExr(framePath((dir / "final").string(), i, "exr"), p.final);
-        writeBeautyPng(framePath((dir / "final").string(), i, "png"), p.final);
+        if (writeDenoised) {
+            writeDenoisedExr(framePath((dir / "denoised").string(), i, "exr"), p.denoised,
+                             exrHeaderFor(renderer, i, cmd.colour));
+            writeBeautyPng(framePath((dir / "denoised").string(), i, "png"), p.denoised.frame);
+        }
+        if (writeFinal) {
+            // Its time: the render and the supersampling (the denoiser's share is not timed).
+            writeFrameExr(
+                framePath((dir / "final").string(), i, "exr"), p.final,
+                exrHeaderFor(renderer, i, cmd.colour, renderSeconds[i] + p.supersampleSeconds));
+            writeBeautyPng(framePath((dir / "final").string(), i, "png"), p.final);
+        }
+        renderSeconds.erase(i);
         if (kept.count(i)) {
             FrameRecord& r = kept[i];
             r.denoised = p.denoised.frame;
@@ -184,9 +208,11 @@ int run(const RunCommand& cmd) {
         "supersampled %.1f%% of pixels; rays %.3g base + %.3g extra = %.2fx the base render",
         100.0 * stats.supersampledFraction(), double(stats.baseRays), double(stats.extraRays),
         stats.rayRatio());
-    std::string whyNoVideo;
-    const std::string video = writeComparisonMp4(dir.string(), range.first, range.last,
-                                                 scene.settings.framesPerSecond, whyNoVideo);
+    std::string whyNoVideo = "--write has no noisy or no final";
+    const std::string video = writeNoisy && writeFinal
+                                  ? writeComparisonMp4(dir.string(), range.first, range.last,
+                                                       scene.settings.framesPerSecond, whyNoVideo)
+                                  : "";
     const std::string videoLine = video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + video;
     char total[128];
     std::snprintf(total, sizeof total,
@@ -213,6 +239,12 @@ void addRunCommand(CLI::App& app, int& exitCode) {
                     "Frames to render references for (default: 3 spread out)");
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
     addDenoiseOptions(*sub, cmd->denoise);
+    addColourDepthOption(*sub, cmd->colour);
+    sub->add_option("--write", cmd->write,
+                    "Folders to write, comma-separated: final (the product), denoised, noisy (for "
+                    "study; `mcnr denoise` reads noisy/). Default: final,denoised,noisy")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"final", "denoised", "noisy"}));
     const std::map<std::string, SupersampleModel> models = {
         {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
     sub->add_option("--supersample", cmd->supersample.model,
