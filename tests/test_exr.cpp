@@ -298,6 +298,9 @@ TEST_CASE("a rendered frame's Cryptomatte layer, index and metadata", "[exr][cry
     CHECK(spec.get_int_attribute("mcnr:frame") == 7);
     CHECK(spec.get_string_attribute("mcnr:render_key") == renderKey(scene, 7));
     CHECK(spec.get_string_attribute("mcnr:scene") == scene.path);
+    const OIIO::ParamValue* background = spec.find_attribute("mcnr:background");
+    REQUIRE(background);
+    CHECK(std::memcmp(background->data(), &scene.settings.background[0], 12) == 0);
     CHECK(spec.get_int_attribute("samplesPerPixel") == 4);
     CHECK(spec.get_float_attribute("renderTimeSeconds", -1.0f) == float(stats.seconds));
     // worldToCamera (left-handed, +z forward) and worldToNDC ((0, 0) top left, (1, 1) bottom

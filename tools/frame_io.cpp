@@ -129,6 +129,10 @@ void writeFramePart(const std::string& path, const Frame& f, const ExrHeader& h)
     addFrameAttributes(spec, f, h);
     spec.attribute("mcnr:ambient", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), &f.ambient[0]);
     if (!h.scene.empty()) spec.attribute("mcnr:scene", h.scene);
+    // R G B - (1 - A) * background is the colour premultiplied by A.
+    if (h.background)
+        spec.attribute("mcnr:background", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3),
+                       &(*h.background)[0]);
     // As pbrt-v4 writes them.
     if (f.transforms.width > 0) {
         const glm::mat4 toCamera = worldToCamera(f.transforms), toNdc = worldToNdc(f.transforms);
@@ -230,6 +234,7 @@ ExrHeader exrHeaderFor(const Renderer& renderer, int frame, ColourDepth colour,
     h.renderKey = renderKey(scene, frame);
     h.scene = scene.path;
     for (const Object& o : scene.objects) h.objectNames.push_back(o.name);
+    h.background = scene.settings.background;
     if (!scene.settings.adaptive) h.samplesPerPixel = scene.settings.samplesPerPixel;
     h.renderSeconds = renderSeconds;
     return h;

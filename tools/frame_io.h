@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,7 @@ struct ExrHeader {
     std::string renderKey;                 // see renderKey in render_options.h; empty: not written
     std::string scene;                     // the scene file
     std::vector<std::string> objectNames;  // index = object id - 1, for the Cryptomatte manifest
+    std::optional<glm::vec3> background;   // the scene's background radiance
     int samplesPerPixel = 0;               // 0: the mean of sampleCount, or not written
     double renderSeconds = -1.0;           // < 0: not written
 };
