@@ -38,6 +38,8 @@ Frame randomFrame(int w, int h) {
         if (i % 5 == 0) f.id[i] = 3;
         f.z[i] = i % 7 == 0 ? std::numeric_limits<float>::infinity() : u(rng);
         f.alpha[i] = std::fabs(u(rng)) / 10.0f;
+        f.coverage.push_back(std::fabs(u(rng)) / 10.0f);
+        for (auto& v : f.fieldVariance) v.push_back(std::fabs(u(rng)));
         f.normal[i] = {u(rng), u(rng), u(rng)};
         f.occluders[i].insert(uint32_t(rng() % 5));
         f.occluders[i].insert(uint32_t(rng() % 5));
@@ -122,6 +124,8 @@ TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
     CHECK(g.id == f.id);
     CHECK(std::memcmp(g.z.data(), f.z.data(), f.pixelCount() * sizeof(float)) == 0);
     CHECK(std::memcmp(g.alpha.data(), f.alpha.data(), f.pixelCount() * sizeof(float)) == 0);
+    CHECK(g.coverage == f.coverage);
+    CHECK(g.fieldVariance == f.fieldVariance);
     CHECK(std::memcmp(g.normal.data(), f.normal.data(), f.pixelCount() * sizeof(glm::vec3)) == 0);
     CHECK(g.occluders == f.occluders);
     CHECK(g.mirrored == f.mirrored);
@@ -288,7 +292,9 @@ TEST_CASE("a rendered frame's Cryptomatte layer, index and metadata", "[exr][cry
         }
         seen.insert(id);
         CHECK(std::bit_cast<uint32_t>(rank0[i]) == cryptomatteHashBits(scene.objects[id - 1].name));
-        CHECK(coverage0[i] == f.alpha[i]);
+        REQUIRE(f.coverage.size() == f.pixelCount());
+        CHECK(coverage0[i] == f.coverage[i]);
+        CHECK(f.coverage[i] <= f.alpha[i]);
         CHECK(alpha[i] == f.alpha[i]);  // k / 4 is exact in half
     }
     CHECK(seen.size() >= 3);
