@@ -22,7 +22,7 @@ for pattern in 'worldToCamera: ' 'worldToNDC: ' 'samplesPerPixel: 1$' 'renderTim
     else echo "FAIL oiiotool --info -v lacks '$pattern'"; fail=1; fi
 done
 echo "$info" | grep -q '^ *channel list:.*\bid\b' && { echo "FAIL the frame file has the uint32 id"; fail=1; }
-oiiotool --info -v "$tmp/seq/frame_0002.mcnr.exr" | grep -q '10 channel, uint openexr' \
+oiiotool --info -v "$tmp/seq/frame_0002.mcnr.exr" | grep -q 'channel list: coverage (float), id (uint), lights (uint)' \
     || { echo "FAIL the bookkeeping file's channels"; oiiotool --info -v "$tmp/seq/frame_0002.mcnr.exr"; fail=1; }
 # The denoised colour is half by default, the noisy float.
 oiiotool --info -v "$tmp/seq/denoised/frame_0002.exr" | grep -q 'R (half), G (half), B (half), A (half)' \
