@@ -104,7 +104,7 @@ TEST_CASE("EXR channel names are the documented ones", "[exr]") {
         REQUIRE(index >= 0);
         CHECK(book->spec().channelformat(index) == OIIO::TypeDesc::UINT32);
     }
-    CHECK(book->spec().nchannels == 10);
+    CHECK(book->spec().nchannels == 10 + 1 + kFieldCount);  // and coverage, fieldVariance.*
 }
 
 TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
