@@ -3,9 +3,9 @@ cmake_minimum_required(VERSION 3.25)
 project(mcnr VERSION 0.1.0 LANGUAGES CXX)
 
 # Only the mcnr executable is needed to render and denoise; the tests need Catch2 and the
-# throughput benchmarks Google Benchmark, found only when these are built.
+# throughput benchmarks the benchmark library (libbenchmark-dev), found only when these are built.
 option(MCNR_BUILD_TESTS "Build the tests (needs Catch2 v2)" ON)
-option(MCNR_BUILD_BENCHMARKS "Build mcnr_bench and mcnr_bench_denoise (needs Google Benchmark)" ON)
+option(MCNR_BUILD_BENCHMARKS "Build mcnr_bench and mcnr_bench_denoise (needs libbenchmark-dev)" ON)
 include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -55,3 +55,9 @@ add_test(NAME cli_output_dir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output
 # Chunks (with their halos) and a killed, resumed run give one run's pixels and metrics.
 add_test(NAME cli_chunks_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_chunks_resume.sh $<TARGET_FILE:mcnr>
                                         ${CMAKE_SOURCE_DIR} $<TARGET_FILE:mcnr_same_pixels>)
+# The EXRs as oiiotool, idiff and Blender see them (Blender's check is skipped without it).
+add_test(NAME exr_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exr_tools.sh $<TARGET_FILE:mcnr>
+                                ${CMAKE_SOURCE_DIR})
+add_test(NAME exr_blender COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender_check.sh $<TARGET_FILE:mcnr>
+                                  ${CMAKE_SOURCE_DIR})
+set_tests_properties(exr_blender PROPERTIES SKIP_RETURN_CODE 77)

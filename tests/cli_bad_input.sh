@@ -79,14 +79,14 @@ expect_bad_in run run_memory "needs about" "$tmp/memory_100000.json"
 expect_bad_in reference reference_memory "needs about" "$tmp/memory_100000.json" --frames 0
 
 # Options: empty and reversed ranges, negative seeds and threads, windows.
-expect_bad frames_empty "--frames: expected A-B or A" "$src/scenes/paper-gray.json" --frames ""
-expect_bad frames_reversed "--frames: expected a range within 0-29 .* found 5-3" "$src/scenes/paper-gray.json" --frames 5-3
+expect_bad frames_empty "--frames: expected a list of frames" "$src/scenes/paper-gray.json" --frames ""
+expect_bad frames_reversed "--frames: expected frames within 0-29 .* found 5-3" "$src/scenes/paper-gray.json" --frames 5-3
 expect_bad seed_negative "--seed: expected an integer >= 0, found -1" "$src/scenes/paper-gray.json" --seed -1
 expect_bad threads_negative "--threads: expected a positive integer (0: all cores), found -1" "$src/scenes/paper-gray.json" --threads -1
 expect_bad render_window_zero "--window: expected an odd number" "$src/scenes/paper-gray.json" --denoise --window 0
 expect_bad_in reference reference_seed "--seed: expected an integer >= 0" "$src/scenes/paper-gray.json" --frames 3 --seed -2
 expect_bad_in reference reference_frames_empty "--frames: expected a list" "$src/scenes/paper-gray.json" --frames ""
-expect_bad_in run run_frames_empty "--frames: expected A-B or A" "$src/scenes/paper-gray.json" --frames ""
+expect_bad_in run run_frames_empty "--frames: expected a list of frames" "$src/scenes/paper-gray.json" --frames ""
 expect_bad_in bench bench_threads "--threads: expected a positive integer" "$src/scenes/paper-gray.json" --threads -3
 # An output folder that cannot be made: a path through a file.
 touch "$tmp/afile"

@@ -49,7 +49,7 @@ expect_one_line "unknown subcommand" "unknown subcommand paint; expected one of:
 
 # One frame grammar: lists and ranges everywhere; the denoising subcommands need a run of frames.
 (cd "$tmp" && "$mcnr" render "$gray" "${tiny[@]}" --frames 1,3-4 --quiet) \
-    && [[ $(cd "$tmp/mcnr-render" && ls frame_*.exr | tr '\n' ' ') == "frame_0001.exr frame_0003.exr frame_0004.exr " ]]
+    && [[ $(cd "$tmp/mcnr-render" && ls frame_????.exr | tr '\n' ' ') == "frame_0001.exr frame_0003.exr frame_0004.exr " ]]
 check "render --frames 1,3-4 (into mcnr-render/, the default)" $? "$(ls "$tmp/mcnr-render" 2>&1)"
 (cd "$tmp" && "$mcnr" reference "$gray" "${tiny[@]}" --frames 2,4 --max-spp 16 --quiet) \
     && [[ -f $tmp/mcnr-reference/frame_0002.exr && -f $tmp/mcnr-reference/frame_0004.exr ]]

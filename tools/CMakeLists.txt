@@ -2,7 +2,7 @@
 configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/tools/version.h @ONLY)
 
 # What the executables share: file formats, options, progress.
-add_library(mcnr_tools bench.cpp bench_command.cpp chunk.cpp cli_help.cpp compare_command.cpp denoise_command.cpp frame_io.cpp frame_writer.cpp gather_command.cpp memory.cpp metrics.cpp output_dir.cpp output_folder.cpp pipeline.cpp progress.cpp
+add_library(mcnr_tools bench.cpp bench_command.cpp chunk.cpp cli_help.cpp compare_command.cpp cryptomatte.cpp denoise_command.cpp frame_io.cpp frame_writer.cpp gather_command.cpp memory.cpp metrics.cpp output_dir.cpp output_folder.cpp pipeline.cpp progress.cpp
                        reference_command.cpp render_command.cpp render_options.cpp report.cpp resume.cpp run_command.cpp run_summary.cpp
                        svg_plot.cpp)
 target_include_directories(mcnr_tools PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

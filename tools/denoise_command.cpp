@@ -23,6 +23,7 @@ namespace {
 struct DenoiseCommand {
     std::string inDir, outDir;
     DenoiseOptions options;
+    ColourDepth colour = ColourDepth::Half;
     int threads = 0;
     bool quiet = false;
 };
@@ -128,11 +129,12 @@ int run(const DenoiseCommand& cmd) {
     const OutputLock lock(cmd.outDir);
 
     Denoiser denoiser(cmd.options);
+    const ExrHeader header = exrHeaderFor(seq, cmd.colour);
     ProgressBar bar("denoise", int(frames.size()), cmd.quiet);
     int done = 0;
     auto write = [&](const std::vector<DenoisedFrame>& ready) {
         for (const DenoisedFrame& d : ready) {
-            writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d);
+            writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d, header);
             writeBeautyPng(framePath(cmd.outDir, d.frame.index, "png"), d.frame);
             writeAcceptancePng(framePath(cmd.outDir, d.frame.index, "accepted.png"), d,
                                cmd.options.window);
@@ -223,6 +225,15 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
         ->type_name("FIELDS");
 }
 
+void addColourDepthOption(CLI::App& app, ColourDepth& colour) {
+    const std::map<std::string, ColourDepth> depths = {{"half", ColourDepth::Half},
+                                                       {"float", ColourDepth::Float}};
+    app.add_option("--exr-colour", colour,
+                   "Colour of the denoised and final EXRs: half or float (default half)")
+        ->transform(CLI::CheckedTransformer(depths, CLI::ignore_case).description(""))
+        ->type_name("DEPTH");
+}
+
 void addDenoiseCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<DenoiseCommand>();
     CLI::App* sub = app.add_subcommand("denoise", "Denoise frames written by `mcnr render`");
@@ -231,6 +242,7 @@ void addDenoiseCommand(CLI::App& app, int& exitCode) {
         ->required();
     addOutputOption(*sub, cmd->outDir);
     addDenoiseOptions(*sub, cmd->options);
+    addColourDepthOption(*sub, cmd->colour);
     sub->add_option("--threads", cmd->threads, "Worker threads (default: all cores)")
         ->type_name("N");
     sub->add_flag("--quiet", cmd->quiet, "No progress or summary");

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tools/frame_io.h"
+
 namespace mcnr {
 
 const char* regionName(Region r) {
@@ -72,7 +74,8 @@ std::vector<uint8_t> predictableMask(const DenoisedFrame& d) {
 }
 
 std::vector<uint8_t> predictableMaskFromExr(const std::string& path, glm::ivec2* size) {
-    auto in = OIIO::ImageInput::open(path);
+    // The acceptance channels are in the frame's bookkeeping file.
+    auto in = OIIO::ImageInput::open(bookkeepingPath(path));
     if (!in) return {};
     const OIIO::ImageSpec& spec = in->spec();
     if (size) *size = {spec.width, spec.height};

@@ -58,7 +58,9 @@ int run(const ReferenceCommand& cmd) {
             bar.frameProgress(int(i), double(tiles) / total);
         });
         bar.addRays(stats.rays(), stats.seconds);
-        writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f, {}, key);
+        ExrHeader header = exrHeaderFor(renderer, key, ColourDepth::Float, stats.seconds);
+        header.attributes = costAttributes(stats.rays(), stats.seconds);
+        writeFrameExr(framePath(cmd.outDir, frames[i], "exr"), f, header);
         writeBeautyPng(framePath(cmd.outDir, frames[i], "png"), f);
         if (!options.quiet) {
             uint64_t samples = 0;

@@ -24,7 +24,8 @@ struct RenderCommand {
     bool denoise = false;
     bool resume = false;
     DenoiseOptions denoiseOptions;
-    std::string debugSample;  // "F,X,Y,S": replay that one sample, write nothing
+    std::string debugSample;                 // "F,X,Y,S": replay that one sample, write nothing
+    ColourDepth colour = ColourDepth::Half;  // of the denoised frames
 };
 
 // --debug-sample F,X,Y,S (pbrt-v4's --debugstart): the one camera sample a render reported as
@@ -73,16 +74,17 @@ int run(const RenderCommand& cmd) {
     createOutputFolder(cmd.outDir);
     if (denoiser) createOutputFolder(denoisedDir);
     const OutputLock lock(cmd.outDir);
+
+    Renderer renderer(std::move(scene));
     auto writeDenoised = [&](const std::vector<DenoisedFrame>& ready) {
         for (const DenoisedFrame& d : ready) {
-            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d);
+            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d,
+                             exrHeaderFor(renderer, {}, cmd.colour));
             writeBeautyPng(framePath(denoisedDir, d.frame.index, "png"), d.frame);
             writeAcceptancePng(framePath(denoisedDir, d.frame.index, "accepted.png"), d,
                                cmd.denoiseOptions.window);
         }
     };
-
-    Renderer renderer(std::move(scene));
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
                   sequenceOf(renderer));
 
@@ -109,8 +111,10 @@ int run(const RenderCommand& cmd) {
             bar.addRays(stats.rays(), stats.seconds);
             rays += stats.rays();
             seconds += stats.seconds;
-            writeFrameExr(framePath(cmd.outDir, f, "exr"), frame, {}, key,
-                          costAttributes(stats.rays(), stats.seconds));
+            // Float: `mcnr denoise` reads these back and must see what the denoiser saw here.
+            ExrHeader header = exrHeaderFor(renderer, key, ColourDepth::Float, stats.seconds);
+            header.attributes = costAttributes(stats.rays(), stats.seconds);
+            writeFrameExr(framePath(cmd.outDir, f, "exr"), frame, header);
             writeBeautyPng(framePath(cmd.outDir, f, "png"), frame);
         }
         // In process: the frame goes to the denoiser's window with no file in between.
@@ -137,13 +141,15 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     sub->add_flag("--denoise", cmd->denoise,
                   "Also denoise in process into DIR/denoised/ (needs consecutive frames)");
     addDenoiseOptions(*sub, cmd->denoiseOptions);
+    addColourDepthOption(*sub, cmd->colour);
     sub->footer(
         "Example:\n  mcnr render scenes/paper-gray.json --frames 0-9 --spp 4 -o gray\n"
         "  writes gray/frame_0000.exr ... frame_0009.exr (every field), PNGs and "
         "sequence.json");
     sub->add_option("--debug-sample", cmd->debugSample,
                     "F,X,Y,S: replay camera sample S of pixel (X, Y) of frame F alone and print "
-                    "its fields (a render names its first non-finite sample so); writes nothing")
+                    "its fields (a render names its first non-finite sample so); writes nothing "
+                    "(default: none, render)")
         ->type_name("F,X,Y,S");
     sub->add_flag("--resume", cmd->resume,
                   "Keep the frames already complete in the folder for the same scene and settings "

@@ -33,6 +33,12 @@ struct RunCommand {
     DenoiseOptions denoise;
     SupersampleOptions supersample;
     AdaptiveSampling reference{0.02f, 16, 1024};
+    ColourDepth colour = ColourDepth::Half;  // of denoised/ and final/
+    // The frames written besides the reference frames' (which the metrics read, so all three).
+    std::vector<std::string> write = {"final", "denoised", "noisy"};
+    bool writes(const char* folder) const {
+        return std::find(write.begin(), write.end(), folder) != write.end();
+    }
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t) {
@@ -61,15 +67,21 @@ std::vector<int> chooseReferenceFrames(const RunCommand& cmd, const Scene& scene
 }
 
 // The frames of the range that still need rendering, denoising or supersampling: all of them,
-// or on --resume those whose noisy, denoised or final files are not complete with their keys.
+// or on --resume those whose files (those --write asks for; all three for a reference frame)
+// are not complete with their keys.
 std::vector<int> framesToDo(const RunCommand& cmd, const std::filesystem::path& dir,
-                            FrameRange range, const std::map<int, RunFrameKeys>& keys) {
+                            FrameRange range, const std::map<int, RunFrameKeys>& keys,
+                            const std::vector<int>& referenceFrames) {
     std::vector<int> todo;
     for (int f = range.first; f <= range.last; ++f) {
         const RunFrameKeys& k = keys.at(f);
-        if (!cmd.resume || !frameComplete((dir / "noisy").string(), f, k.noisy) ||
-            !frameComplete((dir / "denoised").string(), f, k.denoised) ||
-            !frameComplete((dir / "final").string(), f, k.final))
+        const bool all =
+            std::find(referenceFrames.begin(), referenceFrames.end(), f) != referenceFrames.end();
+        auto complete = [&](const char* folder, const std::string& key) {
+            return (!all && !cmd.writes(folder)) || frameComplete((dir / folder).string(), f, key);
+        };
+        if (!cmd.resume || !complete("noisy", k.noisy) || !complete("denoised", k.denoised) ||
+            !complete("final", k.final))
             todo.push_back(f);
     }
     return todo;
@@ -152,6 +164,10 @@ int run(const RunCommand& cmd) {
         throw InputError(e.what());
     }
     const std::vector<int> referenceFrames = chooseReferenceFrames(cmd, scene, range);
+    if (!cmd.writes("final"))
+        throw InputError(
+            "--write: expected final among the folders (the product, which the "
+            "metrics, --resume and gather read)");
     checkSceneFits(scene, runFramesHeld(cmd.denoise.window, int(referenceFrames.size())));
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
@@ -173,12 +189,32 @@ int run(const RunCommand& cmd) {
         keys[f] = runFrameKeys(renderer.scene(), f, cmd.denoise, cmd.supersample);
     // Only A..B is written; the halo around it (and, on --resume, the windows of the frames
     // left to do) is rendered for the windows' sake. See chunk.h.
-    const std::vector<int> todo = framesToDo(cmd, dir, range, keys);
+    const std::vector<int> todo = framesToDo(cmd, dir, range, keys, referenceFrames);
     const std::vector<FrameRange> toRender =
         rangesToRender(todo, cmd.denoise.window, scene.settings.frameCount);
     int pushed = 0, framesToPush = 0;
     for (const FrameRange& r : toRender) framesToPush += r.count();
     auto inRange = [&](int f) { return f >= range.first && f <= range.last; };
+
+    auto isReference = [&](int f) {
+        return std::find(referenceFrames.begin(), referenceFrames.end(), f) !=
+               referenceFrames.end();
+    };
+    // The base render's cost of the frames being denoised, for the final frames' headers: as
+    // rendered now, or as recorded in the noisy file read back on --resume.
+    std::map<int, FrameStats> renderCost;
+    auto baseCost = [&](int f) {
+        FrameStats c;
+        if (auto it = renderCost.find(f); it != renderCost.end()) {
+            c = it->second;
+            renderCost.erase(it);
+        } else {
+            const FileAttributes a = readFileAttributes(framePath(noisyDir, f, "exr"));
+            c.intersectRays = a.count("rays") ? std::stoull(a.at("rays")) : 0;
+            c.seconds = a.count("seconds") ? std::stod(a.at("seconds")) : 0.0;
+        }
+        return c;
+    };
 
     ProgressBar bar("run", framesToPush, cmd.options.quiet);
     bar.announce(describeJob(scene, frames, cmd.outDir));
@@ -194,20 +230,34 @@ int run(const RunCommand& cmd) {
     hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
         bar.addRays(stats.rays(), stats.seconds);
         if (!inRange(frame.index)) return;  // the halo
-        writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, {},
-                      keys.at(frame.index).noisy, costAttributes(stats.rays(), stats.seconds));
+        renderCost[frame.index] = stats;
+        if (!cmd.writes("noisy") && !isReference(frame.index)) return;
+        // Float: `mcnr denoise` and --resume read these back and must see what was rendered.
+        ExrHeader header =
+            exrHeaderFor(renderer, keys.at(frame.index).noisy, ColourDepth::Float, stats.seconds);
+        header.attributes = costAttributes(stats.rays(), stats.seconds);
+        writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, header);
         writeBeautyPng(framePath(noisyDir, frame.index, "png"), frame);
     };
     hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
     hooks.finished = [&](const PipelineFrame& p) {
         const int i = p.denoised.frame.index;
-        writeDenoisedExr(framePath(denoisedDir, i, "exr"), p.denoised, keys.at(i).denoised);
-        writeBeautyPng(framePath(denoisedDir, i, "png"), p.denoised.frame);
-        FileAttributes cost = costAttributes(p.extraRays, p.supersampleSeconds);
-        cost["supersampled_pixels"] = std::to_string(std::count_if(
+        if (cmd.writes("denoised") || isReference(i)) {
+            ExrHeader header = exrHeaderFor(renderer, keys.at(i).denoised, cmd.colour);
+            writeDenoisedExr(framePath(denoisedDir, i, "exr"), p.denoised, header);
+            writeBeautyPng(framePath(denoisedDir, i, "png"), p.denoised.frame);
+        }
+        // Its time: the render and the supersampling (the denoiser's share is not timed). The
+        // base render's cost too, for when noisy/ is not written.
+        const FrameStats base = baseCost(i);
+        ExrHeader header = exrHeaderFor(renderer, keys.at(i).final, cmd.colour,
+                                        base.seconds + p.supersampleSeconds);
+        header.attributes = costAttributes(p.extraRays, p.supersampleSeconds);
+        header.attributes["supersampled_pixels"] = std::to_string(std::count_if(
             p.extraSamples.begin(), p.extraSamples.end(), [](uint32_t e) { return e > 0; }));
-        cost["pixels"] = std::to_string(p.extraSamples.size());
-        writeFrameExr(framePath(finalDir, i, "exr"), p.final, {}, keys.at(i).final, cost);
+        header.attributes["pixels"] = std::to_string(p.extraSamples.size());
+        header.attributes["base_rays"] = std::to_string(base.rays());
+        writeFrameExr(framePath(finalDir, i, "exr"), p.final, header);
         writeBeautyPng(framePath(finalDir, i, "png"), p.final);
     };
     PipelineStats stats;
@@ -276,6 +326,14 @@ void addRunCommand(CLI::App& app, int& exitCode) {
                   "Keep the frames already complete in the output folder for the same scene and "
                   "settings; render the rest");
     addDenoiseOptions(*sub, cmd->denoise);
+    addColourDepthOption(*sub, cmd->colour);
+    sub->add_option("--write", cmd->write,
+                    "Frames to write, comma-separated: final (the product), denoised, noisy (for "
+                    "study; `mcnr denoise` reads noisy/); the reference frames are written in all "
+                    "three (default final,denoised,noisy)")
+        ->type_name("FOLDERS")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"final", "denoised", "noisy"}).description(""));
     const std::map<std::string, SupersampleModel> models = {
         {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
     sub->add_option("--supersample", cmd->supersample.model,

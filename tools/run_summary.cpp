@@ -107,13 +107,19 @@ ReportFrame reportFrame(int f, const FrameRecord& r) {
     return rf;
 }
 
+// The base render's rays of frame f: the final frame records them (noisy/ may not be written,
+// see run --write); folders written before it did have them in noisy/.
+double baseRays(const std::string& dir, int f, const FileAttributes& final) {
+    if (final.count("base_rays")) return number(final, "base_rays");
+    return number(readFileAttributes(path(dir, "noisy", f)), "rays");
+}
+
 // The rays and supersampled pixels of every frame in the range, from the EXRs' headers.
 std::string raysLine(const std::string& dir, FrameRange range) {
     double base = 0, extra = 0, supersampled = 0, pixels = 0;
     for (int f = range.first; f <= range.last; ++f) {
-        const FileAttributes b = readFileAttributes(path(dir, "noisy", f));
         const FileAttributes e = readFileAttributes(path(dir, "final", f));
-        base += number(b, "rays");
+        base += baseRays(dir, f, e);
         extra += number(e, "rays");
         supersampled += number(e, "supersampled_pixels");
         pixels += number(e, "pixels");
@@ -153,7 +159,7 @@ FrameCost frameCost(const std::string& dir, int frame) {
     const FileAttributes base = readFileAttributes(path(dir, "noisy", frame));
     const FileAttributes extra = readFileAttributes(path(dir, "final", frame));
     FrameCost c;
-    c.baseRays = uint64_t(number(base, "rays"));
+    c.baseRays = uint64_t(baseRays(dir, frame, extra));
     c.extraRays = uint64_t(number(extra, "rays"));
     c.seconds = number(base, "seconds") + number(extra, "seconds");
     return c;
@@ -182,8 +188,11 @@ RunSummary writeRunSummary(const std::string& dir, FrameRange range,
     summary.csv = metricsCsv(head.frames);
     writeTextFile((std::filesystem::path(dir) / "metrics.csv").string(), summary.csv);
     summary.lines.push_back(raysLine(dir, range));
-    std::string whyNoVideo;
-    head.video = writeComparisonMp4(dir, range.first, range.last, framesPerSecond, whyNoVideo);
+    std::string whyNoVideo = "the noisy frames were not written (run --write)";
+    const std::string noisy = (std::filesystem::path(dir) / "noisy").string();
+    if (std::filesystem::exists(framePath(noisy, range.first, "png")) &&
+        std::filesystem::exists(framePath(noisy, range.last, "png")))
+        head.video = writeComparisonMp4(dir, range.first, range.last, framesPerSecond, whyNoVideo);
     summary.lines.push_back(head.video.empty() ? "no MP4: " + whyNoVideo : "MP4: " + head.video);
     head.summary.insert(head.summary.end(), summary.lines.begin(), summary.lines.end());
     if (head.stages.empty()) head.stages = stagesFromFiles(dir, range, referenceFrames);
