@@ -335,12 +335,21 @@ void addRunCommand(CLI::App& app, int& exitCode) {
         ->delimiter(',')
         ->check(CLI::IsMember({"final", "denoised", "noisy"}).description(""));
     const std::map<std::string, SupersampleModel> models = {
-        {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
+        {"noise", SupersampleModel::NoiseMatched},
+        {"equalise", SupersampleModel::NoiseEqualised},
+        {"window", SupersampleModel::WindowPasses}};
     sub->add_option("--supersample", cmd->supersample.model,
-                    "Extra samples where prediction failed: noise (down to the averaged pixels' "
-                    "noise) or window ((n - accepted) base passes) (default noise)")
+                    "Extra samples where prediction failed: noise (the fewest rays for the "
+                    "error of bringing every pixel to the averaged pixels' noise), equalise "
+                    "(every pixel to that noise) or window ((n - accepted) base passes) (default "
+                    "noise)")
         ->transform(CLI::CheckedTransformer(models, CLI::ignore_case).description(""))
         ->type_name("MODEL");
+    sub->add_option("--supersample-error", cmd->supersample.errorScale,
+                    "noise models: the expected error to reach, relative to that of a frame "
+                    "averaged over the whole window; above 1: fewer rays (default 1.3)")
+        ->check(CLI::Validator(CLI::PositiveNumber).description(""))
+        ->type_name("E");
     sub->add_option("--max-passes", cmd->supersample.maxPasses,
                     "noise model: at most this many extra base passes per pixel, 0-4096 "
                     "(default 24)")
