@@ -218,6 +218,7 @@ Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const Frame&
             // the product of the mean albedo and the mean shadow is not the mean product.
             const glm::vec3 beauty = (base * noisy.beauty[p] + e * extra.beauty[p]) / (base + e);
             out.beauty[p] = beauty + compose(out, p) - compose(rendered, noisy.ambient);
+            out.alpha[p] = (base * d.frame.alpha[p] + e * extra.alpha[p]) / (base + e);
         }
     });
     return out;

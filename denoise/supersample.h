@@ -1,4 +1,4 @@
-// Adaptive supersampling where the denoiser could not average (ALGORITHM.md §6, the paper's
+// Adaptive supersampling where the denoiser could not average (docs/algorithm.md §6, the paper's
 // conclusion). The renderer takes the samples; this decides how many per pixel and combines
 // them with the denoised fields.
 //
@@ -50,7 +50,8 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, const Frame
 // the spatial stage made of it); fields averaged over all n frames keep their denoised value
 // (the new samples go only where they are needed). The beauty is recomposed about the rendered
 // and extra samples' beauty combined by count (`noisy` is the frame as rendered), so that it
-// keeps their correlation of albedo and shadow; sampleCount holds the extra samples taken.
+// keeps their correlation of albedo and shadow; the alpha is the hit fraction over the base and
+// the extra samples, and sampleCount holds the extra samples taken.
 Frame mergeSupersampled(const DenoisedFrame& denoised, const Frame& noisy, const Frame& extra,
                         int window, int baseSpp);
 

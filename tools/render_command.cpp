@@ -24,7 +24,8 @@ struct RenderCommand {
     bool denoise = false;
     bool resume = false;
     DenoiseOptions denoiseOptions;
-    std::string debugSample;  // "F,X,Y,S": replay that one sample, write nothing
+    std::string debugSample;                 // "F,X,Y,S": replay that one sample, write nothing
+    ColourDepth colour = ColourDepth::Half;  // of the denoised frames
 };
 
 // --debug-sample F,X,Y,S (pbrt-v4's --debugstart): the one camera sample a render reported as
@@ -57,8 +58,9 @@ int replaySample(const RenderCommand& cmd) {
 
 int run(const RenderCommand& cmd) {
     if (!cmd.debugSample.empty()) return replaySample(cmd);
-    FrameRange range;
-    Scene scene = loadSceneWithOverrides(cmd.options, range);  // throws before anything is written
+    std::vector<int> frames;
+    Scene scene = loadSceneWithOverrides(cmd.options, frames);  // throws before anything is written
+    if (cmd.denoise) consecutiveFrames(frames, "--denoise");
     std::unique_ptr<Denoiser> denoiser;
     try {
         if (cmd.denoise) denoiser = std::make_unique<Denoiser>(cmd.denoiseOptions);
@@ -72,25 +74,27 @@ int run(const RenderCommand& cmd) {
     createOutputFolder(cmd.outDir);
     if (denoiser) createOutputFolder(denoisedDir);
     const OutputLock lock(cmd.outDir);
+
+    Renderer renderer(std::move(scene));
     auto writeDenoised = [&](const std::vector<DenoisedFrame>& ready) {
         for (const DenoisedFrame& d : ready) {
-            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d);
+            writeDenoisedExr(framePath(denoisedDir, d.frame.index, "exr"), d,
+                             exrHeaderFor(renderer, {}, cmd.colour));
             writeBeautyPng(framePath(denoisedDir, d.frame.index, "png"), d.frame);
             writeAcceptancePng(framePath(denoisedDir, d.frame.index, "accepted.png"), d,
                                cmd.denoiseOptions.window);
         }
     };
-
-    Renderer renderer(std::move(scene));
     writeSequence((std::filesystem::path(cmd.outDir) / "sequence.json").string(),
                   sequenceOf(renderer));
 
-    ProgressBar bar("render", range.count(), cmd.options.quiet);
+    ProgressBar bar("render", int(frames.size()), cmd.options.quiet);
+    bar.announce(describeJob(renderer.scene(), frames, cmd.outDir));
     uint64_t rays = 0;
     double seconds = 0.0;
     int kept = 0;
-    for (int f = range.first; f <= range.last; ++f) {
-        const int done = f - range.first;
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const int f = frames[k], done = int(k);
         const std::string key = renderKey(renderer.scene(), f);
         Frame frame;
         if (cmd.resume && frameComplete(cmd.outDir, f, key)) {
@@ -104,11 +108,13 @@ int run(const RenderCommand& cmd) {
             frame = renderer.renderFrame(f, &stats, [&](int tiles, int total) {
                 bar.frameProgress(done, double(tiles) / total);
             });
-            bar.addRays(stats.rays());
+            bar.addRays(stats.rays(), stats.seconds);
             rays += stats.rays();
             seconds += stats.seconds;
-            writeFrameExr(framePath(cmd.outDir, f, "exr"), frame, {}, key,
-                          costAttributes(stats.rays(), stats.seconds));
+            // Float: `mcnr denoise` reads these back and must see what the denoiser saw here.
+            ExrHeader header = exrHeaderFor(renderer, key, ColourDepth::Float, stats.seconds);
+            header.attributes = costAttributes(stats.rays(), stats.seconds);
+            writeFrameExr(framePath(cmd.outDir, f, "exr"), frame, header);
             writeBeautyPng(framePath(cmd.outDir, f, "png"), frame);
         }
         // In process: the frame goes to the denoiser's window with no file in between.
@@ -117,9 +123,8 @@ int run(const RenderCommand& cmd) {
     if (denoiser) writeDenoised(denoiser->finish());
     bar.done();
     if (!cmd.options.quiet)
-        std::fprintf(stderr, "rendered %d frames in %.2f s: %.3g rays, %.2f Mrays/s\n",
-                     range.count() - kept, seconds, double(rays),
-                     seconds > 0 ? double(rays) / seconds * 1e-6 : 0.0);
+        std::fprintf(stderr, "rendered %zu frames in %.2f s: %.3g rays, %.2f Mrays/s\n",
+                     frames.size() - size_t(kept), seconds, double(rays), bar.mraysPerSecond());
     return 0;
 }
 
@@ -130,20 +135,26 @@ void addRenderCommand(CLI::App& app, int& exitCode) {
     CLI::App* sub =
         app.add_subcommand("render", "Render a scene's frames with their illumination fields");
     cmd->options.addTo(*sub);
-    CLI::Option* output = sub->add_option("-o,--output", cmd->outDir, "Output folder");
+    cmd->options.addFramesTo(*sub);
+    cmd->options.addSppTo(*sub);
+    addOutputOption(*sub, cmd->outDir);
+    sub->add_flag("--denoise", cmd->denoise,
+                  "Also denoise in process into DIR/denoised/ (needs consecutive frames)");
+    addDenoiseOptions(*sub, cmd->denoiseOptions);
+    addColourDepthOption(*sub, cmd->colour);
+    sub->footer(
+        "Example:\n  mcnr render scenes/paper-gray.json --frames 0-9 --spp 4 -o gray\n"
+        "  writes gray/frame_0000.exr ... frame_0009.exr (every field), PNGs and "
+        "sequence.json");
     sub->add_option("--debug-sample", cmd->debugSample,
                     "F,X,Y,S: replay camera sample S of pixel (X, Y) of frame F alone and print "
-                    "its fields (a render names its first non-finite sample so); writes nothing")
-        ->excludes(output);
-    sub->callback([cmd, &exitCode, output] {
-        if (cmd->debugSample.empty() && !output->count()) throw CLI::RequiredError("--output");
-        exitCode = run(*cmd);
-    });
-    sub->add_flag("--denoise", cmd->denoise, "Denoise in process into DIR/denoised/");
+                    "its fields (a render names its first non-finite sample so); writes nothing "
+                    "(default: none, render)")
+        ->type_name("F,X,Y,S");
     sub->add_flag("--resume", cmd->resume,
                   "Keep the frames already complete in the folder for the same scene and settings "
                   "(--denoise reads them back for the window and denoises every frame again)");
-    addDenoiseOptions(*sub, cmd->denoiseOptions);
+    sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 
 }  // namespace mcnr
