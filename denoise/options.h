@@ -33,8 +33,11 @@ struct DenoiseOptions {
     // one. Where the eye and every light turn about the object by at most this many degrees
     // between two frames, its highlights barely move on the surface: the spot is averaged
     // too, each prediction weighted by the variance-aware blend above (which drops one that
-    // differs beyond the noise). 0: the paper's rule alone.
-    float spotTurnDegrees = 0.0f;
+    // differs beyond the noise). 0: the paper's rule alone. Measured on paper-wood frame 15
+    // (docs/bench/quality-2026-12-15.md): 2 degrees took the denoised frame from 17.04 to
+    // 18.36 dB and the final one from 25.50 to 25.78 dB at the same rays; 4 degrees blurred
+    // the mirror ball's highlights (final 20.60 dB).
+    float spotTurnDegrees = 2.0f;
 
     void validate() const;  // throws std::invalid_argument naming the option
 };

@@ -314,6 +314,7 @@ TEST_CASE("a highlight under a moving eye passes through unfiltered", "[denoiser
     const Frame input = frames[2];
     DenoiseOptions temporalOnly;  // the spatial stage would filter the highlight
     temporalOnly.spatial.iterations = 0;
+    temporalOnly.spotTurnDegrees = 0.0f;  // the paper's rule alone
     const auto out = denoiseAll(frames, temporalOnly);
     const DenoisedFrame& mid = out[2];
     int albedoChanged = 0;
@@ -326,6 +327,17 @@ TEST_CASE("a highlight under a moving eye passes through unfiltered", "[denoiser
     // albedo, which moves with the wall, was averaged.
     CHECK(mid.acceptance[int(Field::Spot)].unpredictable[12 * 32 + 16] == 4);
     CHECK(albedoChanged > int(input.pixelCount()) * 8 / 10);
+
+    // The eye turns about the wall by about 0.57 degrees a frame: within --spot-turn 1 for
+    // the nearest frame on each side only, within 3 for all four.
+    for (const auto& [turn, accepted] : {std::pair{1.0f, 3}, std::pair{3.0f, 5}}) {
+        DenoiseOptions nearlyStill = temporalOnly;
+        nearlyStill.spotTurnDegrees = turn;
+        const DenoisedFrame m = denoiseAll(frames, nearlyStill)[2];
+        INFO("spot turn " << turn);
+        CHECK(m.acceptance[int(Field::Spot)].accepted[12 * 32 + 16] == accepted);
+        CHECK(m.acceptance[int(Field::Spot)].unpredictable[12 * 32 + 16] == 5 - accepted);
+    }
 }
 
 TEST_CASE("a moving occluder makes the shadow unpredictable, a rigid one does not", "[denoiser]") {
