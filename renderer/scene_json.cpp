@@ -72,8 +72,9 @@ class Node {
             }
         }
     }
-    bool has(const char* key) const { return value_.contains(key); }
-    Node operator[](const char* key) const {
+    // std::string, not const char*: a key may hold a null character ("a\u0000b").
+    bool has(const std::string& key) const { return value_.contains(key); }
+    Node operator[](const std::string& key) const {
         return Node(value_.at(key), path_ + "/" + key, file_);
     }
     Node operator[](size_t i) const {
@@ -450,7 +451,7 @@ Scene parseScene(const std::string& text, const std::string& file) {
         const Node ms = r["materials"];
         if (!ms.value().is_object()) ms.fail("an object of named materials");
         for (auto it = ms.value().begin(); it != ms.value().end(); ++it)
-            materials[it.key()] = readMaterial(ms[it.key().c_str()]);
+            materials[it.key()] = readMaterial(ms[it.key()]);
     }
 
     if (r.has("objects")) {

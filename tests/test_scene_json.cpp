@@ -89,6 +89,19 @@ TEST_CASE("bad scenes give one line naming the file and the JSON path and what w
     }
 }
 
+TEST_CASE("a key with a null character is a key like any other", "[scene]") {
+    // Found reading what fuzz_scene drives (then run through it): material names were looked
+    // up through c_str(), so "a\u0000b" became "a", and a json::out_of_range escaped instead of
+    // a SceneError (mcnr: exit 1, not 2).
+    const Scene s = test::sceneFromJson(
+        R"({"materials": {"a\u0000b": {"color": [1, 0, 0]}, "a": {"color": [0, 1, 0]}},
+            "objects": [{"type": "sphere", "material": "a\u0000b"}]})");
+    REQUIRE(s.objects.size() == 1);
+    CHECK(s.objects[0].material.baseColor == glm::vec3(1, 0, 0));
+    CHECK_THROWS_AS(test::sceneFromJson(R"({"materials": {"a\u0000b": {"colour": 1}}})"),
+                    SceneError);
+}
+
 TEST_CASE("numbers are checked after conversion to the float the renderer uses", "[scene]") {
     // A finite double that is inf or 0 as a float used to pass, then abort inside Embree or
     // make the object vanish.
