@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <set>
 
@@ -144,4 +145,30 @@ TEST_CASE("reading an EXR without the mcnr channels names the missing one", "[ex
     out->close();
     CHECK_THROWS_WITH(readFrameExr(path), Catch::Contains("missing channel albedo.R"));
     CHECK_THROWS_WITH(readFrameExr((dir / "nope.exr").string()), Catch::Contains("nope.exr"));
+}
+
+TEST_CASE("an EXR header attribute larger than its file is refused before OpenEXR reads it",
+          "[exr]") {
+    // Found by fuzz_exr: OpenEXR 3.1 allocated and cleared the 1.3 GB that a damaged string
+    // attribute declared (seconds, a libFuzzer timeout under ASan) before failing.
+    const auto dir = tempDir("huge_attribute");
+    const std::string good = (dir / "good.exr").string(), bad = (dir / "bad.exr").string();
+    writeFrameExr(good, randomFrame(3, 2));
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // The first attribute: its name and type (null-terminated) after the 8-byte magic and
+    // version, then its size.
+    const size_t type = bytes.find('\0', 8) + 1, size = bytes.find('\0', type) + 1;
+    REQUIRE(size + 4 < bytes.size());
+    bytes.replace(size, 4, std::string("\x13\x00\x50\x50", 4));  // 0x50500013 bytes
+    std::ofstream(bad, std::ios::binary) << bytes;
+    CHECK_THROWS_WITH(readFrameExr(bad), Catch::Contains("bad.exr") && Catch::Contains("declares"));
+    CHECK_THROWS_WITH(checkFrameExr(bad), Catch::Contains("declares 1347420179 bytes"));
+    CHECK(readFileAttributes(bad).empty());
+    // Not an EXR at all: refused by the header check, not handed to other readers.
+    std::ofstream(dir / "text.exr") << "not an image";
+    CHECK_THROWS_WITH(readFrameExr((dir / "text.exr").string()),
+                      Catch::Contains("not an OpenEXR file"));
+    // The good file still reads.
+    CHECK(readFrameExr(good).width == 3);
 }

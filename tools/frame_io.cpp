@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -146,10 +147,70 @@ void writeFrameExr(const std::string& path, const Frame& f, std::vector<ExtraCha
 }
 
 namespace {
+// OpenEXR 3.1 takes an attribute's declared size on trust: a damaged header whose string
+// attribute claims a gigabyte has it allocate and clear a gigabyte before it fails (seconds,
+// and more under a sanitizer). Before it sees the file: every attribute of every header must fit
+// in what is left of the file.
+void checkExrHeaders(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
+    const uint64_t fileBytes = std::filesystem::file_size(path, ec);
+    if (!in || ec) return;  // OpenImageIO's open says why
+    auto damaged = [&](const std::string& what) {
+        throw std::runtime_error(path + ": cannot read: " + what + " (truncated or damaged?)");
+    };
+    unsigned char head[8];
+    if (!in.read(reinterpret_cast<char*>(head), sizeof head)) damaged("shorter than an EXR header");
+    if (head[0] != 0x76 || head[1] != 0x2f || head[2] != 0x31 || head[3] != 0x01)
+        damaged("not an OpenEXR file");
+    const bool multipart = head[5] & 0x10;  // bit 12 of the version field
+    auto readName = [&](std::string& s) {   // null-terminated, at most 255 bytes
+        s.clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') return;
+            if (s.size() == 255) damaged("a header name longer than 255 bytes");
+            s += c;
+        }
+        damaged("a header cut short");
+    };
+    std::string name, type;
+    while (true) {
+        while (true) {  // one header: attributes up to an empty name
+            readName(name);
+            if (name.empty()) break;
+            readName(type);
+            unsigned char b[4];
+            if (!in.read(reinterpret_cast<char*>(b), sizeof b)) damaged("a header cut short");
+            const int32_t size = int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 |
+                                         uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+            const uint64_t at = uint64_t(in.tellg());
+            if (size < 0 || uint64_t(size) > fileBytes - at)
+                damaged("header attribute " + name + " declares " + std::to_string(size) +
+                        " bytes, the file has " + std::to_string(fileBytes - at) + " left");
+            in.seekg(size, std::ios::cur);
+        }
+        if (!multipart) return;
+        // A multi-part file's headers follow each other; an empty one ends them.
+        const int next = in.peek();
+        if (next == 0) return;
+        if (next == std::char_traits<char>::eof()) damaged("a header cut short");
+    }
+}
+
+// The OpenEXR reader alone, after checkExrHeaders: ImageInput::open would hand a file that it
+// cannot read to every other reader OpenImageIO has (TIFF, PNG, FFmpeg, ...).
+std::unique_ptr<OIIO::ImageInput> openExr(const std::string& path) {
+    checkExrHeaders(path);
+    auto in = OIIO::ImageInput::create("openexr");
+    if (!in) throw std::runtime_error(path + ": cannot read: " + OIIO::geterror());
+    OIIO::ImageSpec spec;
+    if (!in->open(path, spec)) throw std::runtime_error(path + ": cannot read: " + in->geterror());
+    return in;
+}
+
 std::unique_ptr<OIIO::ImageInput> openFrameExr(const std::string& path,
                                                std::vector<int>& fileChannel) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw std::runtime_error(path + ": cannot read: " + OIIO::geterror());
+    auto in = openExr(path);
     const OIIO::ImageSpec& spec = in->spec();
     const std::vector<std::string> names = frameChannelNames();
     fileChannel.resize(names.size());
@@ -320,8 +381,10 @@ void writeAcceptancePng(const std::string& path, const DenoisedFrame& d, int win
 FileAttributes readFileAttributes(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return {};
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
+    std::unique_ptr<OIIO::ImageInput> in;
+    try {
+        in = openExr(path);
+    } catch (const std::runtime_error&) {
         (void)OIIO::geterror();  // clear it: an unreadable file is just not reused
         return {};
     }
