@@ -13,14 +13,16 @@ add_compile_options(-Wall -Wextra)
 # sqrt and friends need not set errno: lets the compiler inline them.
 add_compile_options(-fno-math-errno)
 
-# A second build for CI (tools/ci-sanitize.sh): AddressSanitizer and UndefinedBehaviorSanitizer,
-# float-to-int casts that overflow included; the first error stops the program.
+# AddressSanitizer and UndefinedBehaviorSanitizer, float-to-int casts that overflow included;
+# the first error stops the program. The debug-info level is the build type's
+# (tools/ci-sanitize.sh asks for line tables only: enough for the reports' stacks).
 option(MCNR_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
-# libFuzzer targets (clang only) for the scene parser, the OBJ reader and the EXR frame reader.
-option(MCNR_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+# The same, plus libFuzzer targets (clang only) for the scene parser, the OBJ reader and the EXR
+# frame reader: CI's sanitizer tree (tools/ci-sanitize.sh), for the test suite and the fuzzers.
+option(MCNR_FUZZ "MCNR_SANITIZE and the libFuzzer targets in tests/fuzz (clang)" OFF)
 if(MCNR_SANITIZE OR MCNR_FUZZ)
   set(sanitizers -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
-                 -fno-omit-frame-pointer -g)
+                 -fno-omit-frame-pointer)
   if(MCNR_FUZZ)
     list(APPEND sanitizers -fsanitize=fuzzer-no-link)
   endif()

@@ -45,3 +45,7 @@ add_test(NAME cli_output_dir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output
 # Chunks (with their halos) and a killed, resumed run give one run's pixels and metrics.
 add_test(NAME cli_chunks_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_chunks_resume.sh $<TARGET_FILE:mcnr>
                                         ${CMAKE_SOURCE_DIR} $<TARGET_FILE:mcnr_same_pixels>)
+# The shell tests are the longest (cli_bad_input runs every command, a few of them on the full
+# paper-gray): ctest -j starts them first, also in a fresh tree that has no timings yet.
+set_tests_properties(cli_bad_input PROPERTIES COST 1000)
+set_tests_properties(cli_chunks_resume cli_output_dir PROPERTIES COST 100)
