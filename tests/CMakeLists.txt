@@ -61,3 +61,7 @@ add_test(NAME exr_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exr_tools.sh $<
 add_test(NAME exr_blender COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender_check.sh $<TARGET_FILE:mcnr>
                                   ${CMAKE_SOURCE_DIR})
 set_tests_properties(exr_blender PROPERTIES SKIP_RETURN_CODE 77)
+# The shell tests are the longest (cli_bad_input runs every command, a few of them on the full
+# paper-gray): ctest -j starts them first, also in a fresh tree that has no timings yet.
+set_tests_properties(cli_bad_input PROPERTIES COST 1000)
+set_tests_properties(cli_chunks_resume cli_output_dir PROPERTIES COST 100)

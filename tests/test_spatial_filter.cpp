@@ -18,6 +18,7 @@ DenoiseOptions withSpatial(int iterations) {
     DenoiseOptions o;
     o.window = 5;
     o.spatial.iterations = iterations;
+    o.spotTurnDegrees = 0.0f;  // the highlights stay unpredictable: the stage's case
     return o;
 }
 
