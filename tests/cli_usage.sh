@@ -72,6 +72,7 @@ expect_one_line "--reference-frames names itself" "--reference-frames: expected 
 check "-D settings.width=20 renders 20 pixels wide" $?
 expect_one_line "-D unknown key path" "-D setings.width=640: " "$mcnr" render "$gray" -D setings.width=640 -o "$tmp/nope"
 expect_one_line "-D without =" "expected key.path=value" "$mcnr" run "$gray" -D settings.width -o "$tmp/nope"
+expect_one_line "bench -D unknown key path" "-D setings.width=640: " "$mcnr" bench "$gray" -D setings.width=640 -o "$tmp/nope"
 
 # Progress off a terminal: a first line that says what runs; the rate agrees with the summary.
 "$mcnr" render "$gray" "${tiny[@]}" --frames 0-2 -o "$tmp/p" 2>"$tmp/progress" >/dev/null

@@ -152,6 +152,11 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
         ->type_name("N");
     sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.01)")
         ->type_name("E");
+    sub->add_option("-D,--define", cmd->options.defines,
+                    "Set a value of every scene before it is read, e.g. -D settings.width=160 "
+                    "(repeatable)")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false);
     sub->add_option("--light-samples", cmd->options.lightSamples,
                     "Shadow rays per light per camera sample (default: the scene's)")
         ->type_name("N");
