@@ -165,6 +165,19 @@ TEST_CASE("an EXR header attribute larger than its file is refused before OpenEX
     CHECK_THROWS_WITH(readFrameExr(bad), Catch::Contains("bad.exr") && Catch::Contains("declares"));
     CHECK_THROWS_WITH(checkFrameExr(bad), Catch::Contains("declares 1347420179 bytes"));
     CHECK(readFileAttributes(bad).empty());
+    // A value of a type OpenEXR knows is read by its type, not by its declared size: a channel
+    // list that declares 0 bytes had OpenEXR read its channels as attributes, one of them
+    // declaring 1.9 GB (found by fuzz_exr after the check above).
+    std::string chlist;
+    {
+        std::ifstream g(good, std::ios::binary);
+        chlist.assign((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
+        const size_t at = chlist.find(std::string("chlist\0", 7)) + 7;
+        chlist.replace(at, 4, std::string(4, '\0'));
+    }
+    std::ofstream(dir / "chlist.exr", std::ios::binary) << chlist;
+    CHECK_THROWS_WITH(readFrameExr((dir / "chlist.exr").string()),
+                      Catch::Contains("channels of type chlist declares 0 bytes"));
     // Not an EXR at all: refused by the header check, not handed to other readers.
     std::ofstream(dir / "text.exr") << "not an image";
     CHECK_THROWS_WITH(readFrameExr((dir / "text.exr").string()),

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -151,6 +152,48 @@ namespace {
 // attribute claims a gigabyte has it allocate and clear a gigabyte before it fails (seconds,
 // and more under a sanitizer). Before it sees the file: every attribute of every header must fit
 // in what is left of the file.
+// OpenEXR reads the value of a type it knows by the type, not by the size the attribute
+// declares; the next attribute starts where that read ends. So that it reads the file as
+// checkExrHeaders walks it, each value must take exactly its declared size. Types whose
+// values hold sizes of their own that mcnr never writes (string vectors, previews, ID
+// manifests) are refused.
+template <typename Damaged>
+void checkExrAttribute(std::ifstream& in, const std::string& name, const std::string& type,
+                       uint64_t size, const Damaged& damaged) {
+    static const std::map<std::string, uint64_t> kFixed = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    const auto wrongSize = [&] {
+        damaged("header attribute " + name + " of type " + type + " declares " +
+                std::to_string(size) + " bytes");
+    };
+    if (const auto fixed = kFixed.find(type); fixed != kFixed.end()) {
+        if (size != fixed->second) wrongSize();
+    } else if (type == "chlist") {
+        // Channels up to an empty name: a name (null-terminated), then 16 bytes.
+        const uint64_t end = uint64_t(in.tellg()) + size;
+        while (true) {
+            std::string channel;
+            for (char c; in.get(c) && c != '\0';) channel += c;
+            if (!in || uint64_t(in.tellg()) > end) wrongSize();
+            if (channel.empty()) break;
+            in.seekg(16, std::ios::cur);
+        }
+        if (uint64_t(in.tellg()) != end) wrongSize();
+    } else if (type == "floatvector") {
+        if (size % 4 != 0) wrongSize();
+    } else if (type == "stringvector" || type == "preview" || type == "idmanifest") {
+        damaged("header attribute " + name + " of type " + type + ", which mcnr does not write");
+    }
+    // Strings and types OpenEXR does not know are read as their declared number of bytes.
+}
+
 void checkExrHeaders(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::error_code ec;
@@ -187,7 +230,8 @@ void checkExrHeaders(const std::string& path) {
             if (size < 0 || uint64_t(size) > fileBytes - at)
                 damaged("header attribute " + name + " declares " + std::to_string(size) +
                         " bytes, the file has " + std::to_string(fileBytes - at) + " left");
-            in.seekg(size, std::ios::cur);
+            checkExrAttribute(in, name, type, uint64_t(size), damaged);
+            in.seekg(std::streamoff(at + uint64_t(size)));
         }
         if (!multipart) return;
         // A multi-part file's headers follow each other; an empty one ends them.
