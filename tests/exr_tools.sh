@@ -2,12 +2,7 @@
 # The EXRs as other tools see them (docs/exr-layout.md): oiiotool shows the metadata, idiff
 # finds render --denoise and denoise-from-files identical, run --write writes only the folders
 # asked for.
-set -u
-mcnr=$1
-src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+source "$(dirname "$0")/cli_common.sh"
 scene=$src/scenes/paper-gray.json
 
 "$mcnr" render "$scene" --frames 0-4 --denoise --window 3 -o "$tmp/seq" --quiet || { echo "FAIL render"; fail=1; }
