@@ -2,25 +2,47 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
+#include <span>
 #include <stdexcept>
 #include <string>
 
 #include "denoise/denoiser.h"
 #include "denoise/noise_estimate.h"
+#include "denoise/simd.h"
 
+// The passes work on 16 neighbouring pixels of a row at once (one AVX-512 register of floats,
+// two AVX2 ones), every field of a pass together: the weights that do not depend on the field
+// (id, normals, depth) are worked out once per tap for the block and kept on the stack. Each
+// plane covers the frame padded by an apron as wide as the largest step's taps, so a tap is a
+// plain load whatever the pixel; apron and mixed pixels carry an id that nothing matches. The
+// code is written as loops over the block's lanes, which GCC vectorises for each clone. It
+// follows tests/reference_spatial_filter.cpp (one pixel and one field at a time) to within
+// rounding.
 namespace mcnr {
 namespace {
 
 constexpr float kB3[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
+using simd::Floats;
+using simd::Ints;
+using simd::kLanes;
+constexpr int kTaps = 25;
+constexpr uint32_t kNoTap = 0xffffffffu;  // the apron, a mixed pixel, no finite depth or normal
 
-// What the edge-stopping functions read, shared by every field.
-struct Guide {
-    const Frame& frame;
-    std::vector<float> gradX, gradY;  // |dz/dx|, |dz/dy| on the pixel's own surface
-    std::vector<uint8_t> mixed;       // the pixel's samples saw another object too
+// A padded plane's shape: the frame, `apron` pixels on every side, and each row rounded up to
+// whole blocks of kLanes pixels.
+struct Grid {
+    int width = 0, height = 0, apron = 0, stride = 0, rows = 0;
+    Grid(int w, int h, int a)
+        : width(w),
+          height(h),
+          apron(a),
+          stride((w + kLanes - 1) / kLanes * kLanes + 2 * a),
+          rows(h + 2 * a) {}
+    size_t size() const { return size_t(stride) * size_t(rows); }
+    size_t at(int x, int y) const { return size_t(y + apron) * size_t(stride) + size_t(x + apron); }
 };
 
 // |dz| per pixel step along x (dx = 1) or y, from the neighbours with the same id.
@@ -42,202 +64,212 @@ float depthSlope(const Frame& f, int x, int y, int dx, int dy) {
     return 0.0f;
 }
 
-Guide makeGuide(const Frame& f) {
-    Guide g{f, {}, {}, {}};
-    const size_t n = f.pixelCount();
-    g.gradX.resize(n);
-    g.gradY.resize(n);
-    g.mixed.resize(n);
+bool finite(const glm::vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// What the edge-stopping functions read, shared by every field, padded. Every float is finite
+// (a pixel without a finite depth or normal is no tap), so no lane computes a NaN.
+struct Guide {
+    Grid grid;
+    std::vector<uint32_t> id;
+    std::vector<float> nx, ny, nz, z, gradX, gradY;
+    std::vector<uint8_t> mixed;  // unpadded: the pixel's samples saw another object too
+};
+
+Guide makeGuide(const Frame& f, int apron) {
+    Guide g{Grid(f.width, f.height, apron), {}, {}, {}, {}, {}, {}, {}, {}};
+    const size_t size = g.grid.size();
+    g.id.assign(size, kNoTap);
+    for (auto* plane : {&g.nx, &g.ny, &g.nz, &g.z, &g.gradX, &g.gradY}) plane->assign(size, 0.0f);
+    g.mixed.resize(f.pixelCount());
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x);
-            g.gradX[p] = depthSlope(f, x, y, 1, 0);
-            g.gradY[p] = depthSlope(f, x, y, 0, 1);
-            g.mixed[p] = f.coverage.size() == n && !(f.coverage[p] >= 1.0f);
+            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = g.grid.at(x, y);
+            g.mixed[p] = f.coverage.size() == f.pixelCount() && !(f.coverage[p] >= 1.0f);
+            if (g.mixed[p] || !std::isfinite(f.z[p]) || !finite(f.normal[p])) continue;
+            g.id[q] = f.id[p];
+            g.nx[q] = f.normal[p].x;
+            g.ny[q] = f.normal[p].y;
+            g.nz[q] = f.normal[p].z;
+            g.z[q] = f.z[p];
+            g.gradX[q] = depthSlope(f, x, y, 1, 0);
+            g.gradY[q] = depthSlope(f, x, y, 0, 1);
         }
     });
     return g;
 }
 
-// A field as the passes filter it: the value, the variance of that value (summed over the
-// channels) and the area, in pixels, that the passes so far have spread it over.
-struct FieldPlanes {
-    Image3 value;
-    std::vector<float> variance, area;
+// A field as the passes filter it, padded: the value, the variance of that value (summed over
+// the channels) and the area, in pixels, that the passes so far have spread it over.
+struct Planes {
+    std::vector<float> r, g, b, variance, area;
 };
-
-// x^e for the normals' cosine, with e a power of two (the default 128) by squaring.
-float cosinePower(float c, float e) {
-    if (e == 128.0f) {
-        for (int i = 0; i < 7; ++i) c *= c;
-        return c;
-    }
-    return std::pow(c, e);
-}
-
-// exp(-x) for x >= 0, to about 1e-4: 2^t as 2^floor(t) (the exponent bits) times a cubic in
-// the fraction. The edge-stopping weights need a smooth fall, not libm's last bit, and this is
-// several times faster.
-inline float negativeExp(float x) {
-    const float t = std::max(-x * 1.44269504f, -126.0f);
-    const float whole = std::floor(t), fraction = t - whole;
-    const float power =
-        1.0f + fraction * (0.695556856f + fraction * (0.226173572f + fraction * 0.0781455737f));
-    const int32_t bits = int32_t(whole + 127.0f) << 23;
-    float scale;
-    std::memcpy(&scale, &bits, sizeof scale);
-    return scale * power;
-}
-
-// The weights of one pass's 25 taps that do not depend on the field: the B3 kernel, the id
-// (0 across ids, off the image and on mixed pixels), the normals and the depth. Worked out once
-// per pass for every pixel some field filters.
-struct TapWeights {
-    int step = 1;
-    std::vector<std::array<float, 25>> weight;
-};
-
-TapWeights tapWeights(const Guide& g, const std::vector<uint8_t>& anyFiltered, int step,
-                      const SpatialFilterOptions& o) {
-    const Frame& f = g.frame;
-    const int w = f.width, h = f.height;
-    TapWeights t;
-    t.step = step;
-    t.weight.resize(f.pixelCount());
-    tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const size_t p = size_t(y) * size_t(w) + size_t(x);
-            std::array<float, 25>& taps = t.weight[p];
-            taps.fill(0.0f);
-            if (!anyFiltered[p]) continue;
-            const glm::vec3 normal = f.normal[p];
-            const float z = f.z[p];
-            for (int dy = -2; dy <= 2; ++dy) {
-                const int yy = y + dy * step;
-                if (yy < 0 || yy >= h) continue;
-                for (int dx = -2; dx <= 2; ++dx) {
-                    const int xx = x + dx * step;
-                    if (xx < 0 || xx >= w) continue;
-                    const size_t q = size_t(yy) * size_t(w) + size_t(xx);
-                    if (f.id[q] != f.id[p] || g.mixed[q]) continue;
-                    const float cosine = glm::dot(normal, f.normal[q]);
-                    if (!(cosine > 0.0f)) continue;
-                    const float slope = g.gradX[p] * float(std::abs(dx * step)) +
-                                        g.gradY[p] * float(std::abs(dy * step));
-                    const float depthTerm =
-                        std::abs(z - f.z[q]) / (o.sigmaDepth * slope + 1e-3f * z);
-                    taps[size_t((dy + 2) * 5 + dx + 2)] =
-                        kB3[dy + 2] * kB3[dx + 2] *
-                        cosinePower(std::min(cosine, 1.0f), o.sigmaNormal) * negativeExp(depthTerm);
-                }
-            }
-        }
-    });
-    return t;
-}
-
-// One a-trous pass with the taps of `t`. Pixels not in `filtered` keep their value; only
-// `usable` pixels are taps. The variance is propagated as the sum of the squared normalised
-// weights times the taps' variances (SVGF), which takes the taps as independent. After the
-// first pass they are not: neighbours share the earlier passes' taps, and on a flat field that
-// rule has five passes remove 430000x the variance where the cascade's kernel (near a Gaussian
-// of variance sum(step^2) per axis) removes 4300x. So it is corrected by the area the cascade
-// has spread the value over: a pass whose weights would divide the variance by g for
-// independent taps adds (g - 1) step^2 to the area, and divides the variance by the ratio of
-// the areas, which is exact for one pass and for the Gaussian limit.
-void atrousPass(const Frame& f, const TapWeights& t, const std::vector<uint8_t>& filtered,
-                const std::vector<uint8_t>& usable, const FieldPlanes& in, FieldPlanes& out,
-                const SpatialFilterOptions& o) {
-    const int w = f.width, h = f.height, step = t.step;
-    tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const size_t p = size_t(y) * size_t(w) + size_t(x);
-            out.value[p] = in.value[p];
-            out.variance[p] = in.variance[p];
-            out.area[p] = in.area[p];
-            if (!filtered[p]) continue;
-            const glm::vec3 centre = in.value[p];
-            const float valueScale = 1.0f / (o.sigmaValue * std::sqrt(in.variance[p]) + 1e-6f);
-            const std::array<float, 25>& taps = t.weight[p];
-            glm::vec3 sum(0.0f);
-            float weights = 0.0f, squaredWeights = 0.0f, weightedVariance = 0.0f;
-            for (int dy = -2; dy <= 2; ++dy)
-                for (int dx = -2; dx <= 2; ++dx) {
-                    const float geometry = taps[size_t((dy + 2) * 5 + dx + 2)];
-                    if (geometry == 0.0f) continue;
-                    const size_t q = size_t(ptrdiff_t(p) + ptrdiff_t(dy * step) * w + dx * step);
-                    if (!usable[q]) continue;
-                    const float weight =
-                        geometry * negativeExp(glm::length(centre - in.value[q]) * valueScale);
-                    sum += weight * in.value[q];
-                    weights += weight;
-                    squaredWeights += weight * weight;
-                    weightedVariance += weight * weight * in.variance[q];
-                }
-            if (!(weights > 0.0f)) continue;
-            out.value[p] = sum / weights;
-            const float independentGain = weights * weights / squaredWeights;
-            const float area = in.area[p] + (independentGain - 1.0f) * float(step) * float(step);
-            const float correlation = std::max(1.0f, independentGain * in.area[p] / area);
-            out.variance[p] = weightedVariance / (weights * weights) * correlation;
-            out.area[p] = area;
-        }
-    });
-}
-
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 
 // One field as the stage works on it: the planes the passes ping-pong between, which pixels
-// are filtered and which are taps, and the temporal mean's variance.
+// are filtered and which are taps (1 or 0), and the temporal mean's variance. A pixel that is
+// not filtered holds the same value in both planes throughout.
 struct FieldState {
     bool any = false;  // some pixel is filtered
-    FieldPlanes a, b;
-    std::vector<uint8_t> filtered, usable;
-    std::vector<float> temporalVariance;
+    Planes a, b;
+    std::vector<float> filtered, usable, temporalVariance;
 };
 
-FieldState prepareField(const Guide& g, const Image3& noiseOfOnePixel,
+FieldState prepareField(const Frame& f, const Guide& g, const Image3& noiseOfOnePixel,
                         const std::vector<uint8_t>& accepted, int window, const Image3& field) {
-    const Frame& f = g.frame;
-    const size_t n = f.pixelCount();
-    FieldState s{false,
-                 {field, std::vector<float>(n), std::vector<float>(n, 1.0f)},
-                 {Image3(n), std::vector<float>(n), std::vector<float>(n)},
-                 std::vector<uint8_t>(n),
-                 std::vector<uint8_t>(n),
-                 {}};
-    for (size_t p = 0; p < n; ++p) {
-        const glm::vec3 v = noiseOfOnePixel[p];
-        s.a.variance[p] = (v.x + v.y + v.z) / float(accepted[p]);
-        s.usable[p] = !g.mixed[p] && finite(field[p]) && std::isfinite(s.a.variance[p]);
-        s.filtered[p] = s.usable[p] && accepted[p] < window && f.id[p] != kBackgroundId &&
-                        s.a.variance[p] > 0.0f;
-        s.any |= s.filtered[p] != 0;
-    }
+    const Grid& grid = g.grid;
+    FieldState s;
+    for (auto* plane : {&s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.filtered, &s.usable})
+        plane->assign(grid.size(), 0.0f);
+    s.a.area.assign(grid.size(), 1.0f);
+    tbb::parallel_for(0, f.height, [&](int y) {
+        for (int x = 0; x < f.width; ++x) {
+            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = grid.at(x, y);
+            const glm::vec3 n = noiseOfOnePixel[p], v = field[p];
+            const float variance = (n.x + n.y + n.z) / float(accepted[p]);
+            if (g.mixed[p] || !finite(v) || !std::isfinite(variance)) continue;
+            s.usable[q] = 1.0f;
+            s.a.r[q] = v.x;
+            s.a.g[q] = v.y;
+            s.a.b[q] = v.z;
+            s.a.variance[q] = variance;
+            if (accepted[p] < window && f.id[p] != kBackgroundId && variance > 0.0f)
+                s.filtered[q] = 1.0f;
+        }
+    });
+    s.any = std::find(s.filtered.begin(), s.filtered.end(), 1.0f) != s.filtered.end();
     s.temporalVariance = s.a.variance;
+    if (s.any) s.b = s.a;
     return s;
+}
+
+struct Pass {
+    const Guide& guide;
+    const SpatialFilterOptions& options;
+    int step = 1;
+    const std::vector<float>& anyFiltered;
+    std::span<FieldState*> fields;  // those with a filtered pixel; a is read, b written
+};
+
+// The weights of a block's 25 taps that do not depend on the field: the B3 kernel, the id (0
+// across ids, off the image and on mixed pixels), the normals (max(0, cos)^e, by squaring
+// when e is the default 128) and the depth.
+[[gnu::always_inline]] inline void geometryWeights(const Pass& pass, size_t p0, bool powerOf128,
+                                                   Floats (&out)[kTaps]) {
+    const Guide& g = pass.guide;
+    const SpatialFilterOptions& o = pass.options;
+    const ptrdiff_t stride = g.grid.stride;
+    const Ints id = simd::loadInts(&g.id[p0]);
+    const Floats nx = simd::load(&g.nx[p0]), ny = simd::load(&g.ny[p0]), nz = simd::load(&g.nz[p0]),
+                 z = simd::load(&g.z[p0]), gradX = simd::load(&g.gradX[p0]),
+                 gradY = simd::load(&g.gradY[p0]);
+    const simd::Mask centreIsTap = id != Ints{} + int32_t(kNoTap);
+    for (int t = 0; t < kTaps; ++t) {
+        const int dy = t / 5 - 2, dx = t % 5 - 2;
+        const size_t q = size_t(ptrdiff_t(p0) + (dy * stride + dx) * pass.step);
+        const float kernel = kB3[dy + 2] * kB3[dx + 2];
+        const float along = float(std::abs(dx * pass.step)),
+                    across = float(std::abs(dy * pass.step));
+        const Floats cosine =
+            nx * simd::load(&g.nx[q]) + ny * simd::load(&g.ny[q]) + nz * simd::load(&g.nz[q]);
+        Floats power = simd::min(cosine, simd::broadcast(1.0f));
+        if (powerOf128)
+            for (int i = 0; i < 7; ++i) power *= power;
+        else
+            for (int l = 0; l < kLanes; ++l) power[l] = std::pow(power[l], o.sigmaNormal);
+        const Floats scale = simd::max(o.sigmaDepth * (gradX * along + gradY * across) + 1e-3f * z,
+                                       simd::broadcast(1e-30f));
+        const Floats depthTerm = simd::abs(z - simd::load(&g.z[q])) / scale;
+        const Floats weight = kernel * power * simd::negativeExp(depthTerm);
+        const simd::Mask tap = (simd::loadInts(&g.id[q]) == id) & centreIsTap & (cosine > 0.0f);
+        out[t] = simd::select(tap, weight, Floats{});
+    }
+}
+
+// One field's a-trous step for a block. The variance is propagated as the sum of the squared
+// normalised weights times the taps' variances (SVGF), which takes the taps as independent.
+// After the first pass they are not: neighbours share the earlier passes' taps, and on a flat
+// field that rule has five passes remove 430000x the variance where the cascade's kernel (near
+// a Gaussian of variance sum(step^2) per axis) removes 4300x. So it is corrected by the area
+// the cascade has spread the value over: a pass whose weights would divide the variance by g
+// for independent taps adds (g - 1) step^2 to the area, and divides the variance by the ratio
+// of the areas, which is exact for one pass and for the Gaussian limit.
+[[gnu::always_inline]] inline void filterBlock(const Pass& pass, size_t p0,
+                                               const Floats (&geometry)[kTaps], FieldState& s) {
+    using simd::load;
+    const Planes& in = s.a;
+    const ptrdiff_t stride = pass.guide.grid.stride;
+    const Floats r = load(&in.r[p0]), g = load(&in.g[p0]), b = load(&in.b[p0]),
+                 variance = load(&in.variance[p0]), area = load(&in.area[p0]);
+    const Floats valueScale = 1.0f / (pass.options.sigmaValue * simd::sqrt(variance) + 1e-6f);
+    Floats sumR{}, sumG{}, sumB{}, weights{}, squared{}, weightedVariance{};
+    for (int t = 0; t < kTaps; ++t) {
+        const size_t q = size_t(ptrdiff_t(p0) + ((t / 5 - 2) * stride + t % 5 - 2) * pass.step);
+        const Floats tr = load(&in.r[q]), tg = load(&in.g[q]), tb = load(&in.b[q]);
+        const Floats dr = r - tr, dg = g - tg, db = b - tb;
+        const Floats distance = simd::sqrt(dr * dr + dg * dg + db * db);
+        const Floats w =
+            geometry[t] * load(&s.usable[q]) * simd::negativeExp(distance * valueScale);
+        sumR += w * tr;
+        sumG += w * tg;
+        sumB += w * tb;
+        weights += w;
+        squared += w * w;
+        weightedVariance += w * w * load(&in.variance[q]);
+    }
+    const simd::Mask filter = (load(&s.filtered[p0]) != 0.0f) & (weights > 0.0f);
+    const Floats one = simd::broadcast(1.0f);
+    const Floats inverse = 1.0f / simd::select(filter, weights, one);
+    const Floats gain = weights * weights / simd::select(filter, squared, one);
+    const Floats spread = area + (gain - 1.0f) * (float(pass.step) * float(pass.step));
+    const Floats correlation = simd::max(one, gain * area / simd::select(filter, spread, one));
+    Planes& out = s.b;
+    simd::store(&out.r[p0], simd::select(filter, sumR * inverse, r));
+    simd::store(&out.g[p0], simd::select(filter, sumG * inverse, g));
+    simd::store(&out.b[p0], simd::select(filter, sumB * inverse, b));
+    simd::store(&out.variance[p0],
+                simd::select(filter, weightedVariance * inverse * inverse * correlation, variance));
+    simd::store(&out.area[p0], simd::select(filter, spread, area));
+}
+
+// One pass over row y, block by block. Built for AVX-512, AVX2 with FMA and plain x86-64,
+// chosen once by the processor, so the pixels do not depend on the thread count.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void filterRow(
+    const Pass& pass, int y) {
+    const Grid& grid = pass.guide.grid;
+    const bool powerOf128 = pass.options.sigmaNormal == 128.0f;
+    Floats geometry[kTaps];
+    for (int x0 = 0; x0 < grid.width; x0 += kLanes) {
+        const size_t p0 = grid.at(x0, y);
+        if (!simd::any(simd::load(&pass.anyFiltered[p0]) != 0.0f)) continue;
+        geometryWeights(pass, p0, powerOf128, geometry);
+        for (FieldState* s : pass.fields)
+            if (simd::any(simd::load(&s->filtered[p0]) != 0.0f))
+                filterBlock(pass, p0, geometry, *s);
+    }
 }
 
 // The blend of the filtered value (s.a after the passes) into the temporal mean `field`, and
 // the effective count of the result.
-void blendField(const Frame& f, const FieldState& s, const std::vector<uint8_t>& accepted,
-                int window, const SpatialFilterOptions& o, Image3& field,
-                std::vector<float>& effectiveCount) {
-    const size_t n = f.pixelCount();
-    const FieldPlanes& a = s.a;
-    const std::vector<uint8_t>& filtered = s.filtered;
-    const std::vector<float>& temporalVariance = s.temporalVariance;
+void blendField(const Frame& f, const Grid& grid, const FieldState& s,
+                const std::vector<uint8_t>& accepted, int window, const SpatialFilterOptions& o,
+                Image3& field, std::vector<float>& effectiveCount) {
+    const int w = f.width, h = f.height;
+    auto filteredAt = [&](int x, int y) { return s.filtered[grid.at(x, y)] != 0.0f; };
+    auto filteredValue = [&](size_t q) { return glm::vec3(s.a.r[q], s.a.g[q], s.a.b[q]); };
     if (o.blend == SpatialBlend::Window) {
-        tbb::parallel_for(size_t(0), n, [&](size_t p) {
-            if (!filtered[p]) return;
-            const float blend = float(window - accepted[p]) / float(window - 1);
-            field[p] += blend * (a.value[p] - field[p]);
-            // The variance of a convex combination is at most the combination of the variances.
-            const float variance = (1.0f - blend) * temporalVariance[p] + blend * a.variance[p];
-            if (variance > 0.0f)
-                effectiveCount[p] = float(accepted[p]) * temporalVariance[p] / variance;
+        tbb::parallel_for(0, h, [&](int y) {
+            for (int x = 0; x < w; ++x) {
+                const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
+                if (!filteredAt(x, y)) continue;
+                const float blend = float(window - accepted[p]) / float(window - 1);
+                field[p] += blend * (filteredValue(q) - field[p]);
+                // The variance of a convex combination is at most the combination of the
+                // variances.
+                const float vT = s.temporalVariance[q];
+                const float variance = (1.0f - blend) * vT + blend * s.a.variance[q];
+                if (variance > 0.0f) effectiveCount[p] = float(accepted[p]) * vT / variance;
+            }
         });
         return;
     }
@@ -247,31 +279,33 @@ void blendField(const Frame& f, const FieldState& s, const std::vector<uint8_t>&
     // the noise of one difference is not; over 3x3 its noise alone, 27% of the variances, read
     // as a bias held the filter back on flat noisy fields). The temporal mean and the filtered
     // value are then combined with the weights that minimise the expected squared error.
-    std::vector<float> difference(n, 0.0f);
-    for (size_t p = 0; p < n; ++p)
-        if (filtered[p]) {
-            const glm::vec3 d = a.value[p] - field[p];
-            difference[p] = glm::dot(d, d);
-        }
-    const int w = f.width, h = f.height;
+    std::vector<float> difference(f.pixelCount(), 0.0f);
     tbb::parallel_for(0, h, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
-            if (!filtered[p]) continue;
+            if (!filteredAt(x, y)) continue;
+            const glm::vec3 d = filteredValue(grid.at(x, y)) - field[p];
+            difference[p] = glm::dot(d, d);
+        }
+    });
+    tbb::parallel_for(0, h, [&](int y) {
+        for (int x = 0; x < w; ++x) {
+            const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
+            if (!filteredAt(x, y)) continue;
             float sum = 0.0f;
             int count = 0;
             for (int j = std::max(0, y - 2); j <= std::min(h - 1, y + 2); ++j)
                 for (int i = std::max(0, x - 2); i <= std::min(w - 1, x + 2); ++i) {
-                    const size_t q = size_t(j) * size_t(w) + size_t(i);
-                    if (!filtered[q] || f.id[q] != f.id[p]) continue;
-                    sum += difference[q];
+                    const size_t r = size_t(j) * size_t(w) + size_t(i);
+                    if (!filteredAt(i, j) || f.id[r] != f.id[p]) continue;
+                    sum += difference[r];
                     ++count;
                 }
-            const float vT = temporalVariance[p], vF = a.variance[p];
+            const float vT = s.temporalVariance[q], vF = s.a.variance[q];
             const float bias2 = std::max(0.0f, sum / float(count) - vT - vF);
             const float errorF = vF + bias2;
             const float blend = vT / (vT + errorF);
-            field[p] += blend * (a.value[p] - field[p]);
+            field[p] += blend * (filteredValue(q) - field[p]);
             const float error = vT * errorF / (vT + errorF);
             if (error > 0.0f) effectiveCount[p] = float(accepted[p]) * vT / error;
         }
@@ -299,31 +333,31 @@ void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
                      const SpatialFilterOptions& o) {
     if (o.iterations == 0 || window < 2) return;
     const std::array<Image3, kFieldCount> noise = pixelNoises(noisy, o.varianceRadius);
-    const Guide guide = makeGuide(noisy);
-    const size_t n = noisy.pixelCount();
+    // The largest step's outer taps reach 2 step pixels out.
+    const Guide guide = makeGuide(noisy, 2 << (o.iterations - 1));
     std::array<FieldState, kFieldCount> states;
-    std::vector<uint8_t> anyFiltered(n, 0);
+    std::vector<FieldState*> active;
     for (int k = 0; k < kFieldCount; ++k) {
         const std::vector<uint8_t>& accepted = out.acceptance[size_t(k)].accepted;
         out.effectiveCount[size_t(k)].assign(accepted.begin(), accepted.end());
         if (!(o.fields & (1u << unsigned(k)))) continue;
-        states[size_t(k)] =
-            prepareField(guide, noise[size_t(k)], accepted, window, out.frame.fields[size_t(k)]);
-        for (size_t p = 0; p < n; ++p) anyFiltered[p] |= states[size_t(k)].filtered[p];
+        states[size_t(k)] = prepareField(noisy, guide, noise[size_t(k)], accepted, window,
+                                         out.frame.fields[size_t(k)]);
+        if (states[size_t(k)].any) active.push_back(&states[size_t(k)]);
     }
-    // The passes: the field-independent tap weights once per pass, then every field.
+    if (active.empty()) return;
+    std::vector<float> anyFiltered(guide.grid.size(), 0.0f);
+    for (const FieldState* s : active)
+        for (size_t q = 0; q < anyFiltered.size(); ++q) anyFiltered[q] += s->filtered[q];
     for (int i = 0; i < o.iterations; ++i) {
-        const TapWeights taps = tapWeights(guide, anyFiltered, 1 << i, o);
-        for (FieldState& s : states) {
-            if (!s.any) continue;
-            atrousPass(noisy, taps, s.filtered, s.usable, s.a, s.b, o);
-            std::swap(s.a, s.b);
-        }
+        const Pass pass{guide, o, 1 << i, anyFiltered, active};
+        tbb::parallel_for(0, noisy.height, [&](int y) { filterRow(pass, y); });
+        for (FieldState* s : active) std::swap(s->a, s->b);
     }
     for (int k = 0; k < kFieldCount; ++k)
         if (states[size_t(k)].any)
-            blendField(noisy, states[size_t(k)], out.acceptance[size_t(k)].accepted, window, o,
-                       out.frame.fields[size_t(k)], out.effectiveCount[size_t(k)]);
+            blendField(noisy, guide.grid, states[size_t(k)], out.acceptance[size_t(k)].accepted,
+                       window, o, out.frame.fields[size_t(k)], out.effectiveCount[size_t(k)]);
 }
 
 }  // namespace mcnr

@@ -20,6 +20,7 @@ add_executable(mcnr_tests
     test_microfacet.cpp
     test_nonfinite.cpp
     test_reference.cpp
+    reference_spatial_filter.cpp
     test_sampler.cpp
     test_scene_json.cpp
     test_spatial_filter.cpp

@@ -6,7 +6,10 @@
 #include "denoise/denoiser.h"
 #include "denoise/noise_estimate.h"
 #include "denoise/predict.h"
+#include "renderer/integrator.h"
 #include "synthetic.h"
+#include "test_helpers.h"
+#include "tests/reference_spatial_filter.h"
 
 using namespace mcnr;
 using test::SyntheticCamera;
@@ -171,7 +174,8 @@ Frame texturedFrameWithVariance(int w, int h) {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
             const bool odd = (x + y) % 2;
-            f.field(Field::Albedo)[p] = odd ? glm::vec3(0.8f, 0.5f, 0.3f) : glm::vec3(0.2f, 0.1f, 0.05f);
+            f.field(Field::Albedo)[p] =
+                odd ? glm::vec3(0.8f, 0.5f, 0.3f) : glm::vec3(0.2f, 0.1f, 0.05f);
             f.fieldVariance[int(Field::Albedo)][p] = odd ? 2e-4f : 0.0f;
         }
     return f;
@@ -197,4 +201,46 @@ TEST_CASE("the noise estimate takes the renderer's variances where it kept them,
     const PreparedFrame held = prepareFrame(f, ShadowFilterOptions{});
     const float v = held.variance[int(Field::Albedo)][5 * 12 + 5];
     CHECK(v == Approx(2e-4 * 4.0 / 9.0).epsilon(1e-3));
+}
+
+TEST_CASE("the vectorised spatial stage follows the plain one", "[spatial]") {
+    // paper-wood and the orbiting mirror at 1 and 4 spp, small: textures, silhouettes, mixed
+    // pixels, highlights. The temporal mean first (stage off), then both spatial stages on
+    // copies of it. They differ by rounding only: FMA and the order of the sums.
+    for (const char* name : {"paper-wood.json", "shot-orbit-mirror.json"})
+        for (int spp : {1, 4}) {
+            Scene scene = test::smallPaperScene(name, 70, 45);
+            scene.settings.samplesPerPixel = spp;
+            Renderer renderer(scene);
+            DenoiseOptions o;
+            o.window = 5;
+            o.spatial.iterations = 0;
+            Denoiser d(o);
+            std::vector<Frame> noisy;
+            std::vector<DenoisedFrame> temporal;
+            for (int f = 0; f < 5; ++f) {
+                noisy.push_back(renderer.renderFrame(f));
+                for (DenoisedFrame& r : d.push(noisy.back())) temporal.push_back(std::move(r));
+            }
+            REQUIRE(temporal.size() == 3);
+            for (int iterations : {1, 3}) {
+                SpatialFilterOptions s;
+                s.iterations = iterations;
+                DenoisedFrame fast = temporal[2], plain = temporal[2];
+                const Frame& frame = noisy[2];
+                filterSpatially(frame, fast, 5, s);
+                reference::filterSpatially(frame, plain, 5, s);
+                int changed = 0;
+                for (int k = 0; k < kFieldCount; ++k)
+                    for (size_t p = 0; p < frame.pixelCount(); ++p) {
+                        const glm::vec3 a = fast.frame.fields[k][p], b = plain.frame.fields[k][p];
+                        changed += a != temporal[2].frame.fields[k][p];
+                        for (int c = 0; c < 3; ++c)
+                            REQUIRE(std::abs(a[c] - b[c]) <= 1e-4f * (std::abs(b[c]) + 1e-2f));
+                        const float ea = fast.effectiveCount[k][p], eb = plain.effectiveCount[k][p];
+                        REQUIRE(std::abs(ea - eb) <= 1e-3f * eb);
+                    }
+                CHECK(changed > 100);  // the stage did filter
+            }
+        }
 }
