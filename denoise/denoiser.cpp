@@ -37,6 +37,9 @@ void DenoiseOptions::validate() const {
     if (!(depthTolerance > 0.0f) || !std::isfinite(depthTolerance))
         throw std::invalid_argument("--depth-tolerance: expected a fraction > 0, found " +
                                     std::to_string(depthTolerance));
+    if (!(unwarpedTurnDegrees >= 0.0f) || !(unwarpedTurnDegrees <= 90.0f))
+        throw std::invalid_argument("--unwarped-turn: expected degrees from 0 to 90, found " +
+                                    std::to_string(unwarpedTurnDegrees));
     if (!(spotTurnDegrees >= 0.0f) || !(spotTurnDegrees <= 180.0f))
         throw std::invalid_argument("--spot-turn: expected degrees from 0 to 180, found " +
                                     std::to_string(spotTurnDegrees));
@@ -116,6 +119,10 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     for (size_t j = first; j <= last; ++j)
         if (j != current) predictors.emplace_back(cur, window_[j], options_.spotTurnDegrees);
     const CameraUnprojection camera(f.transforms);
+    bool stillBackground = cur.constantBackground.has_value();
+    for (const detail::PairPredictor& pair : predictors)
+        stillBackground =
+            stillBackground && pair.predictor->constantBackground == cur.constantBackground;
 
     // The output, allocated on all threads; what passes through as rendered is copied beside
     // the pixel loop, which writes every pixel of the fields and the acceptance channels.
@@ -138,13 +145,14 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
     // while the tile's pixels are predicted from it.
     constexpr int kTile = 8;
     const int tilesX = (w + kTile - 1) / kTile, tilesY = (h + kTile - 1) / kTile;
-    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& r) {
-        for (int t = r.begin(); t != r.end(); ++t) {
-            const int x0 = (t % tilesX) * kTile, y0 = (t / tilesX) * kTile;
-            detail::filterTile(cur, predictors, camera, options_, x0, y0, std::min(x0 + kTile, w),
-                               std::min(y0 + kTile, h), out);
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& r) {
+            for (int t = r.begin(); t != r.end(); ++t) {
+                const int x0 = (t % tilesX) * kTile, y0 = (t / tilesX) * kTile;
+                detail::filterTile(cur, predictors, camera, options_, stillBackground, x0, y0,
+                                   std::min(x0 + kTile, w), std::min(y0 + kTile, h), out);
+            }
+        });
     passThrough.wait();
     filterSpatially(f, out, options_.window, options_.spatial);
     recomposeBeauty(f, out);
@@ -160,7 +168,8 @@ void recomposeBeauty(const Frame& noisy, DenoisedFrame& out) {
                                   before[k] = noisy.fields[k][p];
                                   after[k] = out.frame.fields[k][p];
                               }
-                              out.frame.beauty[p] = noisy.beauty[p] + compose(after, noisy.ambient) -
+                              out.frame.beauty[p] = noisy.beauty[p] +
+                                                    compose(after, noisy.ambient) -
                                                     compose(before, noisy.ambient);
                           }
                       });

@@ -86,14 +86,50 @@ glm::vec3 pixelNoise(const Frame& f, int k, int x, int y, int radius) {
     return local;
 }
 
-std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius) {
+// pixelNoise() for every field, with the neighbourhood walked once per pixel: the same
+// neighbours, summed in the same order, so the same bits.
+std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius) {
     std::array<Image3, kFieldCount> out;
-    for (Image3& v : out) v.resize(frame.pixelCount());
-    tbb::parallel_for(0, frame.height, [&](int y) {
-        for (int k = 0; k < kFieldCount; ++k)
-            for (int x = 0; x < frame.width; ++x)
-                out[size_t(k)][size_t(y) * size_t(frame.width) + size_t(x)] =
-                    pixelNoise(frame, k, x, y, radius);
+    for (Image3& v : out) v.resize(f.pixelCount());
+    tbb::parallel_for(0, f.height, [&](int y) {
+        std::vector<size_t> neighbours;
+        neighbours.reserve(size_t(2 * radius + 1) * size_t(2 * radius + 1));
+        const int j0 = std::max(0, y - radius), j1 = std::min(f.height - 1, y + radius);
+        for (int x = 0; x < f.width; ++x) {
+            const size_t centre = size_t(y) * size_t(f.width) + size_t(x);
+            const int i0 = std::max(0, x - radius), i1 = std::min(f.width - 1, x + radius);
+            for (int pass = 0; pass < 2; ++pass) {  // as localVariance() chooses them
+                neighbours.clear();
+                for (int j = j0; j <= j1; ++j)
+                    for (int i = i0; i <= i1; ++i) {
+                        const size_t q = size_t(j) * size_t(f.width) + size_t(i);
+                        if (pass == 1 || f.id[q] == f.id[centre]) neighbours.push_back(q);
+                    }
+                if (neighbours.size() >= 4) break;
+            }
+            const float count = float(neighbours.size());
+            for (int k = 0; k < kFieldCount; ++k) {
+                const Image3& field = f.fields[size_t(k)];
+                const glm::vec3 c = field[centre];
+                glm::vec3 sum(0.0f), sum2(0.0f);
+                for (size_t q : neighbours) {
+                    const glm::vec3 v = field[q] - c;
+                    sum += v;
+                    sum2 += v * v;
+                }
+                const glm::vec3 mean = sum / count;
+                const glm::vec3 local = glm::max(sum2 / count - mean * mean, glm::vec3(0.0f));
+                const std::vector<float>& own = f.fieldVariance[size_t(k)];
+                glm::vec3& result = out[size_t(k)][centre];
+                result = local;
+                if (own.size() != f.pixelCount()) continue;
+                double total = 0.0;
+                for (size_t q : neighbours) total += double(own[q]);
+                const float mine = float(total / double(neighbours.size()));
+                const float shares = local.x + local.y + local.z;
+                result = shares > 0.0f ? mine * local / shares : glm::vec3(mine / 3.0f);
+            }
+        }
     });
     return out;
 }

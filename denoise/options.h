@@ -28,7 +28,7 @@ struct DenoiseOptions {
     // The plain 4x4 of eq. 5 serves where J magnifies by at most this much and turns by at
     // most unwarpedTurnDegrees; the warped kernel elsewhere.
     float unwarpedMagnification = 1.1f;
-    float unwarpedTurnDegrees = 3.0f;
+    float unwarpedTurnDegrees = 10.0f;
     // The spot field is rbm-predictable only where the object, the lights and the eye move as
     // one. Where the eye and every light turn about the object by at most this many degrees
     // between two frames, its highlights barely move on the surface: the spot is averaged

@@ -85,6 +85,21 @@ void neighbourhoodVariances(PreparedFrame& held) {
     });
 }
 
+// The fields every pure background pixel holds, if they all hold the same.
+std::optional<std::array<glm::vec3, kFieldCount>> constantBackgroundOf(const Frame& f) {
+    std::optional<std::array<glm::vec3, kFieldCount>> value;
+    for (size_t p = 0; p < f.pixelCount(); ++p) {
+        if (f.id[p] != kBackgroundId || !(f.coverage.empty() || f.coverage[p] >= 1.0f)) continue;
+        std::array<glm::vec3, kFieldCount> here;
+        for (int k = 0; k < kFieldCount; ++k) here[size_t(k)] = f.fields[size_t(k)][p];
+        if (!value)
+            value = here;
+        else if (here != *value)
+            return std::nullopt;
+    }
+    return value;
+}
+
 }  // namespace
 
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
@@ -113,6 +128,7 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
         }
     });
     held.nearOccluders = nearOccludersOf(frame, shadow.radius + 1);
+    held.constantBackground = constantBackgroundOf(frame);
     held.frame = std::move(frame);
     neighbourhoodVariances(held);
     return held;
@@ -126,8 +142,7 @@ PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera
     const uint32_t id = f.id[p];
     const float depth = f.z[p];
     PixelPoint pt;
-    if (id >= f.transforms.model.size() || cur.tapIds[cur.tapIndex(x, y)] == kUnusableId)
-        return pt;
+    if (id >= f.transforms.model.size() || cur.tapIds[cur.tapIndex(x, y)] == kUnusableId) return pt;
     const glm::vec3 d = camera.directionThroughCentre(x, y);
     const glm::vec3 d1 = camera.directionThroughCentre(x + 1, y);
     const glm::vec3 d2 = camera.directionThroughCentre(x, y + 1);
@@ -210,8 +225,8 @@ namespace {
 // what the depth test expects of the taps.
 struct Placement {
     glm::vec2 pj{0.0f};
-    bool unwarped = true;  // J is near enough the identity for the plain 4x4
-    glm::mat2 Kinv{1.0f};  // where warped: the inverse of the kernel's map
+    bool unwarped = true;                  // J is near enough the identity for the plain 4x4
+    glm::mat2 Kinv{1.0f};                  // where warped: the inverse of the kernel's map
     int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // and the bounding box of its parallelogram
     bool testDepth = false;                // an object's point (not the background)
     float depth = 0.0f;                    // the point's camera depth in the predictor frame
@@ -250,8 +265,10 @@ bool isUnwarped(const glm::mat2& J, const glm::vec2& sigma, const DenoiseOptions
 }
 
 // The placement in one frame, or the status saying why there is none.
-__attribute__((always_inline)) inline PredictStatus place(const PixelPoint& point, uint32_t id, const PairPredictor& pair,
-                    const DenoiseOptions& options, float maxSkew, Placement& pl) {
+__attribute__((always_inline)) inline PredictStatus place(const PixelPoint& point, uint32_t id,
+                                                          const PairPredictor& pair,
+                                                          const DenoiseOptions& options,
+                                                          float maxSkew, Placement& pl) {
     const PairMotion& m = pair.motion;
     if (!point.valid || !m.hasId(id)) return PredictStatus::Offscreen;
     const int w = pair.predictor->frame.width, h = pair.predictor->frame.height;
@@ -276,8 +293,8 @@ __attribute__((always_inline)) inline PredictStatus place(const PixelPoint& poin
     if (pl.testDepth) {
         pl.depth = s.w;
         pl.depthSlope = glm::transpose(glm::inverse(J)) * glm::vec2(s1.w - s.w, s2.w - s.w);
-        pl.depthTolerance = options.depthTolerance * s.w + std::fabs(pl.depthSlope.x) +
-                            std::fabs(pl.depthSlope.y);
+        pl.depthTolerance =
+            options.depthTolerance * s.w + std::fabs(pl.depthSlope.x) + std::fabs(pl.depthSlope.y);
     }
     return PredictStatus::Accepted;
 }
@@ -312,8 +329,9 @@ struct TapSums {
 // One tap of weight w at predictor pixel (cx, cy). A tap of (nearly) zero weight contributes
 // nothing to eq. 5, so its id does not matter either: at a pixel centre only the centre tap
 // of the 4x4 counts (1e-4 allows for the rounding of the predicted position).
-__attribute__((always_inline)) inline void addTap(const PairPredictor& pair, const Placement& pl, uint32_t id, bool pure, int cx,
-                   int cy, float w, TapSums& s) {
+__attribute__((always_inline)) inline void addTap(const PairPredictor& pair, const Placement& pl,
+                                                  uint32_t id, bool pure, int cx, int cy, float w,
+                                                  TapSums& s) {
     if (std::fabs(w) < 1e-4f) return;
     const PreparedFrame& pred = *pair.predictor;
     const size_t q = pred.tapIndex(cx, cy);
@@ -336,8 +354,8 @@ __attribute__((always_inline)) inline void addTap(const PairPredictor& pair, con
     s.weight += w;
 }
 
-__attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, const Placement& pl, uint32_t id, bool pure, float a,
-             TapSums& s) {
+__attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, const Placement& pl,
+                                                   uint32_t id, bool pure, float a, TapSums& s) {
     const glm::vec2 pj = pl.pj;
     if (pl.unwarped) {
         const int bx = int(std::floor(pj.x - 0.5f)) - 1, by = int(std::floor(pj.y - 0.5f)) - 1;
@@ -364,8 +382,8 @@ __attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, co
             if (pl.testDepth) {
                 const float dx = float(bx + i) + 0.5f - pj.x, dy = float(by + j) + 0.5f - pj.y;
                 const float expected = pl.depth + pl.depthSlope.x * dx + pl.depthSlope.y * dy;
-                hidden |= counts & !(std::fabs(pred.taps[q].v[kTapDepth] - expected) <=
-                                     pl.depthTolerance);
+                hidden |= counts &
+                          !(std::fabs(pred.taps[q].v[kTapDepth] - expected) <= pl.depthTolerance);
             }
             moves &= counts ? key : kMoveBits;
             w[t] = counts ? wt : 0.0f;
@@ -446,6 +464,7 @@ struct TilePixel {
     size_t p = 0;
     uint32_t id = 0;
     bool pure = true;
+    bool still = false;    // a pure pixel of a constant background: nothing to average
     unsigned ownZero = 0;  // bit k: field k is zero here as rendered
     alignas(64) float own[kTapFloats] = {};  // the pixel's fields (the shadow filtered)
     float variance[kFieldCount] = {};
@@ -455,26 +474,31 @@ struct TilePixel {
     int offscreen = 0, idMismatch = 0, singular = 0, occluded = 0;
 };
 
-void startPixel(const PreparedFrame& cur, const CameraUnprojection& camera, int x, int y,
-                TilePixel& t) {
+void startPixel(const PreparedFrame& cur, const CameraUnprojection& camera, bool stillBackground,
+                int frames, int x, int y, TilePixel& t) {
     const Frame& f = cur.frame;
     t.p = size_t(y) * size_t(f.width) + size_t(x);
     t.id = f.id[t.p];
     t.pure = f.coverage.empty() || f.coverage[t.p] >= 1.0f;
-    t.point = pixelPoint(cur, camera, x, y);
+    // Every prediction of such a pixel that passes the tests gives its own value: it counts as
+    // averaged over all the window's frames, and is not predicted.
+    t.still = stillBackground && t.id == kBackgroundId && t.pure;
+    if (!t.still) t.point = pixelPoint(cur, camera, x, y);
     for (int k = 0; k < kFieldCount; ++k) {
         const glm::vec3 v = k == int(Field::Shadow) ? cur.filteredShadow[t.p] : f.fields[k][t.p];
         for (int c = 0; c < 3; ++c) t.own[3 * k + c] = v[c];
         if (f.fields[k][t.p] == glm::vec3(0.0f)) t.ownZero |= 1u << k;
         t.variance[k] = cur.variance[size_t(k)][t.p];
-        t.count[k] = 1;
+        t.count[k] = t.still ? frames : 1;
     }
 }
 
 // The fields of an accepted prediction that are rbm-predictable from the pair's frame
 // (docs: the predictability rules), as bits.
-__attribute__((always_inline)) inline unsigned predictableFields(const PreparedFrame& cur, const PairPredictor& pair,
-                           const Prediction& pr, const TilePixel& t) {
+__attribute__((always_inline)) inline unsigned predictableFields(const PreparedFrame& cur,
+                                                                 const PairPredictor& pair,
+                                                                 const Prediction& pr,
+                                                                 const TilePixel& t) {
     const PairMotion& m = pair.motion;
     const Frame& f = cur.frame;
     // The lights that lit the point in either frame must move with it.
@@ -498,7 +522,8 @@ __attribute__((always_inline)) inline unsigned predictableFields(const PreparedF
 
 // Adds an accepted prediction's predictable fields, each weighted against the pixel's own
 // value by the variance-aware rule of DenoiseOptions::blendThreshold.
-__attribute__((always_inline)) inline void blendPrediction(const Prediction& pr, unsigned take, float threshold, TilePixel& t) {
+__attribute__((always_inline)) inline void blendPrediction(const Prediction& pr, unsigned take,
+                                                           float threshold, TilePixel& t) {
     for (int k = 0; k < kFieldCount; ++k) {
         if (!(take >> k & 1)) {
             ++t.unpredictable[k];
@@ -508,7 +533,8 @@ __attribute__((always_inline)) inline void blendPrediction(const Prediction& pr,
         float w = 1.0f;
         if (threshold > 0.0f) {
             float d2 = 0.0f;
-            for (int c = 0; c < 3; ++c) d2 += (pr.values[l + c] - t.own[l + c]) * (pr.values[l + c] - t.own[l + c]);
+            for (int c = 0; c < 3; ++c)
+                d2 += (pr.values[l + c] - t.own[l + c]) * (pr.values[l + c] - t.own[l + c]);
             const float v = t.variance[k], excess = d2 - threshold * 2.0f * v;
             if (excess > 0.0f) w = v / (v + excess);
         }
@@ -527,7 +553,7 @@ void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& ou
                          (t.own[l + 2] + t.sum[l + 2]) * inv);
         // The shadow field's spatial filter belongs to its filtering: where no other frame
         // could be averaged the field passes through as rendered.
-        if (k == int(Field::Shadow) && t.count[k] == 1) result = f.fields[k][t.p];
+        if ((k == int(Field::Shadow) && t.count[k] == 1) || t.still) result = f.fields[k][t.p];
         out.frame.fields[k][t.p] = result;
         FieldAcceptance& acc = out.acceptance[size_t(k)];
         acc.accepted[t.p] = uint8_t(t.count[k]);
@@ -545,21 +571,27 @@ void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& ou
 // 16 floats are one, two or four vector registers.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void filterTile(
     const PreparedFrame& cur, std::span<const PairPredictor> pairs,
-                const CameraUnprojection& camera, const DenoiseOptions& options, int x0, int y0,
-                int x1, int y1, DenoisedFrame& out) {
+    const CameraUnprojection& camera, const DenoiseOptions& options, bool stillBackground, int x0,
+    int y0, int x1, int y1, DenoisedFrame& out) {
     const float maxSkew = std::sin(glm::radians(options.unwarpedTurnDegrees));
     TilePixel tile[kMaxTilePixels];
     const int count = (x1 - x0) * (y1 - y0);
-    for (int i = 0; i < count; ++i)
-        startPixel(cur, camera, x0 + i % (x1 - x0), y0 + i / (x1 - x0), tile[i]);
+    int moving = 0;  // pixels that are predicted
+    for (int i = 0; i < count; ++i) {
+        startPixel(cur, camera, stillBackground, int(pairs.size()) + 1, x0 + i % (x1 - x0),
+                   y0 + i / (x1 - x0), tile[i]);
+        moving += !tile[i].still;
+    }
     Placement placed[kMaxTilePixels];
     PredictStatus status[kMaxTilePixels];
     for (const PairPredictor& pair : pairs) {
+        if (moving == 0) break;
         // Place every pixel of the tile first, then ask for the pair's footprint of the tile
         // (the predictor rows the kernels will read): the taps, a cache line each, are the
         // kernels' wait.
         int fx0 = INT32_MAX, fx1 = INT32_MIN, fy0 = INT32_MAX, fy1 = INT32_MIN;
         for (int i = 0; i < count; ++i) {
+            if (tile[i].still) continue;
             status[i] = place(tile[i].point, tile[i].id, pair, options, maxSkew, placed[i]);
             if (status[i] != PredictStatus::Accepted) continue;
             fx0 = std::min(fx0, int(placed[i].pj.x));
@@ -572,24 +604,34 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
         if (fx0 <= fx1 && (fx1 - fx0) * (fy1 - fy0) <= 32 * 32)
             for (int y = std::max(fy0 - 2, 0); y <= std::min(fy1 + 2, pred.frame.height - 1); ++y) {
                 const int from = std::max(fx0 - 2, 0), to = std::min(fx1 + 2, pred.frame.width - 1);
-                for (int x = from; x <= to; ++x) __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
+                for (int x = from; x <= to; ++x)
+                    __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
                 __builtin_prefetch(&pair.keys[pred.tapIndex(from, y)]);
             }
         for (int i = 0; i < count; ++i) {
             TilePixel& t = tile[i];
+            if (t.still) continue;
             Prediction pr;
             pr.status = status[i];
             if (pr.status == PredictStatus::Accepted)
                 pr = predictPlaced(placed[i], t.id, t.pure, pair, options);
             switch (pr.status) {
                 case PredictStatus::Accepted:
-                    blendPrediction(pr, predictableFields(cur, pair, pr, t),
-                                    options.blendThreshold, t);
+                    blendPrediction(pr, predictableFields(cur, pair, pr, t), options.blendThreshold,
+                                    t);
                     break;
-                case PredictStatus::Offscreen: ++t.offscreen; break;
-                case PredictStatus::Singular: ++t.singular; break;
-                case PredictStatus::IdMismatch: ++t.idMismatch; break;
-                case PredictStatus::Occluded: ++t.occluded; break;
+                case PredictStatus::Offscreen:
+                    ++t.offscreen;
+                    break;
+                case PredictStatus::Singular:
+                    ++t.singular;
+                    break;
+                case PredictStatus::IdMismatch:
+                    ++t.idMismatch;
+                    break;
+                case PredictStatus::Occluded:
+                    ++t.occluded;
+                    break;
             }
         }
     }
@@ -610,9 +652,8 @@ PredictedFrame predictFrame(const PreparedFrame& current, const PreparedFrame& p
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * f.width + x;
             const bool pure = f.coverage.empty() || f.coverage[p] >= 1.0f;
-            const detail::Prediction pr =
-                detail::predict(detail::pixelPoint(current, camera, x, y), f.id[p], pure, pair,
-                                options);
+            const detail::Prediction pr = detail::predict(detail::pixelPoint(current, camera, x, y),
+                                                          f.id[p], pure, pair, options);
             out.status[p] = pr.status;
             for (int k = 0; k < kFieldCount; ++k)
                 out.fields[k][p] =

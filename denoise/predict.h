@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "denoise/frame.h"
@@ -37,9 +38,9 @@ struct PreparedFrame {
     static constexpr int kApron = 2;
     Frame frame;
     Image3 filteredShadow;
-    int stride = 0;                 // padded width
-    std::vector<TapValues> taps;    // padded
-    std::vector<uint32_t> tapIds;   // padded: the pixel's id, kUnusableId or kApronId
+    int stride = 0;                // padded width
+    std::vector<TapValues> taps;   // padded
+    std::vector<uint32_t> tapIds;  // padded: the pixel's id, kUnusableId or kApronId
     // Per pixel, the shadow occluders of its same-id neighbourhood (the shadow filter's
     // footprint and one pixel more): a pixel whose few shadow rays missed a nearby moving
     // occluder must not count its shadow as predictable.
@@ -47,6 +48,9 @@ struct PreparedFrame {
     // Per pixel and field, the variance of the pixel's value: the renderer's when it kept one
     // (2 spp or more), else estimated from the same-id 3x3 neighbourhood.
     std::array<std::vector<float>, kFieldCount> variance;
+    // Every pure background pixel of the frame holds these fields (a constant background), so
+    // such a pixel has no noise to average; empty if they differ or there is none.
+    std::optional<std::array<glm::vec3, kFieldCount>> constantBackground;
 
     size_t tapIndex(int x, int y) const {
         return size_t(y + kApron) * size_t(stride) + size_t(x + kApron);

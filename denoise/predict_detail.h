@@ -56,7 +56,7 @@ struct PairPredictor {
 struct Prediction {
     PredictStatus status = PredictStatus::Offscreen;
     alignas(64) float values[kTapFloats] = {};  // the fields' 15 floats; the 16th unused
-    uint32_t moves = kMoveBits;  // the move bits every counted tap had
+    uint32_t moves = kMoveBits;                 // the move bits every counted tap had
 };
 
 // One prediction of the point of a pixel with id `id`; `pure` says whether the pixel's own
@@ -68,9 +68,10 @@ Prediction predict(const PixelPoint& point, uint32_t id, bool pure, const PairPr
 // pair's prediction of every pixel, tile by tile and pair by pair so that a pair's footprint
 // of the tile stays in cache, blended per field into the pixel's own value (paper §3, with the
 // variance-aware weights of DenoiseOptions::blendThreshold). Writes the tile's fields (before
-// any spatial stage) and acceptance channels into `out`.
+// any spatial stage) and acceptance channels into `out`. `stillBackground`: every frame of
+// the window has the same constant background, so its pure pixels need no prediction.
 void filterTile(const PreparedFrame& current, std::span<const PairPredictor> pairs,
-                const CameraUnprojection& camera, const DenoiseOptions& options, int x0, int y0,
-                int x1, int y1, DenoisedFrame& out);
+                const CameraUnprojection& camera, const DenoiseOptions& options,
+                bool stillBackground, int x0, int y0, int x1, int y1, DenoisedFrame& out);
 
 }  // namespace mcnr::detail

@@ -561,3 +561,42 @@ TEST_CASE("frame order is checked even when a window of one has emptied", "[deno
     d.finish();  // a new sequence may start anywhere
     CHECK_NOTHROW(d.push(wallFrame(1)));
 }
+
+TEST_CASE("a constant background is not predicted; one that changes is", "[denoiser]") {
+    // A disc moving over the background (id 0, every field 0), the eye moving too.
+    auto frames = [](float changedEmission) {
+        std::vector<Frame> out;
+        for (int i = 0; i < 5; ++i) {
+            SyntheticObject disc;
+            disc.radius = 0.3f;
+            disc.albedo = [](glm::vec2) { return glm::vec3(0.6f); };
+            disc.model = glm::translate(glm::mat4(1.0f), glm::vec3(0.1f * float(i), 0.0f, 0.5f));
+            SyntheticCamera cam;
+            cam.eye = glm::vec3(0.02f * float(i), 0.0f, 5.0f);
+            out.push_back(test::syntheticFrame(i, 40, 30, cam, {disc}, {0.05f, 9}));
+        }
+        // One background pixel of a predictor frame that differs: the background is no longer
+        // constant over the window.
+        if (changedEmission != 0.0f) out[1].field(Field::Emission)[0] = glm::vec3(changedEmission);
+        return out;
+    };
+    DenoiseOptions o;
+    o.window = 5;
+    o.blendThreshold = 0.0f;  // every accepted prediction counts fully
+    const std::vector<Frame> constant = frames(0.0f), changed = frames(0.5f);
+    const DenoisedFrame still = denoiseAll(constant, o)[2], moving = denoiseAll(changed, o)[2];
+    const Frame& noisy = constant[2];
+    int pure = 0;
+    for (size_t p = 0; p < noisy.pixelCount(); ++p) {
+        if (noisy.id[p] != kBackgroundId) continue;
+        ++pure;
+        for (int k = 0; k < kFieldCount; ++k) {
+            REQUIRE(still.frame.fields[k][p] == noisy.fields[k][p]);
+            REQUIRE(still.acceptance[k].accepted[p] == 5);
+        }
+    }
+    CHECK(pure > 300);
+    // The changed pixel is predicted into frame 2's pixels near the corner, and averaged.
+    CHECK(moving.frame.field(Field::Emission)[0].x > 0.0f);
+    CHECK(still.frame.field(Field::Emission)[0].x == 0.0f);
+}

@@ -186,6 +186,13 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
                    "at most this many degrees between frames, 0: only where they move as one "
                    "(default " + std::string(spotTurn) + ")")
         ->type_name("DEGREES");
+    char unwarpedTurn[32];
+    std::snprintf(unwarpedTurn, sizeof unwarpedTurn, "%g", double(o.unwarpedTurnDegrees));
+    app.add_option("--unwarped-turn", o.unwarpedTurnDegrees,
+                   "The plain 4x4 kernel instead of the warped one where the motion magnifies by "
+                   "at most 10% and turns by at most this many degrees (default " +
+                       std::string(unwarpedTurn) + ")")
+        ->type_name("DEGREES");
     app.add_option("--shadow-radius", o.shadow.radius,
                    "Shadow filter neighbourhood radius (default 1: 3x3)")
         ->type_name("K");
