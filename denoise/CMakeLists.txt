@@ -7,8 +7,9 @@ target_link_libraries(mcnr_denoise PUBLIC glm::glm TBB::tbb)
 # multiply-add there. predict.cpp's tile kernel has clones too, which may differ from each other
 # by rounding (a processor always runs the same one): FMA is welcome.
 set_source_files_properties(shadow_filter.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-set_source_files_properties(predict.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-g")
+set_source_files_properties(predict.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-g;-Wno-psabi")
 # The vectorised kernels (denoise/simd.h) pass 64-byte vectors between always-inlined functions
 # inside target_clones functions; GCC's -Wpsabi note about their ABI without AVX-512 concerns
 # calls across object files, of which there are none.
-set_source_files_properties(spatial_filter.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+set_source_files_properties(spatial_filter.cpp noise_estimate.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+

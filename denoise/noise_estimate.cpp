@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "denoise/simd.h"
 
 namespace mcnr {
 
@@ -86,50 +89,137 @@ glm::vec3 pixelNoise(const Frame& f, int k, int x, int y, int radius) {
     return local;
 }
 
-// pixelNoise() for every field, with the neighbourhood walked once per pixel: the same
-// neighbours, summed in the same order, so the same bits.
-std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius) {
-    std::array<Image3, kFieldCount> out;
-    for (Image3& v : out) v.resize(f.pixelCount());
+namespace {
+
+using simd::Floats;
+using simd::kLanes;
+using simd::Mask;
+constexpr uint32_t kOutside = 0xffffffffu;  // the padding: no pixel of the frame
+
+// A frame's channels as planes padded by `radius` on every side and to whole blocks of
+// kLanes pixels, so that every neighbour of every lane is a plain load.
+struct Planes {
+    int radius = 0, stride = 0;
+    std::vector<uint32_t> id;
+    std::array<std::vector<float>, 3 * kFieldCount> channel;
+    std::array<std::vector<float>, kFieldCount> own;  // empty where the frame has none
+    size_t at(int x, int y) const {
+        return size_t(y + radius) * size_t(stride) + size_t(x + radius);
+    }
+};
+
+Planes planesOf(const Frame& f, int radius) {
+    Planes pl;
+    pl.radius = radius;
+    pl.stride = (f.width + kLanes - 1) / kLanes * kLanes + 2 * radius;
+    const size_t size = size_t(pl.stride) * size_t(f.height + 2 * radius);
+    pl.id.assign(size, kOutside);
+    for (auto& c : pl.channel) c.assign(size, 0.0f);
+    for (int k = 0; k < kFieldCount; ++k)
+        if (f.fieldVariance[size_t(k)].size() == f.pixelCount())
+            pl.own[size_t(k)].assign(size, 0.0f);
     tbb::parallel_for(0, f.height, [&](int y) {
-        std::vector<size_t> neighbours;
-        neighbours.reserve(size_t(2 * radius + 1) * size_t(2 * radius + 1));
-        const int j0 = std::max(0, y - radius), j1 = std::min(f.height - 1, y + radius);
         for (int x = 0; x < f.width; ++x) {
-            const size_t centre = size_t(y) * size_t(f.width) + size_t(x);
-            const int i0 = std::max(0, x - radius), i1 = std::min(f.width - 1, x + radius);
-            for (int pass = 0; pass < 2; ++pass) {  // as localVariance() chooses them
-                neighbours.clear();
-                for (int j = j0; j <= j1; ++j)
-                    for (int i = i0; i <= i1; ++i) {
-                        const size_t q = size_t(j) * size_t(f.width) + size_t(i);
-                        if (pass == 1 || f.id[q] == f.id[centre]) neighbours.push_back(q);
-                    }
-                if (neighbours.size() >= 4) break;
-            }
-            const float count = float(neighbours.size());
+            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pl.at(x, y);
+            pl.id[q] = f.id[p];
             for (int k = 0; k < kFieldCount; ++k) {
-                const Image3& field = f.fields[size_t(k)];
-                const glm::vec3 c = field[centre];
-                glm::vec3 sum(0.0f), sum2(0.0f);
-                for (size_t q : neighbours) {
-                    const glm::vec3 v = field[q] - c;
-                    sum += v;
-                    sum2 += v * v;
-                }
-                const glm::vec3 mean = sum / count;
-                const glm::vec3 local = glm::max(sum2 / count - mean * mean, glm::vec3(0.0f));
-                const std::vector<float>& own = f.fieldVariance[size_t(k)];
-                glm::vec3& result = out[size_t(k)][centre];
-                result = local;
-                if (own.size() != f.pixelCount()) continue;
-                double total = 0.0;
-                for (size_t q : neighbours) total += double(own[q]);
-                const float mine = float(total / double(neighbours.size()));
-                const float shares = local.x + local.y + local.z;
-                result = shares > 0.0f ? mine * local / shares : glm::vec3(mine / 3.0f);
+                for (int c = 0; c < 3; ++c)
+                    pl.channel[size_t(3 * k + c)][q] = f.fields[size_t(k)][p][c];
+                if (!pl.own[size_t(k)].empty())
+                    pl.own[size_t(k)][q] = f.fieldVariance[size_t(k)][p];
             }
         }
+    });
+    return pl;
+}
+
+// The neighbourhood's sums for one channel of a block: over the same-id neighbours and over
+// all of them, shifted by the centre's value.
+struct Sums {
+    Floats same{}, same2{}, all{}, all2{};
+};
+
+// pixelNoise() for kLanes pixels of a row from x0 on, written into `out`. Built for AVX-512,
+// AVX2 with FMA and plain x86-64; a processor always runs the same clone.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void noiseBlock(
+    const Frame& f, const Planes& pl, int x0, int y, std::array<Image3, kFieldCount>& out) {
+    const int r = pl.radius, side = 2 * r + 1, taps = side * side;
+    const size_t p0 = pl.at(x0, y);
+    const simd::Ints centreId = simd::loadInts(&pl.id[p0]);
+    // Which neighbours share the centre's id, which are in the frame, and how many of each.
+    Mask same[17 * 17], inside[17 * 17];
+    Floats sameCount{}, allCount{};
+    for (int t = 0; t < taps; ++t) {
+        const size_t q = size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
+        const simd::Ints id = simd::loadInts(&pl.id[q]);
+        inside[t] = id != simd::Ints{} + int32_t(kOutside);
+        same[t] = (id == centreId) & inside[t];
+        sameCount += simd::select(same[t], simd::broadcast(1.0f), Floats{});
+        allCount += simd::select(inside[t], simd::broadcast(1.0f), Floats{});
+    }
+    // localVariance() takes all neighbours when fewer than 4 share the id.
+    const Mask useSame = sameCount >= 4.0f;
+    const Floats count = simd::select(useSame, sameCount, allCount);
+    const Floats inverse = 1.0f / simd::max(count, simd::broadcast(1.0f));
+    for (int k = 0; k < kFieldCount; ++k) {
+        Floats local[3];
+        for (int c = 0; c < 3; ++c) {
+            const std::vector<float>& plane = pl.channel[size_t(3 * k + c)];
+            const Floats centre = simd::load(&plane[p0]);
+            Sums s;
+            for (int t = 0; t < taps; ++t) {
+                const size_t q =
+                    size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
+                const Floats d = simd::load(&plane[q]) - centre;
+                const Floats a = simd::select(inside[t], d, Floats{}),
+                             b = simd::select(same[t], d, Floats{});
+                s.all += a;
+                s.all2 += a * a;
+                s.same += b;
+                s.same2 += b * b;
+            }
+            const Floats sum = simd::select(useSame, s.same, s.all),
+                         sum2 = simd::select(useSame, s.same2, s.all2);
+            const Floats mean = sum * inverse;
+            local[c] = simd::max(sum2 * inverse - mean * mean, Floats{});
+        }
+        Floats result[3] = {local[0], local[1], local[2]};
+        if (!pl.own[size_t(k)].empty()) {
+            Floats ownSame{}, ownAll{};
+            for (int t = 0; t < taps; ++t) {
+                const size_t q =
+                    size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
+                const Floats v = simd::load(&pl.own[size_t(k)][q]);
+                ownAll += simd::select(inside[t], v, Floats{});
+                ownSame += simd::select(same[t], v, Floats{});
+            }
+            const Floats mine = simd::select(useSame, ownSame, ownAll) * inverse;
+            const Floats shares = local[0] + local[1] + local[2];
+            const Mask shared = shares > 0.0f;
+            const Floats split = mine / simd::select(shared, shares, simd::broadcast(1.0f));
+            for (int c = 0; c < 3; ++c)
+                result[c] = simd::select(shared, split * local[c], mine * (1.0f / 3.0f));
+        }
+        const int lanes = std::min(kLanes, f.width - x0);
+        Image3& o = out[size_t(k)];
+        for (int l = 0; l < lanes; ++l)
+            o[size_t(y) * size_t(f.width) + size_t(x0 + l)] =
+                glm::vec3(result[0][l], result[1][l], result[2][l]);
+    }
+}
+
+}  // namespace
+
+// pixelNoise() for every field, 16 pixels at a time over planes of the frame's channels: the
+// same neighbours and the same sums, to within rounding (FMA, and the renderer's variances
+// summed in float rather than double), tested against pixelNoise().
+std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius) {
+    if (radius < 0 || radius > 8) throw std::invalid_argument("noise radius: expected 0 to 8");
+    std::array<Image3, kFieldCount> out;
+    for (Image3& v : out) v.resize(f.pixelCount());
+    const Planes planes = planesOf(f, radius);
+    tbb::parallel_for(0, f.height, [&](int y) {
+        for (int x0 = 0; x0 < f.width; x0 += kLanes) noiseBlock(f, planes, x0, y, out);
     });
     return out;
 }

@@ -12,6 +12,7 @@
 #include "denoise/kernel.h"
 #include "denoise/predict_detail.h"
 #include "denoise/shadow_filter.h"
+#include "denoise/simd.h"
 
 namespace mcnr {
 namespace {
@@ -51,19 +52,18 @@ void neighbourhoodVariances(PreparedFrame& held) {
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t q = held.tapIndex(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
-            const float* c = held.taps[q].v.data();
-            float sum[kTapFloats] = {}, sum2[kTapFloats] = {}, own[kFieldCount] = {};
+            // A tap's 16 floats as one vector (shifted by the centre's: keeps precision).
+            const simd::Floats c = simd::load(held.taps[q].v.data());
+            simd::Floats sum{}, sum2{};
+            float own[kFieldCount] = {};
             int n = 0;
             for (int j = -1; j <= 1; ++j)
                 for (int i = -1; i <= 1; ++i) {
                     const size_t r = size_t(ptrdiff_t(q) + j * held.stride + i);
                     if (held.tapIds[r] != held.tapIds[q]) continue;  // the apron never matches
-                    const float* v = held.taps[r].v.data();
-                    for (int l = 0; l < kTapFloats; ++l) {
-                        const float d = v[l] - c[l];  // shifted: keeps precision
-                        sum[l] += d;
-                        sum2[l] += d * d;
-                    }
+                    const simd::Floats d = simd::load(held.taps[r].v.data()) - c;
+                    sum += d;
+                    sum2 += d * d;
                     const size_t pr = size_t(ptrdiff_t(p) + j * f.width + i);
                     for (int k = 0; k < kFieldCount; ++k)
                         if (!f.fieldVariance[size_t(k)].empty())
@@ -71,10 +71,10 @@ void neighbourhoodVariances(PreparedFrame& held) {
                     ++n;
                 }
             const float inv = 1.0f / float(n);
+            const simd::Floats mean = sum * inv,
+                               spread = simd::max(sum2 * inv - mean * mean, simd::Floats{});
             for (int k = 0; k < kFieldCount; ++k) {
-                float v = 0.0f;
-                for (int l = 3 * k; l < 3 * k + 3; ++l)
-                    v += std::max(0.0f, sum2[l] * inv - (sum[l] * inv) * (sum[l] * inv));
+                float v = spread[3 * k] + spread[3 * k + 1] + spread[3 * k + 2];
                 if (!f.fieldVariance[size_t(k)].empty())
                     v = own[k] * inv;
                 else if (n <= 1)

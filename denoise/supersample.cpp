@@ -40,29 +40,30 @@ struct SampleVariance {
 std::vector<SampleVariance> sampleVariances(const DenoisedFrame& d, const Frame& noisy, int baseSpp,
                                             int radius) {
     const Frame& den = d.frame;
+    const std::array<Image3, kFieldCount> noise = pixelNoises(noisy, radius);
     std::vector<SampleVariance> out(den.pixelCount());
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, den.height), [&](const tbb::blocked_range<int>& rows) {
-            for (int y = rows.begin(); y < rows.end(); ++y)
-                for (int x = 0; x < den.width; ++x) {
-                    const size_t p = size_t(y) * size_t(den.width) + size_t(x);
-                    // d beauty / d field, per channel, at the denoised values.
-                    const glm::vec3 albedo = den.field(Field::Albedo)[p];
-                    const glm::vec3 weight[kFieldCount] = {
-                        den.ambient + den.field(Field::Shadow)[p], glm::vec3(1.0f), albedo,
-                        glm::vec3(1.0f), glm::vec3(1.0f)};
-                    for (int k = 0; k < kFieldCount; ++k) {
-                        const Image3& field = noisy.fields[size_t(k)];
-                        // A noisy pixel is the mean of baseSpp samples; on an id boundary its
-                        // samples also differ by the object they saw.
-                        const glm::vec3 v =
-                            (pixelNoise(noisy, k, x, y, radius) * float(baseSpp) +
-                             betweenIdVariance(noisy, field, x, y, radius, baseSpp)) *
-                            weight[k] * weight[k];
-                        out[p].field[size_t(k)] = v.x + v.y + v.z;
-                    }
-                }
-        });
+    tbb::parallel_for(tbb::blocked_range<int>(0, den.height),
+                      [&](const tbb::blocked_range<int>& rows) {
+                          for (int y = rows.begin(); y < rows.end(); ++y)
+                              for (int x = 0; x < den.width; ++x) {
+                                  const size_t p = size_t(y) * size_t(den.width) + size_t(x);
+                                  // d beauty / d field, per channel, at the denoised values.
+                                  const glm::vec3 albedo = den.field(Field::Albedo)[p];
+                                  const glm::vec3 weight[kFieldCount] = {
+                                      den.ambient + den.field(Field::Shadow)[p], glm::vec3(1.0f),
+                                      albedo, glm::vec3(1.0f), glm::vec3(1.0f)};
+                                  for (int k = 0; k < kFieldCount; ++k) {
+                                      const Image3& field = noisy.fields[size_t(k)];
+                                      // A noisy pixel is the mean of baseSpp samples; on an id
+                                      // boundary its samples also differ by the object they saw.
+                                      const glm::vec3 v =
+                                          (noise[size_t(k)][p] * float(baseSpp) +
+                                           betweenIdVariance(noisy, field, x, y, radius, baseSpp)) *
+                                          weight[k] * weight[k];
+                                      out[p].field[size_t(k)] = v.x + v.y + v.z;
+                                  }
+                              }
+                      });
     return out;
 }
 
@@ -76,7 +77,8 @@ struct PixelResidual {
     double operator()(uint32_t e) const {
         double sum = 0.0;
         for (int k = 0; k < kFieldCount; ++k)
-            if (variance[size_t(k)] > 0.0) sum += variance[size_t(k)] / (worth[size_t(k)] + double(e));
+            if (variance[size_t(k)] > 0.0)
+                sum += variance[size_t(k)] / (worth[size_t(k)] + double(e));
         return sum;
     }
     // The fewest extra samples (at most cap) whose next sample would lower the residual by no
@@ -179,7 +181,8 @@ std::vector<uint32_t> noiseModel(const DenoisedFrame& d, const Frame& noisy, int
     const std::vector<PixelResidual> r = pixelResiduals(d, noisy, window, baseSpp, options.radius);
     const uint32_t cap = uint32_t(std::max(options.maxPasses * baseSpp, 0));
     if (cap == 0) return std::vector<uint32_t>(r.size(), 0u);
-    std::vector<uint32_t> extra = equalised(r, options.errorScale * equalisedTarget(r, window, baseSpp), cap);
+    std::vector<uint32_t> extra =
+        equalised(r, options.errorScale * equalisedTarget(r, window, baseSpp), cap);
     if (options.model == SupersampleModel::NoiseEqualised) return extra;
     return fewestRays(r, totalResidual(r, extra), cap);
 }

@@ -245,19 +245,25 @@ TEST_CASE("the vectorised spatial stage follows the plain one", "[spatial]") {
         }
 }
 
-TEST_CASE("the noise estimates of a whole frame are pixelNoise's, bit for bit", "[noise]") {
+TEST_CASE("the noise estimates of a whole frame are pixelNoise's", "[noise]") {
     // A rendered frame at 1 and 4 spp (with and without the renderer's variances): textures,
     // silhouettes, ids with fewer than four pixels in a neighbourhood, the image border.
     for (int spp : {1, 4}) {
         Scene scene = test::smallPaperScene("paper-wood.json", 37, 23);
         scene.settings.samplesPerPixel = spp;
         const Frame f = Renderer(scene).renderFrame(3);
-        for (int radius : {1, 2}) {
+        for (int radius : {1, 2, 3}) {
             const std::array<Image3, kFieldCount> all = pixelNoises(f, radius);
             for (int k = 0; k < kFieldCount; ++k)
                 for (int y = 0; y < f.height; ++y)
-                    for (int x = 0; x < f.width; ++x)
-                        REQUIRE(all[k][size_t(y * f.width + x)] == pixelNoise(f, k, x, y, radius));
+                    for (int x = 0; x < f.width; ++x) {
+                        // To within rounding: FMA, and the renderer's variances summed in float.
+                        const glm::vec3 fast = all[k][size_t(y * f.width + x)],
+                                        plain = pixelNoise(f, k, x, y, radius);
+                        const float scale = plain.x + plain.y + plain.z;
+                        for (int c = 0; c < 3; ++c)
+                            REQUIRE(std::abs(fast[c] - plain[c]) <= 1e-5f * scale + 1e-12f);
+                    }
         }
     }
 }
