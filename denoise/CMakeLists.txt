@@ -11,5 +11,5 @@ set_source_files_properties(predict.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contrac
 # The vectorised kernels (denoise/simd.h) pass 64-byte vectors between always-inlined functions
 # inside target_clones functions; GCC's -Wpsabi note about their ABI without AVX-512 concerns
 # calls across object files, of which there are none.
-set_source_files_properties(spatial_filter.cpp noise_estimate.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+set_source_files_properties(spatial_filter.cpp noise_estimate.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi;-g")
 

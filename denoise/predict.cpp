@@ -582,13 +582,17 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
                    y0 + i / (x1 - x0), tile[i]);
         moving += !tile[i].still;
     }
-    Placement placed[kMaxTilePixels];
-    PredictStatus status[kMaxTilePixels];
-    for (const PairPredictor& pair : pairs) {
-        if (moving == 0) break;
-        // Place every pixel of the tile first, then ask for the pair's footprint of the tile
-        // (the predictor rows the kernels will read): the taps, a cache line each, are the
-        // kernels' wait.
+    if (moving == 0 || pairs.empty()) {
+        for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], out);
+        return;
+    }
+    // Pair k + 1 is placed, and its footprint of the tile asked for, before pair k's kernels
+    // run: the taps, a cache line each, are the kernels' wait, and this gives them a pair's
+    // work to arrive.
+    Placement placements[2][kMaxTilePixels];
+    PredictStatus statuses[2][kMaxTilePixels];
+    auto placeAndPrefetch = [&](const PairPredictor& pair, Placement* placed, PredictStatus* status)
+        __attribute__((always_inline)) {
         int fx0 = INT32_MAX, fx1 = INT32_MIN, fy0 = INT32_MAX, fy1 = INT32_MIN;
         for (int i = 0; i < count; ++i) {
             if (tile[i].still) continue;
@@ -608,6 +612,14 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
                     __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
                 __builtin_prefetch(&pair.keys[pred.tapIndex(from, y)]);
             }
+    };
+    placeAndPrefetch(pairs[0], placements[0], statuses[0]);
+    for (size_t k = 0; k < pairs.size(); ++k) {
+        const PairPredictor& pair = pairs[k];
+        const Placement* placed = placements[k & 1];
+        const PredictStatus* status = statuses[k & 1];
+        if (k + 1 < pairs.size())
+            placeAndPrefetch(pairs[k + 1], placements[(k + 1) & 1], statuses[(k + 1) & 1]);
         for (int i = 0; i < count; ++i) {
             TilePixel& t = tile[i];
             if (t.still) continue;
