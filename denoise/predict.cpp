@@ -52,18 +52,23 @@ void neighbourhoodVariances(PreparedFrame& held) {
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t q = held.tapIndex(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
-            // A tap's 16 floats as one vector (shifted by the centre's: keeps precision).
-            const simd::Floats c = simd::load(held.taps[q].v.data());
-            simd::Floats sum{}, sum2{};
+            // A tap's 16 floats as vectors (shifted by the centre's: keeps precision).
+            constexpr int kChunks = kTapFloats / simd::kLanes;
+            simd::Floats c[kChunks], sum[kChunks] = {}, sum2[kChunks] = {};
+            for (int h = 0; h < kChunks; ++h)
+                c[h] = simd::load(held.taps[q].v.data() + h * simd::kLanes);
             float own[kFieldCount] = {};
             int n = 0;
             for (int j = -1; j <= 1; ++j)
                 for (int i = -1; i <= 1; ++i) {
                     const size_t r = size_t(ptrdiff_t(q) + j * held.stride + i);
                     if (held.tapIds[r] != held.tapIds[q]) continue;  // the apron never matches
-                    const simd::Floats d = simd::load(held.taps[r].v.data()) - c;
-                    sum += d;
-                    sum2 += d * d;
+                    for (int h = 0; h < kChunks; ++h) {
+                        const simd::Floats d =
+                            simd::load(held.taps[r].v.data() + h * simd::kLanes) - c[h];
+                        sum[h] += d;
+                        sum2[h] += d * d;
+                    }
                     const size_t pr = size_t(ptrdiff_t(p) + j * f.width + i);
                     for (int k = 0; k < kFieldCount; ++k)
                         if (!f.fieldVariance[size_t(k)].empty())
@@ -71,8 +76,12 @@ void neighbourhoodVariances(PreparedFrame& held) {
                     ++n;
                 }
             const float inv = 1.0f / float(n);
-            const simd::Floats mean = sum * inv,
-                               spread = simd::max(sum2 * inv - mean * mean, simd::Floats{});
+            float spread[kTapFloats];
+            for (int h = 0; h < kChunks; ++h) {
+                const simd::Floats mean = sum[h] * inv;
+                simd::store(spread + h * simd::kLanes,
+                            simd::max(sum2[h] * inv - mean * mean, simd::Floats{}));
+            }
             for (int k = 0; k < kFieldCount; ++k) {
                 float v = spread[3 * k] + spread[3 * k + 1] + spread[3 * k + 2];
                 if (!f.fieldVariance[size_t(k)].empty())

@@ -1,7 +1,7 @@
-// 16 float lanes as one value, for kernels written once over the lanes (GCC's vector
-// extensions): one AVX-512 register, two AVX2 ones, four SSE ones, as the function that uses
-// them is compiled (target_clones). Comparisons give masks (all bits set where true) that
-// select() takes. Only what the kernels use is here.
+// kLanes float lanes as one value, for kernels written once over the lanes (GCC's vector
+// extensions): with GCC 16 lanes, one AVX-512 register, two AVX2 ones, four SSE ones, as the
+// function that uses them is compiled (target_clones). Comparisons give masks (all bits set where
+// true) that select() takes. Only what the kernels use is here.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +12,14 @@
 // this are compiled with -Wno-psabi (denoise/CMakeLists.txt).
 namespace mcnr::simd {
 
+#if defined(__clang__)
+// clang (14) refuses 64-byte vector arguments and returns in a function built without AVX-512,
+// inlined or not, which the default clone is: a clang build (the sanitizer tree) works 4 lanes
+// wide, SSE's. The kernels are written over kLanes, so they are the same code either way.
+inline constexpr int kLanes = 4;
+#else
 inline constexpr int kLanes = 16;
+#endif
 using Floats = float __attribute__((vector_size(4 * kLanes)));
 using Ints = int32_t __attribute__((vector_size(4 * kLanes)));
 using Mask = Ints;
