@@ -1,5 +1,5 @@
 // The frame the renderer fills and the denoiser consumes: separated illumination fields,
-// transformation numbers, depth and the per-frame transforms (ALGORITHM.md §1-3).
+// transformation numbers, depth and the per-frame transforms (docs/algorithm.md §1-3).
 #pragma once
 
 #include <array>
@@ -77,6 +77,7 @@ struct Frame {
     std::array<Image3, kFieldCount> fields;
     std::vector<uint32_t> id;  // object seen through the pixel centre
     std::vector<float> z;      // camera-space depth at the pixel centre; +inf for the background
+    std::vector<float> alpha;  // fraction of the pixel's camera samples that hit an object
     Image3 normal;             // world-space shading normal at the pixel centre
     std::vector<IdSet> occluders;     // objects that blocked any of the pixel's shadow rays
     std::vector<IdSet> mirrored;      // objects seen along the pixel's mirror reflection path
@@ -84,7 +85,7 @@ struct Frame {
     std::vector<uint32_t> sampleCount;  // camera samples taken per pixel; empty unless adaptive
     // Adaptive renders (references): per pixel and channel, the estimated variance of the
     // beauty's mean (sample variance / samples), so a comparison can take the reference's own
-    // noise out of the error (ALGORITHM.md §7). Empty otherwise.
+    // noise out of the error (docs/algorithm.md §7). Empty otherwise.
     Image3 beautyVariance;
     // Per pixel, the fraction of its camera samples whose object is the one at the pixel
     // centre (1 inside an object, below 1 where a silhouette crosses the pixel). A jittered
@@ -95,6 +96,9 @@ struct Frame {
     // variance / samples, summed over R, G, B), so the temporal blend knows how noisy the
     // pixel is. Only for renders of at least 2 samples per pixel; empty otherwise.
     std::array<std::vector<float>, kFieldCount> fieldVariance;
+    // Camera samples per pixel of the base render (0: not known, or adaptive); the EXR keeps
+    // it as samplesPerPixel, so that a frame says how it was sampled.
+    int samplesPerPixel = 0;
 
     FrameTransforms transforms;
     glm::vec3 ambient{0.0f};  // Ia, to recompose the beauty from the fields

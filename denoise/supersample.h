@@ -1,4 +1,4 @@
-// Adaptive supersampling where the denoiser could not average (ALGORITHM.md §6, the paper's
+// Adaptive supersampling where the denoiser could not average (docs/algorithm.md §6, the paper's
 // conclusion). The renderer takes the samples; this decides how many per pixel and combines
 // them with the denoised fields.
 //
@@ -24,12 +24,20 @@
 
 namespace mcnr {
 
-enum class SupersampleModel { WindowPasses, NoiseMatched };
+// NoiseMatched spends the fewest samples for the expected error that NoiseEqualised reaches by
+// bringing every pixel to one noise level (values stay as they were: they key resumed files).
+enum class SupersampleModel { WindowPasses, NoiseMatched, NoiseEqualised };
 
 struct SupersampleOptions {
     SupersampleModel model = SupersampleModel::NoiseMatched;
     int maxPasses = 24;  // NoiseMatched: at most this many extra base passes per pixel
     int radius = 2;      // NoiseMatched: the (2r+1)^2 neighbourhood the noise is estimated over
+    // The noise models' target: the expected squared error of a frame whose every field was
+    // averaged over the whole window, times this (above 1: fewer rays, more error). Measured on
+    // paper-wood (docs/bench/supersample-2026-12-15.md): 1 took 1.90x the base rays, 1.3 took
+    // 1.64x for 0.2 dB less, 1.7 took 1.47x for 0.4 dB less; the whole-frame gain falls slowly
+    // while the rays fall fast, so the default spends the last fifth of the rays elsewhere.
+    float errorScale = 1.3f;
 };
 
 // Extra camera samples per pixel. `noisy` is the frame as rendered (before denoising);
@@ -42,7 +50,8 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, const Frame
 // the spatial stage made of it); fields averaged over all n frames keep their denoised value
 // (the new samples go only where they are needed). The beauty is recomposed about the rendered
 // and extra samples' beauty combined by count (`noisy` is the frame as rendered), so that it
-// keeps their correlation of albedo and shadow; sampleCount holds the extra samples taken.
+// keeps their correlation of albedo and shadow; the alpha is the hit fraction over the base and
+// the extra samples, and sampleCount holds the extra samples taken.
 Frame mergeSupersampled(const DenoisedFrame& denoised, const Frame& noisy, const Frame& extra,
                         int window, int baseSpp);
 

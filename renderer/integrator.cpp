@@ -73,6 +73,7 @@ struct Renderer::PixelSamples {
     IdSet occluders, mirrored;
     uint32_t lightMask = 0;
     int valid = 0;
+    int hits = 0;                        // valid samples that hit an object, for the alpha
     double lumSum = 0.0, lumSum2 = 0.0;  // beauty luminance, for adaptive sampling
     glm::dvec3 beauty2{0.0};             // sum of squares, for the reference's variance
     uint32_t centreId = kBackgroundId;   // the object at the pixel centre
@@ -422,6 +423,7 @@ void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
     out.field(Field::Shadow)[pixel] = sum.shadow * inv;
     out.field(Field::Reflection)[pixel] = sum.reflection * inv;
     out.field(Field::Spot)[pixel] = sum.spot * inv;
+    out.alpha[pixel] = float(hits) * inv;
 }
 
 void Renderer::PixelSamples::writeSpread(Frame& out, size_t pixel) const {
@@ -469,6 +471,7 @@ void Renderer::addSample(const Context& ctx, int x, int y, uint32_t s, const Ray
         return;
     }
     ++acc.valid;
+    acc.hits += hit.objectId != kBackgroundId;
     acc.onCentreId += hit.objectId == acc.centreId;
     if (acc.fieldSquares) {
         const glm::vec3* fields[kFieldCount] = {&f.albedo, &f.emission, &f.shadow, &f.reflection,
@@ -692,6 +695,7 @@ void Renderer::renderFrame(int frame, Frame& out, FrameStats* stats, const TileP
     out.coverage.assign(out.pixelCount(), 1.0f);
     // The fields' variances tell the temporal blend how noisy a pixel is; one sample has none.
     const bool keepVariance = !rs.adaptive && rs.samplesPerPixel >= 2;
+    out.samplesPerPixel = rs.adaptive ? 0 : rs.samplesPerPixel;
     for (std::vector<float>& v : out.fieldVariance) {
         if (keepVariance)
             v.assign(out.pixelCount(), 0.0f);

@@ -16,6 +16,7 @@ add_executable(mcnr_tests
     test_gltf.cpp
     test_kernel.cpp
     test_metrics.cpp
+    test_progress.cpp
     test_microfacet.cpp
     test_nonfinite.cpp
     test_reference.cpp
@@ -39,12 +40,27 @@ target_link_libraries(mcnr_same_pixels PRIVATE OpenImageIO::OpenImageIO)
 # The executable's handling of bad input: one line, exit status 2, nothing written.
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:mcnr>
                                     ${CMAKE_SOURCE_DIR})
+
+# The command line as a person meets it: --version, help, typos, frame lists, -o, -D, progress.
+add_test(NAME cli_usage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_usage.sh $<TARGET_FILE:mcnr>
+                                ${CMAKE_SOURCE_DIR})
+
+# report.html in headless Chromium (skipped where it is not installed).
+add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.sh
+                                     $<TARGET_FILE:mcnr> ${CMAKE_SOURCE_DIR})
+set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77)
 # One writer per output folder, and a killed run's temporaries removed by the next.
 add_test(NAME cli_output_dir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_dir.sh $<TARGET_FILE:mcnr>
                                      ${CMAKE_SOURCE_DIR})
 # Chunks (with their halos) and a killed, resumed run give one run's pixels and metrics.
 add_test(NAME cli_chunks_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_chunks_resume.sh $<TARGET_FILE:mcnr>
                                         ${CMAKE_SOURCE_DIR} $<TARGET_FILE:mcnr_same_pixels>)
+# The EXRs as oiiotool, idiff and Blender see them (Blender's check is skipped without it).
+add_test(NAME exr_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exr_tools.sh $<TARGET_FILE:mcnr>
+                                ${CMAKE_SOURCE_DIR})
+add_test(NAME exr_blender COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender_check.sh $<TARGET_FILE:mcnr>
+                                  ${CMAKE_SOURCE_DIR})
+set_tests_properties(exr_blender PROPERTIES SKIP_RETURN_CODE 77)
 # The shell tests are the longest (cli_bad_input runs every command, a few of them on the full
 # paper-gray): ctest -j starts them first, also in a fresh tree that has no timings yet.
 set_tests_properties(cli_bad_input PROPERTIES COST 1000)

@@ -1,5 +1,6 @@
 // mcnr_same_pixels A B FIRST LAST [STAGE...]: exit 0 when A/STAGE/frame_NNNN.exr and
-// B/STAGE/frame_NNNN.exr have the same channels and bit-identical pixels for every frame of
+// B/STAGE/frame_NNNN.exr, and their bookkeeping files frame_NNNN.mcnr.exr, have the same
+// channels and bit-identical pixels for every frame of
 // FIRST..LAST and every stage (default noisy denoised final); else names each difference on
 // stderr and exits 1. One process for all the files: the shell tests compare dozens of frames.
 #include <OpenImageIO/imageio.h>
@@ -19,6 +20,13 @@ bool readNative(const std::string& path, OIIO::ImageSpec& spec, std::vector<unsi
     px.resize(spec.image_bytes(true));
     return in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeUnknown, px.data());
 }
+bool sameFile(const std::string& pathA, const std::string& pathB) {
+    OIIO::ImageSpec sa, sb;
+    std::vector<unsigned char> a, b;
+    return readNative(pathA, sa, a) && readNative(pathB, sb, b) &&
+           sa.channelnames == sb.channelnames && sa.width == sb.width && sa.height == sb.height &&
+           a == b;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -31,14 +39,13 @@ int main(int argc, char** argv) {
     int differ = 0, compared = 0;
     for (const std::string& stage : stages)
         for (int f = std::stoi(argv[3]); f <= std::stoi(argv[4]); ++f) {
-            char name[64];
+            char name[64], bookkeeping[64];
             std::snprintf(name, sizeof name, "/%s/frame_%04d.exr", stage.c_str(), f);
-            OIIO::ImageSpec sa, sb;
-            std::vector<unsigned char> a, b;
-            const bool same = readNative(argv[1] + std::string(name), sa, a) &&
-                              readNative(argv[2] + std::string(name), sb, b) &&
-                              sa.channelnames == sb.channelnames && sa.width == sb.width &&
-                              sa.height == sb.height && a == b;
+            std::snprintf(bookkeeping, sizeof bookkeeping, "/%s/frame_%04d.mcnr.exr", stage.c_str(),
+                          f);
+            const bool same =
+                sameFile(argv[1] + std::string(name), argv[2] + std::string(name)) &&
+                sameFile(argv[1] + std::string(bookkeeping), argv[2] + std::string(bookkeeping));
             ++compared;
             if (!same) {
                 std::fprintf(stderr, "%s differs\n", name + 1);

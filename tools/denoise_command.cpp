@@ -23,6 +23,7 @@ namespace {
 struct DenoiseCommand {
     std::string inDir, outDir;
     DenoiseOptions options;
+    ColourDepth colour = ColourDepth::Half;
     int threads = 0;
     bool quiet = false;
 };
@@ -128,11 +129,12 @@ int run(const DenoiseCommand& cmd) {
     const OutputLock lock(cmd.outDir);
 
     Denoiser denoiser(cmd.options);
+    const ExrHeader header = exrHeaderFor(seq, cmd.colour);
     ProgressBar bar("denoise", int(frames.size()), cmd.quiet);
     int done = 0;
     auto write = [&](const std::vector<DenoisedFrame>& ready) {
         for (const DenoisedFrame& d : ready) {
-            writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d);
+            writeDenoisedExr(framePath(cmd.outDir, d.frame.index, "exr"), d, header);
             writeBeautyPng(framePath(cmd.outDir, d.frame.index, "png"), d.frame);
             writeAcceptancePng(framePath(cmd.outDir, d.frame.index, "accepted.png"), d,
                                cmd.options.window);
@@ -159,58 +161,103 @@ int run(const DenoiseCommand& cmd) {
 }  // namespace
 
 void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
-    app.add_option("--window", o.window, "Frames in the sliding window, odd (default 9)");
-    app.add_option("--kernel-a", o.kernelA, "a of the Keys cubic kernel (default -0.75)");
+    app.add_option("--window", o.window, "Frames in the sliding window, odd (default 9)")
+        ->type_name("N");
+    app.add_option("--kernel-a", o.kernelA, "a of the Keys cubic kernel (default -0.75)")
+        ->type_name("A");
     app.add_option("--sv-threshold", o.svThreshold,
-                   "Singular-value threshold of the sharpness test (default 1.3)");
+                   "Singular-value threshold of the sharpness test (default 1.3)")
+        ->type_name("T");
     app.add_option("--shadow-ratio", o.shadow.ratio,
-                   "Intensity ratio of the shadow filter (default 2.0)");
+                   "Intensity ratio of the shadow filter (default 2.0)")
+        ->type_name("R");
     app.add_option("--blend-threshold", o.blendThreshold,
                    "Variance-aware blend: a prediction further from the pixel than this many times "
-                   "the noise both carry is down-weighted (0: the paper's plain mean; default 3)");
+                   "the noise both carry is down-weighted, 0: the paper's plain mean (default 3)")
+        ->type_name("K");
     app.add_option("--depth-tolerance", o.depthTolerance,
                    "Depth test: a tap this fraction of the depth (plus a pixel of slope) off the "
-                   "predicted point drops the prediction (default 0.02)");
+                   "predicted point drops the prediction (default 0.02)")
+        ->type_name("F");
+    char spotTurn[32];
+    std::snprintf(spotTurn, sizeof spotTurn, "%g", double(o.spotTurnDegrees));
+    app.add_option("--spot-turn", o.spotTurnDegrees,
+                   "Average the spot field too where the eye and lights turn about the object by "
+                   "at most this many degrees between frames, 0: only where they move as one "
+                   "(default " + std::string(spotTurn) + ")")
+        ->type_name("DEGREES");
     app.add_option("--shadow-radius", o.shadow.radius,
-                   "Shadow filter neighbourhood radius (default 1: 3x3)");
+                   "Shadow filter neighbourhood radius (default 1: 3x3)")
+        ->type_name("K");
+    // The defaults are the options' own, so that the help cannot drift from them.
     app.add_option("--spatial-iterations", o.spatial.iterations,
-                   "A-trous passes of the spatial stage after the temporal mean (0: off)")
-        ->default_str(std::to_string(o.spatial.iterations));
+                   "A-trous passes of the spatial stage after the temporal mean, 0: off "
+                   "(default " +
+                       std::to_string(o.spatial.iterations) + ")")
+        ->type_name("N");
+    char sigma[32];
+    std::snprintf(sigma, sizeof sigma, "%g", double(o.spatial.sigmaValue));
     app.add_option("--spatial-sigma-value", o.spatial.sigmaValue,
-                   "Spatial stage: edge-stopping on the field value, in standard deviations")
-        ->default_str(std::to_string(o.spatial.sigmaValue));
-    app.add_option(
-           "--spatial-blend", o.spatial.blend,
-           "Spatial stage blend: error (least expected error) or window ((n - a) / (n - 1))")
-        ->transform(CLI::CheckedTransformer(std::map<std::string, SpatialBlend>{
-            {"error", SpatialBlend::MinimumError}, {"window", SpatialBlend::Window}}));
+                   "Spatial stage: edge-stopping on the field value, in standard deviations "
+                   "(default " +
+                       std::string(sigma) + ")")
+        ->type_name("S");
+    app.add_option("--spatial-blend", o.spatial.blend,
+                   "Spatial stage blend: error (least expected error) or window ((n - a) / (n - "
+                   "1)) (default " +
+                       std::string(o.spatial.blend == SpatialBlend::Window ? "window" : "error") +
+                       ")")
+        ->transform(CLI::CheckedTransformer(
+                        std::map<std::string, SpatialBlend>{{"error", SpatialBlend::MinimumError},
+                                                            {"window", SpatialBlend::Window}})
+                        .description(""))
+        ->type_name("BLEND");
     app.add_option_function<std::string>(
-        "--spatial-fields",
-        [&o](const std::string& list) {
-            o.spatial.fields = 0;
-            std::stringstream names(list);
-            for (std::string name; std::getline(names, name, ',');) {
-                const auto it = std::find(kFieldNames.begin(), kFieldNames.end(), name);
-                if (it == kFieldNames.end())
-                    throw CLI::ValidationError(
-                        "--spatial-fields",
-                        "expected field names from albedo,emission,shadow,reflection,spot, "
-                        "found \"" +
-                            name + "\"");
-                o.spatial.fields |= 1u << unsigned(it - kFieldNames.begin());
-            }
-        },
-        "Fields the spatial stage filters, comma-separated (default: all)");
+           "--spatial-fields",
+           [&o](const std::string& list) {
+               o.spatial.fields = 0;
+               std::stringstream names(list);
+               for (std::string name; std::getline(names, name, ',');) {
+                   const auto it = std::find(kFieldNames.begin(), kFieldNames.end(), name);
+                   if (it == kFieldNames.end())
+                       throw CLI::ValidationError(
+                           "--spatial-fields",
+                           "expected field names from albedo,emission,shadow,reflection,spot, "
+                           "found \"" +
+                               name + "\"");
+                   o.spatial.fields |= 1u << unsigned(it - kFieldNames.begin());
+               }
+           },
+           "Fields the spatial stage filters, comma-separated (default: all)")
+        ->type_name("FIELDS");
+}
+
+void addColourDepthOption(CLI::App& app, ColourDepth& colour) {
+    const std::map<std::string, ColourDepth> depths = {{"half", ColourDepth::Half},
+                                                       {"float", ColourDepth::Float}};
+    app.add_option("--exr-colour", colour,
+                   "Colour of the denoised and final EXRs: half or float (default half)")
+        ->transform(CLI::CheckedTransformer(depths, CLI::ignore_case).description(""))
+        ->type_name("DEPTH");
 }
 
 void addDenoiseCommand(CLI::App& app, int& exitCode) {
     auto cmd = std::make_shared<DenoiseCommand>();
     CLI::App* sub = app.add_subcommand("denoise", "Denoise frames written by `mcnr render`");
-    sub->add_option("dir", cmd->inDir, "Folder with frame_NNNN.exr and sequence.json")->required();
-    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
+    sub->add_option("dir", cmd->inDir, "Folder with frame_NNNN.exr and sequence.json")
+        ->type_name("DIR")
+        ->required();
+    addOutputOption(*sub, cmd->outDir);
     addDenoiseOptions(*sub, cmd->options);
-    sub->add_option("--threads", cmd->threads, "Worker threads (default: all cores)");
-    sub->add_flag("--quiet", cmd->quiet, "No progress bar");
+    addColourDepthOption(*sub, cmd->colour);
+    sub->add_option("--threads", cmd->threads, "Worker threads (default: all cores)")
+        ->type_name("N");
+    sub->add_flag("--quiet", cmd->quiet, "No progress or summary");
+    sub->footer(
+        "Example:\n  mcnr render scenes/paper-wood.json --frames 0-9 -o wood && mcnr denoise wood "
+        "-o wood-denoised\n"
+        "  writes wood-denoised/frame_0000.exr ... with the acceptance channels, PNGs and "
+        "frame_NNNN.accepted.png");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

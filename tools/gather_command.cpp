@@ -66,6 +66,25 @@ void requireFile(const fs::path& p) {
     if (!fs::is_regular_file(p, ec)) throw InputError(p.string() + ": missing");
 }
 
+bool exists(const std::string& p) {
+    std::error_code ec;
+    return fs::is_regular_file(p, ec);
+}
+
+// A frame's files in DIR: its EXR, the EXR's bookkeeping file and the PNG.
+std::vector<std::string> frameFiles(const std::string& dir, int f) {
+    const std::string exr = framePath(dir, f, "exr");
+    return {exr, bookkeepingPath(exr), framePath(dir, f, "png")};
+}
+
+// Every file of frame f in STAGE of the chunk; a stage that `run --write` left out may hold
+// none of the frame (final, and a reference frame's stages, always hold it).
+void requireFrame(const std::string& chunk, const char* stage, int f, bool always) {
+    const std::string dir = (fs::path(chunk) / stage).string();
+    if (!always && !exists(framePath(dir, f, "exr"))) return;
+    for (const std::string& file : frameFiles(dir, f)) requireFile(file);
+}
+
 // The options part of a final frame's key (after the 16 hex digits of its render key).
 std::string optionsOfKey(const std::string& key) {
     return key.size() > 16 ? key.substr(16) : std::string();
@@ -75,16 +94,15 @@ Chunk readChunk(const std::string& dir) {
     Chunk c{dir, framesIn(fs::path(dir) / "final"),
             referencesIn((fs::path(dir) / "metrics.csv").string())};
     if (c.frames.empty()) throw InputError(dir + "/final: expected frames, found none");
-    for (int f : c.frames) {
+    for (int f : c.frames)
         for (const char* stage : {"noisy", "denoised", "final"})
-            for (const char* ext : {"exr", "png"})
-                requireFile(framePath((fs::path(dir) / stage).string(), f, ext));
-    }
+            requireFrame(dir, stage, f, stage == std::string("final"));
     for (int f : c.references) {
         if (!std::binary_search(c.frames.begin(), c.frames.end(), f))
             throw InputError(dir + "/metrics.csv: reference frame " + std::to_string(f) +
                              " is not among the chunk's frames");
-        requireFile(framePath((fs::path(dir) / "reference").string(), f, "exr"));
+        for (const char* stage : {"noisy", "denoised", "reference"})
+            requireFrame(dir, stage, f, true);
     }
     return c;
 }
@@ -96,6 +114,24 @@ void place(const std::string& from, const std::string& to) {
         fs::create_hard_link(from, tmp, ec);
         if (ec) fs::copy_file(from, tmp);
     });
+}
+
+// Frame f's files from the chunk's STAGE into OUT's, those that are there (checked by
+// readChunk); the bookkeeping file before the EXR, as the writer orders them.
+void placeFrame(const std::string& chunk, const std::string& out, const char* stage, int f) {
+    const std::string from = (fs::path(chunk) / stage).string(),
+                      to = (fs::path(out) / stage).string();
+    const std::vector<std::string> source = frameFiles(from, f), target = frameFiles(to, f);
+    for (size_t k : {1, 0, 2})
+        if (exists(source[k])) place(source[k], target[k]);
+}
+
+// The chunk's brute force at equal rays of reference frame f, when it has one (chunks written
+// before there was one have none: the report then leaves it out).
+void placeBruteForce(const std::string& chunk, const std::string& out, int f) {
+    if (!exists(framePath(bruteForceDir(chunk), f, "exr"))) return;
+    fs::create_directories(bruteForceDir(out));
+    placeFrame(chunk, out, "brute", f);
 }
 
 int run(const GatherCommand& cmd) {
@@ -145,21 +181,21 @@ int run(const GatherCommand& cmd) {
     for (const Chunk& c : chunks) {
         for (int f : c.frames)
             for (const char* stage : {"noisy", "denoised", "final"})
-                for (const char* ext : {"exr", "png"})
-                    place(framePath((fs::path(c.dir) / stage).string(), f, ext),
-                          framePath((out / stage).string(), f, ext));
-        for (int f : c.references)
-            for (const char* ext : {"exr", "png"})
-                place(framePath((fs::path(c.dir) / "reference").string(), f, ext),
-                      framePath((out / "reference").string(), f, ext));
+                placeFrame(c.dir, out.string(), stage, f);
+        for (int f : c.references) {
+            placeFrame(c.dir, out.string(), "reference", f);
+            placeBruteForce(c.dir, out.string(), f);
+        }
         references.insert(references.end(), c.references.begin(), c.references.end());
         held += (held.empty() ? "" : ", ") + c.dir + " (" + std::to_string(c.frames.front()) + "-" +
                 std::to_string(c.frames.back()) + ")";
     }
     std::sort(references.begin(), references.end());
+    Report head;
+    head.scene = sequence.scene;
+    head.summary = {"scene: " + sequence.scene, "gathered from " + held};
     const RunSummary summary =
-        writeRunSummary(out.string(), range, references, sequence.framesPerSecond,
-                        {"scene: " + sequence.scene, "gathered from " + held});
+        writeRunSummary(out.string(), range, references, sequence.framesPerSecond, std::move(head));
     if (!cmd.quiet) {
         std::fprintf(stderr, "gathered frames %d-%d from %zu chunks\n", range.first, range.last,
                      chunks.size());
@@ -177,9 +213,16 @@ void addGatherCommand(CLI::App& app, int& exitCode) {
         "gather",
         "Gather the output folders of `mcnr run --frames A-B` chunks into one, with "
         "the metrics and the report over all their frames");
-    sub->add_option("chunks", cmd->chunks, "The chunks' output folders")->required();
-    sub->add_option("-o,--output", cmd->outDir, "Output folder")->required();
+    sub->add_option("chunks", cmd->chunks, "The chunks' output folders")
+        ->required()
+        ->type_name("DIR...");
+    addOutputOption(*sub, cmd->outDir);
     sub->add_flag("--quiet", cmd->quiet, "No summary");
+    sub->footer(
+        "Example:\n  mcnr run scenes/paper-wood.json --frames 0-14 -o a && mcnr run "
+        "scenes/paper-wood.json --frames 15-29 -o b && mcnr gather a b -o all\n"
+        "  writes all/noisy, denoised, final, reference, metrics.csv and report.html over "
+        "frames 0-29");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 

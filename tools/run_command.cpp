@@ -26,13 +26,19 @@ namespace {
 
 struct RunCommand {
     RenderOptions options;
-    std::string outDir = "mcnr-out";
+    std::string outDir;
     std::string referenceFrames;  // empty: three spread over the range
     bool noReference = false;
     bool resume = false;
     DenoiseOptions denoise;
     SupersampleOptions supersample;
     AdaptiveSampling reference{0.02f, 16, 1024};
+    ColourDepth colour = ColourDepth::Half;  // of denoised/ and final/
+    // The frames written besides the reference frames' (which the metrics read, so all three).
+    std::vector<std::string> write = {"final", "denoised", "noisy"};
+    bool writes(const char* folder) const {
+        return std::find(write.begin(), write.end(), folder) != write.end();
+    }
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t) {
@@ -44,8 +50,8 @@ std::vector<int> chooseReferenceFrames(const RunCommand& cmd, const Scene& scene
     std::vector<int> referenceFrames;
     if (cmd.noReference) return referenceFrames;
     if (!cmd.referenceFrames.empty()) {
-        referenceFrames =
-            parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path);
+        referenceFrames = parseFrameList(cmd.referenceFrames, scene.settings.frameCount, scene.path,
+                                         "--reference-frames");
         for (int f : referenceFrames)
             if (f < range.first || f > range.last)
                 throw InputError("--reference-frames: expected frames within --frames " +
@@ -61,38 +67,115 @@ std::vector<int> chooseReferenceFrames(const RunCommand& cmd, const Scene& scene
 }
 
 // The frames of the range that still need rendering, denoising or supersampling: all of them,
-// or on --resume those whose noisy, denoised or final files are not complete with their keys.
+// or on --resume those whose files (those --write asks for; all three for a reference frame)
+// are not complete with their keys.
 std::vector<int> framesToDo(const RunCommand& cmd, const std::filesystem::path& dir,
-                            FrameRange range, const std::map<int, RunFrameKeys>& keys) {
+                            FrameRange range, const std::map<int, RunFrameKeys>& keys,
+                            const std::vector<int>& referenceFrames) {
     std::vector<int> todo;
     for (int f = range.first; f <= range.last; ++f) {
         const RunFrameKeys& k = keys.at(f);
-        if (!cmd.resume || !frameComplete((dir / "noisy").string(), f, k.noisy) ||
-            !frameComplete((dir / "denoised").string(), f, k.denoised) ||
-            !frameComplete((dir / "final").string(), f, k.final))
+        const bool all =
+            std::find(referenceFrames.begin(), referenceFrames.end(), f) != referenceFrames.end();
+        auto complete = [&](const char* folder, const std::string& key) {
+            return (!all && !cmd.writes(folder)) || frameComplete((dir / folder).string(), f, key);
+        };
+        if (!cmd.resume || !complete("noisy", k.noisy) || !complete("denoised", k.denoised) ||
+            !complete("final", k.final))
             todo.push_back(f);
     }
     return todo;
 }
 
+struct References {
+    double seconds = 0;
+    int reused = 0;
+};
+
+// References, adaptively supersampled; one already on disk for the same scene, settings and
+// seed is reused.
+References renderReferences(const RunCommand& cmd, const Scene& scene,
+                            const std::filesystem::path& dir, const std::vector<int>& frames) {
+    References done;
+    if (frames.empty()) return done;
+    Scene refScene = scene;
+    refScene.settings.adaptive = cmd.reference;
+    Renderer refRenderer(refScene);
+    ProgressBar bar("references", int(frames.size()), cmd.options.quiet);
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const auto t = std::chrono::steady_clock::now();
+        bool reused = false;
+        FrameStats stats;
+        reuseOrRender(
+            refRenderer, frames[k], (dir / "reference").string(), reused, &stats,
+            [&](int tiles, int total) { bar.frameProgress(int(k), double(tiles) / total); });
+        done.reused += reused;
+        bar.addRays(stats.rays(), stats.seconds);
+        done.seconds += secondsSince(t);
+    }
+    bar.done();
+    return done;
+}
+
+using BruteForce = References;
+
+// Brute force at equal rays, for the report: each reference frame rendered plainly at the spp
+// that casts about as many rays as mcnr's frame took. The rays are read from the frame's files,
+// so a resumed run or a chunk picks the same spp and reuses DIR/brute's frame when its key
+// (which holds the spp) matches.
+BruteForce renderBruteForce(const RunCommand& cmd, const Scene& scene,
+                            const std::filesystem::path& dir, const std::vector<int>& frames) {
+    BruteForce done;
+    if (frames.empty()) return done;
+    std::map<int, std::unique_ptr<Renderer>> renderers;  // by spp
+    ProgressBar bar("brute force", int(frames.size()), cmd.options.quiet);
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const auto t = std::chrono::steady_clock::now();
+        const int spp =
+            bruteForceSpp(scene.settings.samplesPerPixel, frameCost(dir.string(), frames[k]));
+        std::unique_ptr<Renderer>& renderer = renderers[spp];
+        if (!renderer) {
+            Scene bruteScene = scene;
+            bruteScene.settings.samplesPerPixel = spp;
+            renderer = std::make_unique<Renderer>(std::move(bruteScene));
+        }
+        bool reused = false;
+        FrameStats stats;
+        reuseOrRender(
+            *renderer, frames[k], bruteForceDir(dir.string()), reused, &stats,
+            [&](int tiles, int total) { bar.frameProgress(int(k), double(tiles) / total); },
+            {{"spp", std::to_string(spp)}});
+        done.reused += reused;
+        bar.addRays(stats.rays(), stats.seconds);
+        done.seconds += secondsSince(t);
+    }
+    bar.done();
+    return done;
+}
+
 int run(const RunCommand& cmd) {
     const auto start = std::chrono::steady_clock::now();
-    FrameRange range;
-    Scene scene = loadSceneWithOverrides(cmd.options, range);
+    std::vector<int> frames;
+    Scene scene = loadSceneWithOverrides(cmd.options, frames);
+    const FrameRange range = consecutiveFrames(frames, "--frames");
     try {
         cmd.denoise.validate();
     } catch (const std::invalid_argument& e) {
         throw InputError(e.what());
     }
     const std::vector<int> referenceFrames = chooseReferenceFrames(cmd, scene, range);
+    if (!cmd.writes("final"))
+        throw InputError(
+            "--write: expected final among the folders (the product, which the "
+            "metrics, --resume and gather read)");
     checkSceneFits(scene, runFramesHeld(cmd.denoise.window, int(referenceFrames.size())));
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
     createOutputFolder(cmd.outDir);
     const OutputLock lock(dir.string());
-    for (const char* sub : {"noisy", "denoised", "final", "reference"})
-        if (sub != std::string("reference") || !referenceFrames.empty())
-            createOutputFolder((dir / sub).string());
+    for (const char* sub : {"noisy", "denoised", "final"}) createOutputFolder((dir / sub).string());
+    if (!referenceFrames.empty())
+        for (const char* sub : {"reference", "brute"}) createOutputFolder((dir / sub).string());
     // A previous run's metrics and report must not sit beside this run's frames if it stops.
     for (const char* stale : {"metrics.csv", "report.html"}) std::filesystem::remove(dir / stale);
     const std::string noisyDir = (dir / "noisy").string(),
@@ -106,14 +189,35 @@ int run(const RunCommand& cmd) {
         keys[f] = runFrameKeys(renderer.scene(), f, cmd.denoise, cmd.supersample);
     // Only A..B is written; the halo around it (and, on --resume, the windows of the frames
     // left to do) is rendered for the windows' sake. See chunk.h.
-    const std::vector<int> todo = framesToDo(cmd, dir, range, keys);
+    const std::vector<int> todo = framesToDo(cmd, dir, range, keys, referenceFrames);
     const std::vector<FrameRange> toRender =
         rangesToRender(todo, cmd.denoise.window, scene.settings.frameCount);
     int pushed = 0, framesToPush = 0;
     for (const FrameRange& r : toRender) framesToPush += r.count();
     auto inRange = [&](int f) { return f >= range.first && f <= range.last; };
 
+    auto isReference = [&](int f) {
+        return std::find(referenceFrames.begin(), referenceFrames.end(), f) !=
+               referenceFrames.end();
+    };
+    // The base render's cost of the frames being denoised, for the final frames' headers: as
+    // rendered now, or as recorded in the noisy file read back on --resume.
+    std::map<int, FrameStats> renderCost;
+    auto baseCost = [&](int f) {
+        FrameStats c;
+        if (auto it = renderCost.find(f); it != renderCost.end()) {
+            c = it->second;
+            renderCost.erase(it);
+        } else {
+            const FileAttributes a = readFileAttributes(framePath(noisyDir, f, "exr"));
+            c.intersectRays = a.count("rays") ? std::stoull(a.at("rays")) : 0;
+            c.seconds = a.count("seconds") ? std::stod(a.at("seconds")) : 0.0;
+        }
+        return c;
+    };
+
     ProgressBar bar("run", framesToPush, cmd.options.quiet);
+    bar.announce(describeJob(scene, frames, cmd.outDir));
     PipelineHooks hooks;
     hooks.progress = [&](int done, double fraction) { bar.frameProgress(pushed + done, fraction); };
     hooks.stored = [&](int f) -> std::optional<Frame> {
@@ -124,22 +228,36 @@ int run(const RunCommand& cmd) {
         return frame;
     };
     hooks.rendered = [&](const Frame& frame, const FrameStats& stats) {
-        bar.addRays(stats.rays());
+        bar.addRays(stats.rays(), stats.seconds);
         if (!inRange(frame.index)) return;  // the halo
-        writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, {},
-                      keys.at(frame.index).noisy, costAttributes(stats.rays(), stats.seconds));
+        renderCost[frame.index] = stats;
+        if (!cmd.writes("noisy") && !isReference(frame.index)) return;
+        // Float: `mcnr denoise` and --resume read these back and must see what was rendered.
+        ExrHeader header =
+            exrHeaderFor(renderer, keys.at(frame.index).noisy, ColourDepth::Float, stats.seconds);
+        header.attributes = costAttributes(stats.rays(), stats.seconds);
+        writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, header);
         writeBeautyPng(framePath(noisyDir, frame.index, "png"), frame);
     };
     hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
     hooks.finished = [&](const PipelineFrame& p) {
         const int i = p.denoised.frame.index;
-        writeDenoisedExr(framePath(denoisedDir, i, "exr"), p.denoised, keys.at(i).denoised);
-        writeBeautyPng(framePath(denoisedDir, i, "png"), p.denoised.frame);
-        FileAttributes cost = costAttributes(p.extraRays, p.supersampleSeconds);
-        cost["supersampled_pixels"] = std::to_string(std::count_if(
+        if (cmd.writes("denoised") || isReference(i)) {
+            ExrHeader header = exrHeaderFor(renderer, keys.at(i).denoised, cmd.colour);
+            writeDenoisedExr(framePath(denoisedDir, i, "exr"), p.denoised, header);
+            writeBeautyPng(framePath(denoisedDir, i, "png"), p.denoised.frame);
+        }
+        // Its time: the render and the supersampling (the denoiser's share is not timed). The
+        // base render's cost too, for when noisy/ is not written.
+        const FrameStats base = baseCost(i);
+        ExrHeader header = exrHeaderFor(renderer, keys.at(i).final, cmd.colour,
+                                        base.seconds + p.supersampleSeconds);
+        header.attributes = costAttributes(p.extraRays, p.supersampleSeconds);
+        header.attributes["supersampled_pixels"] = std::to_string(std::count_if(
             p.extraSamples.begin(), p.extraSamples.end(), [](uint32_t e) { return e > 0; }));
-        cost["pixels"] = std::to_string(p.extraSamples.size());
-        writeFrameExr(framePath(finalDir, i, "exr"), p.final, {}, keys.at(i).final, cost);
+        header.attributes["pixels"] = std::to_string(p.extraSamples.size());
+        header.attributes["base_rays"] = std::to_string(base.rays());
+        writeFrameExr(framePath(finalDir, i, "exr"), p.final, header);
         writeBeautyPng(framePath(finalDir, i, "png"), p.final);
     };
     PipelineStats stats;
@@ -149,46 +267,42 @@ int run(const RunCommand& cmd) {
     }
     bar.done();
 
-    // References, adaptively supersampled; one already on disk for the same scene, settings
-    // and seed is reused.
-    double referenceSeconds = 0;
-    int referencesReused = 0;
-    if (!referenceFrames.empty()) {
-        Scene refScene = scene;
-        refScene.settings.adaptive = cmd.reference;
-        Renderer refRenderer(refScene);
-        ProgressBar refBar("references", int(referenceFrames.size()), cmd.options.quiet);
-        for (size_t k = 0; k < referenceFrames.size(); ++k) {
-            const auto tr = std::chrono::steady_clock::now();
-            bool reused = false;
-            FrameStats refStats;
-            reuseOrRender(
-                refRenderer, referenceFrames[k], (dir / "reference").string(), reused, &refStats,
-                [&](int tiles, int total) { refBar.frameProgress(int(k), double(tiles) / total); });
-            referencesReused += reused;
-            refBar.addRays(refStats.rays());
-            referenceSeconds += secondsSince(tr);
-        }
-        refBar.done();
-    }
-    char stages[256];
+    const References refs = renderReferences(cmd, scene, dir, referenceFrames);
+    const BruteForce brute = renderBruteForce(cmd, scene, dir, referenceFrames);
+    char renderNote[96], reused[64], bruteReused[64], done[64];
+    std::snprintf(renderNote, sizeof renderNote, "%.2f Mrays/s", bar.mraysPerSecond());
+    std::snprintf(reused, sizeof reused, "%d of %d reused", refs.reused,
+                  int(referenceFrames.size()));
+    std::snprintf(bruteReused, sizeof bruteReused, "%d of %d reused", brute.reused,
+                  int(referenceFrames.size()));
+    std::snprintf(done, sizeof done, "%d of %d frames done now", int(todo.size()), range.count());
+    Report head;
+    head.scene = scene.path;
+    head.stages = {{"render", stats.renderSeconds, renderNote + std::string("; ") + done},
+                   {"denoise", stats.denoiseSeconds, ""},
+                   {"supersample", stats.supersampleSeconds, ""},
+                   {"references", refs.seconds, reused},
+                   {"brute force at equal rays", brute.seconds,
+                    bruteReused + std::string("; for the metrics only")}};
+    char stages[400];
     std::snprintf(stages, sizeof stages,
-                  "stages: render %.1f s, denoise %.1f s, supersample %.1f s, references %.1f s "
-                  "(%d of %d reused); %d of %d frames done now",
-                  stats.renderSeconds, stats.denoiseSeconds, stats.supersampleSeconds,
-                  referenceSeconds, referencesReused, int(referenceFrames.size()), int(todo.size()),
-                  range.count());
+                  "stages: render %.1f s (%s), denoise %.1f s, supersample %.1f s, references "
+                  "%.1f s (%s), brute force at equal rays %.1f s (%s); %s",
+                  stats.renderSeconds, renderNote, stats.denoiseSeconds, stats.supersampleSeconds,
+                  refs.seconds, reused, brute.seconds, bruteReused, done);
+    head.wallSeconds = secondsSince(start);
     char total[128];
     std::snprintf(total, sizeof total,
-                  "wall time %.1f s (beyond the stages: waiting for the writer, MP4, report)",
-                  secondsSince(start));
-    const RunSummary summary =
-        writeRunSummary(dir.string(), range, referenceFrames, scene.settings.framesPerSecond,
-                        {"scene: " + scene.path, stages, total});
+                  "wall time %.1f s (beyond the stages: writing the files, MP4, report)",
+                  head.wallSeconds);
+    head.summary = {describeJob(scene, frames, cmd.outDir)};
+    const RunSummary summary = writeRunSummary(dir.string(), range, referenceFrames,
+                                               scene.settings.framesPerSecond, std::move(head));
     if (!cmd.options.quiet) {
         std::fprintf(stderr, "%s\n%s\n", stages, total);
         for (const std::string& line : summary.lines) std::fprintf(stderr, "%s\n", line.c_str());
         std::fputs(summary.csv.c_str(), stderr);
+        std::fprintf(stderr, "report: %s\n", (dir / "report.html").c_str());
     }
     return 0;
 }
@@ -200,25 +314,52 @@ void addRunCommand(CLI::App& app, int& exitCode) {
     CLI::App* sub = app.add_subcommand(
         "run", "Render, denoise, supersample where prediction fails, compare with references");
     cmd->options.addTo(*sub);
-    sub->add_option("-o,--output", cmd->outDir, "Output folder (default mcnr-out)");
+    cmd->options.addFramesTo(*sub, "Frames to render, consecutive, e.g. 0-19 (default: all)");
+    cmd->options.addSppTo(*sub);
+    addOutputOption(*sub, cmd->outDir);
     sub->add_option("--reference-frames", cmd->referenceFrames,
-                    "Frames to render references for (default: 3 spread out)")
+                    "Frames to render references of, e.g. 5,15,25 (default: 3 spread out)")
+        ->type_name("LIST")
         ->check(nonEmpty("a list of frames (e.g. 3,15,27)"));
     sub->add_flag("--no-reference", cmd->noReference, "No references and no metrics");
     sub->add_flag("--resume", cmd->resume,
                   "Keep the frames already complete in the output folder for the same scene and "
                   "settings; render the rest");
     addDenoiseOptions(*sub, cmd->denoise);
+    addColourDepthOption(*sub, cmd->colour);
+    sub->add_option("--write", cmd->write,
+                    "Frames to write, comma-separated: final (the product), denoised, noisy (for "
+                    "study; `mcnr denoise` reads noisy/); the reference frames are written in all "
+                    "three (default final,denoised,noisy)")
+        ->type_name("FOLDERS")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"final", "denoised", "noisy"}).description(""));
     const std::map<std::string, SupersampleModel> models = {
-        {"noise", SupersampleModel::NoiseMatched}, {"window", SupersampleModel::WindowPasses}};
+        {"noise", SupersampleModel::NoiseMatched},
+        {"equalise", SupersampleModel::NoiseEqualised},
+        {"window", SupersampleModel::WindowPasses}};
     sub->add_option("--supersample", cmd->supersample.model,
-                    "Extra samples where prediction failed: noise (to the averaged pixels' noise, "
-                    "default) or "
-                    "window ((n - accepted) base passes)")
-        ->transform(CLI::CheckedTransformer(models, CLI::ignore_case));
+                    "Extra samples where prediction failed: noise (the fewest rays for the "
+                    "error of bringing every pixel to the averaged pixels' noise), equalise "
+                    "(every pixel to that noise) or window ((n - accepted) base passes) (default "
+                    "noise)")
+        ->transform(CLI::CheckedTransformer(models, CLI::ignore_case).description(""))
+        ->type_name("MODEL");
+    sub->add_option("--supersample-error", cmd->supersample.errorScale,
+                    "noise models: the expected error to reach, relative to that of a frame "
+                    "averaged over the whole window; above 1: fewer rays (default 1.3)")
+        ->check(CLI::Validator(CLI::PositiveNumber).description(""))
+        ->type_name("E");
     sub->add_option("--max-passes", cmd->supersample.maxPasses,
-                    "noise model: at most this many extra base passes per pixel (default 24)")
-        ->check(CLI::Range(0, 4096));
+                    "noise model: at most this many extra base passes per pixel, 0-4096 "
+                    "(default 24)")
+        ->check(CLI::Range(0, 4096).description(""))
+        ->type_name("P");
+    sub->footer(
+        "Example:\n  mcnr run scenes/paper-gray.json --frames 0-19 -D settings.width=160 "
+        "-D settings.height=122 -o gray\n"
+        "  writes gray/noisy, denoised, final, reference, metrics.csv, side_by_side_NNNN.png, "
+        "noisy_vs_final.mp4 and report.html");
     sub->callback([cmd, &exitCode] { exitCode = run(*cmd); });
 }
 
