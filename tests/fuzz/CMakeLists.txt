@@ -1,5 +1,5 @@
-# libFuzzer targets (clang, -DMCNR_FUZZ=ON; tools/ci-sanitize.sh runs each for a bounded time
-# from the seed corpora in corpus/<target>/). The libraries are built with
+# libFuzzer targets (clang, -DMCNR_FUZZ=ON; tools/ci-sanitize.sh runs each for a fixed number
+# of inputs from the seed corpora in corpus/<target>/). The libraries are built with
 # -fsanitize=fuzzer-no-link plus ASan and UBSan (the top-level CMakeLists.txt); only these
 # executables link libFuzzer's main.
 foreach(target fuzz_scene fuzz_obj fuzz_exr)
