@@ -31,7 +31,8 @@ glm::vec3 betweenIdVariance(const Frame& frame, const Image3& field, int x, int 
 // localVariance().
 glm::vec3 pixelNoise(const Frame& frame, int k, int x, int y, int radius);
 
-// pixelNoise() of every pixel of every field.
+// pixelNoise() of every pixel of every field, 16 pixels at a time, to within rounding:
+// pixelNoise() is the plain definition it is tested against.
 std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius);
 
 }  // namespace mcnr

@@ -138,8 +138,9 @@ FieldState prepareField(const Frame& f, const Guide& g, const Image3& noiseOfOne
         }
     });
     s.any = std::find(s.filtered.begin(), s.filtered.end(), 1.0f) != s.filtered.end();
+    if (!s.any) return FieldState{};  // nothing to filter: hold no planes (1080p: 100 MB a field)
     s.temporalVariance = s.a.variance;
-    if (s.any) s.b = s.a;
+    s.b = s.a;
     return s;
 }
 
