@@ -31,6 +31,9 @@ void DenoiseOptions::validate() const {
         throw std::invalid_argument("shadow filter radius: expected 0 to 16, found " +
                                     std::to_string(shadow.radius));
     if (!(maxFootprint >= 1.0f)) throw std::invalid_argument("max footprint: expected >= 1");
+    if (!(shadow.guard >= 0.0f) || !std::isfinite(shadow.guard))
+        throw std::invalid_argument("--shadow-guard: expected a value >= 0, found " +
+                                    std::to_string(shadow.guard));
     if (!(blendThreshold >= 0.0f) || !std::isfinite(blendThreshold))
         throw std::invalid_argument("--blend-threshold: expected a number >= 0, found " +
                                     std::to_string(blendThreshold));

@@ -27,16 +27,71 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x);
-            IdSet set = f.occluders[p];
+            IdSet set = f.occluders[p], last = set;
             for (int j = std::max(0, y - radius); j <= std::min(f.height - 1, y + radius); ++j)
                 for (int i = std::max(0, x - radius); i <= std::min(f.width - 1, x + radius); ++i) {
                     const size_t q = size_t(j) * size_t(f.width) + size_t(i);
-                    if (f.id[q] == f.id[p] && !f.occluders[q].empty()) set.merge(f.occluders[q]);
+                    // Neighbours mostly hold the same set: merging it again changes nothing.
+                    if (f.id[q] != f.id[p] || f.occluders[q].empty() || f.occluders[q] == last)
+                        continue;
+                    set.merge(f.occluders[q]);
+                    last = f.occluders[q];
                 }
             out[p] = set;
         }
     });
     return out;
+}
+
+// One row of neighbourhoodVariances. Built for AVX-512, AVX2 with FMA and plain x86-64, chosen
+// once by the processor: a tap's 16 floats are one, two or four registers.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
+neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y) {
+    const Frame& f = held.frame;
+    constexpr int kChunks = kTapFloats / simd::kLanes;
+    for (int x = 0; x < f.width; ++x) {
+        const size_t q = held.tapIndex(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
+        // A tap's 16 floats as vectors (shifted by the centre's: keeps precision).
+        simd::Floats c[kChunks], sum[kChunks] = {}, sum2[kChunks] = {};
+        for (int h = 0; h < kChunks; ++h)
+            c[h] = simd::load(held.taps[q].v.data() + h * simd::kLanes);
+        float own[kFieldCount] = {};
+        int n = 0;
+        for (int j = -1; j <= 1; ++j)
+            for (int i = -1; i <= 1; ++i) {
+                const size_t r = size_t(ptrdiff_t(q) + j * held.stride + i);
+                if (held.tapIds[r] != held.tapIds[q]) continue;  // the apron never matches
+                for (int h = 0; h < kChunks; ++h) {
+                    const simd::Floats d =
+                        simd::load(held.taps[r].v.data() + h * simd::kLanes) - c[h];
+                    sum[h] += d;
+                    sum2[h] += d * d;
+                }
+                if (kept) {
+                    const size_t pr = size_t(ptrdiff_t(p) + j * f.width + i);
+                    for (unsigned b = kept; b; b &= b - 1) {
+                        const int k = std::countr_zero(b);
+                        own[k] += f.fieldVariance[size_t(k)][pr];
+                    }
+                }
+                ++n;
+            }
+        const float inv = 1.0f / float(n);
+        float spread[kTapFloats];
+        for (int h = 0; h < kChunks; ++h) {
+            const simd::Floats mean = sum[h] * inv;
+            simd::store(spread + h * simd::kLanes,
+                        simd::max(sum2[h] * inv - mean * mean, simd::Floats{}));
+        }
+        for (int k = 0; k < kFieldCount; ++k) {
+            float v = spread[3 * k] + spread[3 * k + 1] + spread[3 * k + 2];
+            if (kept >> k & 1)
+                v = own[k] * inv;
+            else if (n <= 1)
+                v = 0.0f;
+            held.variance[size_t(k)][p] = v;
+        }
+    }
 }
 
 // Per pixel and field, the variance among the same-id pixels of its 3x3 neighbourhood (summed
@@ -48,50 +103,12 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
 // predictable pixels 29.0 dB against 33.4 with no blend).
 void neighbourhoodVariances(PreparedFrame& held) {
     const Frame& f = held.frame;
-    for (int k = 0; k < kFieldCount; ++k) held.variance[size_t(k)].resize(f.pixelCount());
-    tbb::parallel_for(0, f.height, [&](int y) {
-        for (int x = 0; x < f.width; ++x) {
-            const size_t q = held.tapIndex(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
-            // A tap's 16 floats as vectors (shifted by the centre's: keeps precision).
-            constexpr int kChunks = kTapFloats / simd::kLanes;
-            simd::Floats c[kChunks], sum[kChunks] = {}, sum2[kChunks] = {};
-            for (int h = 0; h < kChunks; ++h)
-                c[h] = simd::load(held.taps[q].v.data() + h * simd::kLanes);
-            float own[kFieldCount] = {};
-            int n = 0;
-            for (int j = -1; j <= 1; ++j)
-                for (int i = -1; i <= 1; ++i) {
-                    const size_t r = size_t(ptrdiff_t(q) + j * held.stride + i);
-                    if (held.tapIds[r] != held.tapIds[q]) continue;  // the apron never matches
-                    for (int h = 0; h < kChunks; ++h) {
-                        const simd::Floats d =
-                            simd::load(held.taps[r].v.data() + h * simd::kLanes) - c[h];
-                        sum[h] += d;
-                        sum2[h] += d * d;
-                    }
-                    const size_t pr = size_t(ptrdiff_t(p) + j * f.width + i);
-                    for (int k = 0; k < kFieldCount; ++k)
-                        if (!f.fieldVariance[size_t(k)].empty())
-                            own[k] += f.fieldVariance[size_t(k)][pr];
-                    ++n;
-                }
-            const float inv = 1.0f / float(n);
-            float spread[kTapFloats];
-            for (int h = 0; h < kChunks; ++h) {
-                const simd::Floats mean = sum[h] * inv;
-                simd::store(spread + h * simd::kLanes,
-                            simd::max(sum2[h] * inv - mean * mean, simd::Floats{}));
-            }
-            for (int k = 0; k < kFieldCount; ++k) {
-                float v = spread[3 * k] + spread[3 * k + 1] + spread[3 * k + 2];
-                if (!f.fieldVariance[size_t(k)].empty())
-                    v = own[k] * inv;
-                else if (n <= 1)
-                    v = 0.0f;
-                held.variance[size_t(k)][p] = v;
-            }
-        }
-    });
+    unsigned kept = 0;  // bit k: the renderer kept field k's variance
+    for (int k = 0; k < kFieldCount; ++k) {
+        held.variance[size_t(k)].resize(f.pixelCount());
+        if (!f.fieldVariance[size_t(k)].empty()) kept |= 1u << k;
+    }
+    tbb::parallel_for(0, f.height, [&](int y) { neighbourhoodVariancesRow(held, kept, y); });
 }
 
 // The fields every pure background pixel holds, if they all hold the same.
@@ -423,10 +440,12 @@ __attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, co
 
 // The kernel stage of one placed prediction. Inlined into filterTile's clones, so that each
 // carries it for its vector width.
-__attribute__((always_inline)) inline Prediction predictPlaced(const Placement& pl, uint32_t id,
-                                                               bool pure, const PairPredictor& pair,
-                                                               const DenoiseOptions& options) {
-    Prediction r;
+// Written into `r` (its status, and its values and moves where accepted), not returned: the
+// tile loop keeps one Prediction rather than zeroing and copying 64 bytes per prediction.
+__attribute__((always_inline)) inline void predictPlaced(const Placement& pl, uint32_t id,
+                                                         bool pure, const PairPredictor& pair,
+                                                         const DenoiseOptions& options,
+                                                         Prediction& r) {
     TapSums s;
     sumTaps(pair, pl, id, pure && !pair.sameView, options.kernelA, s);
     if (s.mismatch) {
@@ -440,7 +459,6 @@ __attribute__((always_inline)) inline Prediction predictPlaced(const Placement& 
         s.acc.storeScaled(1.0f / s.weight, r.values);
         r.moves = s.moves;
     }
-    return r;
 }
 
 __attribute__((always_inline)) inline Prediction predictInline(const PixelPoint& point, uint32_t id,
@@ -454,7 +472,9 @@ __attribute__((always_inline)) inline Prediction predictInline(const PixelPoint&
         r.status = placed;
         return r;
     }
-    return predictPlaced(pl, id, pure, pair, options);
+    Prediction r;
+    predictPlaced(pl, id, pure, pair, options, r);
+    return r;
 }
 
 Prediction predict(const PixelPoint& point, uint32_t id, bool pure, const PairPredictor& pair,
@@ -479,6 +499,7 @@ struct TilePixel {
     float variance[kFieldCount] = {};
     alignas(64) float sum[kTapFloats] = {};  // the weighted accepted predictions
     float weight[kFieldCount] = {};
+    float bias2[kFieldCount] = {};  // the tile's estimate of the predictions' shared bias
     int count[kFieldCount] = {}, unpredictable[kFieldCount] = {};
     int offscreen = 0, idMismatch = 0, singular = 0, occluded = 0;
 };
@@ -553,13 +574,68 @@ __attribute__((always_inline)) inline void blendPrediction(const Prediction& pr,
     }
 }
 
+// The bias the accepted predictions share, per field, estimated over the tile's pixels of
+// each id and written to TilePixel::bias2. A cubic resampling softens the texture the same way
+// in every predictor frame, so its errors do not average out as the noise does: the mean of W
+// predictions has error v / W + B^2 against the pixel's v, and where B^2 is not small against
+// v / W (many samples per pixel) the pixel should keep more of its own value. One pixel's
+// |mean - own|^2 - v - v / W estimates B^2 with a noise as large as v; the tile's pixels of
+// one id pool it, and the estimate's own spread (one standard deviation) is taken off so that
+// at low spp, where B^2 << v, it stays at zero. Only for the fields whose variance the
+// renderer kept (more than one sample a pixel): elsewhere v is the neighbourhood's spread,
+// texture included, which is meant to err towards averaging (penumbra shot at 1 spp: -0.13 dB
+// on predictable pixels with the estimate, none without).
+void estimateSharedBias(const PreparedFrame& cur, std::span<TilePixel> tile) {
+    constexpr int kSlots = 4;  // the ids of a tile: most have one or two
+    for (int k = 0; k < kFieldCount; ++k) {
+        if (cur.frame.fieldVariance[size_t(k)].empty()) continue;
+        uint32_t ids[kSlots];
+        float sum[kSlots] = {}, noise[kSlots] = {};
+        int n[kSlots] = {}, used = 0;
+        auto slotOf = [&](uint32_t id) {
+            for (int s = 0; s < used; ++s)
+                if (ids[s] == id) return s;
+            if (used == kSlots) return -1;
+            ids[used] = id;
+            return used++;
+        };
+        for (const TilePixel& t : tile) {
+            const float w = t.weight[k], v = t.variance[k];
+            if (t.still || !(w > 0.0f) || !(v > 0.0f)) continue;
+            const int s = slotOf(t.id);
+            if (s < 0) continue;
+            const int l = 3 * k;
+            float d2 = 0.0f;
+            for (int c = 0; c < 3; ++c)
+                d2 += (t.sum[l + c] / w - t.own[l + c]) * (t.sum[l + c] / w - t.own[l + c]);
+            const float expected = v + v / w;  // the noise of own and of the mean
+            sum[s] += d2 - expected;
+            noise[s] += expected;
+            ++n[s];
+        }
+        for (TilePixel& t : tile) {
+            const int s = t.still || !(t.weight[k] > 0.0f) ? -1 : slotOf(t.id);
+            if (s < 0 || n[s] == 0) continue;
+            // With 3 channels one pixel's d2 has a standard deviation of sqrt(2/3) its mean.
+            const float spread = std::sqrt(2.0f / (3.0f * float(n[s]))) * noise[s] / float(n[s]);
+            t.bias2[k] = std::max(0.0f, sum[s] / float(n[s]) - spread);
+        }
+    }
+}
+
 void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& out) {
     const Frame& f = cur.frame;
     for (int k = 0; k < kFieldCount; ++k) {
         const int l = 3 * k;
-        const float inv = 1.0f / (1.0f + t.weight[k]);
-        glm::vec3 result((t.own[l] + t.sum[l]) * inv, (t.own[l + 1] + t.sum[l + 1]) * inv,
-                         (t.own[l + 2] + t.sum[l + 2]) * inv);
+        const float w = t.weight[k], v = t.variance[k];
+        // The weight of the predictions' mean against the pixel: W / (1 + W), their share by
+        // noise alone, is v / (v + v / W); their bias adds to the second term.
+        float mix = w / (1.0f + w);
+        if (t.bias2[k] > 0.0f && v > 0.0f) mix = v / (v + v / w + t.bias2[k]);
+        glm::vec3 result;
+        for (int c = 0; c < 3; ++c)
+            result[c] =
+                w > 0.0f ? t.own[l + c] + mix * (t.sum[l + c] / w - t.own[l + c]) : t.own[l + c];
         // The shadow field's spatial filter belongs to its filtering: where no other frame
         // could be averaged the field passes through as rendered.
         if ((k == int(Field::Shadow) && t.count[k] == 1) || t.still) result = f.fields[k][t.p];
@@ -623,6 +699,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
             }
     };
     placeAndPrefetch(pairs[0], placements[0], statuses[0]);
+    Prediction pr;
     for (size_t k = 0; k < pairs.size(); ++k) {
         const PairPredictor& pair = pairs[k];
         const Placement* placed = placements[k & 1];
@@ -632,10 +709,9 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
         for (int i = 0; i < count; ++i) {
             TilePixel& t = tile[i];
             if (t.still) continue;
-            Prediction pr;
             pr.status = status[i];
             if (pr.status == PredictStatus::Accepted)
-                pr = predictPlaced(placed[i], t.id, t.pure, pair, options);
+                predictPlaced(placed[i], t.id, t.pure, pair, options, pr);
             switch (pr.status) {
                 case PredictStatus::Accepted:
                     blendPrediction(pr, predictableFields(cur, pair, pr, t), options.blendThreshold,
@@ -656,6 +732,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
             }
         }
     }
+    if (options.blendThreshold > 0.0f) estimateSharedBias(cur, std::span(tile, size_t(count)));
     for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], out);
 }
 

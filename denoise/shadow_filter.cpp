@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -101,6 +102,47 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void filterEight3x3
         out[k] = finite[k] ? glm::vec3(sum[0][k], sum[1][k], sum[2][k]) : shadow[p + size_t(k)];
 }
 
+// Moves each pixel of `filtered` back towards the frame's own shadow where its squared
+// change, averaged over the same-id 3x3, is more than `guard` times the noise variance (the
+// frame's shadow variance averaged the same way).
+void guardShadowFilter(const Frame& frame, float guard, Image3& filtered) {
+    const Image3& shadow = frame.field(Field::Shadow);
+    const std::vector<float>& variance = frame.fieldVariance[size_t(Field::Shadow)];
+    const int w = frame.width, h = frame.height;
+    std::vector<float> change(frame.pixelCount());
+    for (size_t p = 0; p < change.size(); ++p) {
+        const glm::vec3 d = filtered[p] - shadow[p];
+        change[p] = glm::dot(d, d);
+    }
+    tbb::parallel_for(0, h, [&](int y) {
+        for (int x = 0; x < w; ++x) {
+            const size_t p = size_t(y) * w + x;
+            // Both the squared change and the variance over the same-id 3x3: one pixel's
+            // change is mostly its own noise (a shadow's channels move together, so it is
+            // one degree of freedom, not three), and its variance comes from a few samples.
+            // The blur of a penumbra is smooth across the 3x3; the noise is not.
+            float v = 0.0f, d2 = 0.0f;
+            int n = 0;
+            for (int j = std::max(0, y - 1); j <= std::min(h - 1, y + 1); ++j)
+                for (int i = std::max(0, x - 1); i <= std::min(w - 1, x + 1); ++i) {
+                    const size_t q = size_t(j) * w + i;
+                    if (frame.id[q] != frame.id[p]) continue;
+                    v += variance[q];
+                    d2 += change[q];
+                    ++n;
+                }
+            const float excess = (d2 - guard * v) / float(n);
+            // The filter's error is its bias (the excess) and its noise (at most v): the
+            // least-error mix of it and the pixel's own value, written in place (the
+            // neighbours read `change`, not `filtered`).
+            if (excess > 0.0f) {
+                v /= float(n);
+                filtered[p] = shadow[p] + (v / (v + excess)) * (filtered[p] - shadow[p]);
+            }
+        }
+    });
+}
+
 }  // namespace
 
 void filterShadow(const Frame& frame, const ShadowFilterOptions& o, Image3& out) {
@@ -130,6 +172,8 @@ void filterShadow(const Frame& frame, const ShadowFilterOptions& o, Image3& out)
         }
         for (; x < w; ++x) out[size_t(y) * w + x] = filterPixel(frame, o, x, y);
     });
+    if (o.guard > 0.0f && !frame.fieldVariance[size_t(Field::Shadow)].empty())
+        guardShadowFilter(frame, o.guard, out);
 }
 
 }  // namespace mcnr

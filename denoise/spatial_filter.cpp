@@ -303,11 +303,9 @@ void blendField(const Frame& f, const Grid& grid, const FieldState& s,
                     ++count;
                 }
             const float vT = s.temporalVariance[q], vF = s.a.variance[q];
-            const float bias2 = std::max(0.0f, sum / float(count) - vT - vF);
-            const float errorF = vF + bias2;
-            const float blend = vT / (vT + errorF);
+            const BlendWeight b = minimumErrorBlend(vT, vF, sum / float(count));
+            const float blend = b.blend, error = b.error;
             field[p] += blend * (filteredValue(q) - field[p]);
-            const float error = vT * errorF / (vT + errorF);
             if (error > 0.0f) effectiveCount[p] = float(accepted[p]) * vT / error;
         }
     });
@@ -315,10 +313,29 @@ void blendField(const Frame& f, const Grid& grid, const FieldState& s,
 
 }  // namespace
 
+BlendWeight minimumErrorBlend(float vT, float vF, float meanSquaredDifference) {
+    if (!(vT > 0.0f)) return {};  // a noise-free temporal mean keeps its value
+    const float ratio = vF / vT;
+    const float c = std::min(2.0f * ratio, std::sqrt(ratio)), covariance = c * vT;
+    // E|F - T|^2 = bias^2 + vT + vF - 2 cov; the error of T + b (F - T) is
+    // (1 - b)^2 vT + b^2 (vF + bias^2) + 2 b (1 - b) cov, least at b below.
+    const float bias2 = std::max(0.0f, meanSquaredDifference - vT - vF + 2.0f * covariance);
+    const float errorF = vF + bias2;
+    const float denominator = vT + errorF - 2.0f * covariance;
+    if (!(denominator > 0.0f)) return {0.0f, vT};
+    const float b = std::clamp((vT - covariance) / denominator, 0.0f, 1.0f);
+    return {b, (1.0f - b) * (1.0f - b) * vT + b * b * errorF + 2.0f * b * (1.0f - b) * covariance};
+}
+
 void SpatialFilterOptions::validate() const {
     if (iterations < 0 || iterations > 8)
         throw std::invalid_argument("--spatial-iterations: expected 0 to 8, found " +
                                     std::to_string(iterations));
+    for (int k = 0; k < kFieldCount; ++k)
+        if (fieldIterations[size_t(k)] < -1 || fieldIterations[size_t(k)] > 8)
+            throw std::invalid_argument(std::string("--spatial-passes: expected ") +
+                                        kFieldNames[size_t(k)] + "=0 to 8, found " +
+                                        std::to_string(fieldIterations[size_t(k)]));
     if (!(sigmaValue > 0.0f))
         throw std::invalid_argument("--spatial-sigma-value: expected a value > 0, found " +
                                     std::to_string(sigmaValue));
@@ -351,6 +368,9 @@ void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
     for (const FieldState* s : active)
         for (size_t q = 0; q < anyFiltered.size(); ++q) anyFiltered[q] += s->filtered[q];
     for (int i = 0; i < o.iterations; ++i) {
+        for (int k = 0; k < kFieldCount; ++k)
+            if (i == o.passesOf(Field(k))) std::erase(active, &states[size_t(k)]);
+        if (active.empty()) break;
         const Pass pass{guide, o, 1 << i, anyFiltered, active};
         tbb::parallel_for(0, noisy.height, [&](int y) { filterRow(pass, y); });
         for (FieldState* s : active) std::swap(s->a, s->b);

@@ -88,6 +88,10 @@ expect_bad_in reference reference_seed "--seed: expected an integer >= 0" "$src/
 expect_bad_in reference reference_frames_empty "--frames: expected a list" "$src/scenes/paper-gray.json" --frames ""
 expect_bad_in run run_frames_empty "--frames: expected a list of frames" "$src/scenes/paper-gray.json" --frames ""
 expect_bad_in bench bench_threads "--threads: expected a positive integer" "$src/scenes/paper-gray.json" --threads -3
+expect_bad_in run run_passes_value "--spatial-passes: expected FIELD=N items, N a count of passes, found \"spot=x\"" "$src/scenes/paper-gray.json" --spatial-passes spot=x
+expect_bad_in run run_passes_field "--spatial-passes: expected field names from albedo,emission,shadow,reflection,spot, found \"glow=1\"" "$src/scenes/paper-gray.json" --spatial-passes glow=1
+expect_bad render_passes_range "--spatial-passes: expected spot=0 to 8, found 9" "$src/scenes/paper-gray.json" --denoise --spatial-passes spot=9
+expect_bad render_shadow_guard "--shadow-guard: expected a value >= 0, found -1" "$src/scenes/paper-gray.json" --denoise --shadow-guard -1
 # An output folder that cannot be made: a path through a file.
 touch "$tmp/afile"
 OUT=$tmp/afile/x expect_bad unwritable "afile/x: cannot create the output folder" "$src/scenes/paper-gray.json" --frames 0

@@ -272,11 +272,9 @@ void blendField(const Frame& f, const FieldState& s, const std::vector<uint8_t>&
                     ++count;
                 }
             const float vT = temporalVariance[p], vF = a.variance[p];
-            const float bias2 = std::max(0.0f, sum / float(count) - vT - vF);
-            const float errorF = vF + bias2;
-            const float blend = vT / (vT + errorF);
+            const BlendWeight b = minimumErrorBlend(vT, vF, sum / float(count));
+            const float blend = b.blend, error = b.error;
             field[p] += blend * (a.value[p] - field[p]);
-            const float error = vT * errorF / (vT + errorF);
             if (error > 0.0f) effectiveCount[p] = float(accepted[p]) * vT / error;
         }
     });
@@ -303,8 +301,9 @@ void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
     // The passes: the field-independent tap weights once per pass, then every field.
     for (int i = 0; i < o.iterations; ++i) {
         const TapWeights taps = tapWeights(guide, anyFiltered, 1 << i, o);
-        for (FieldState& s : states) {
-            if (!s.any) continue;
+        for (int k = 0; k < kFieldCount; ++k) {
+            FieldState& s = states[size_t(k)];
+            if (!s.any || i >= o.passesOf(Field(k))) continue;
             atrousPass(noisy, taps, s.filtered, s.usable, s.a, s.b, o);
             std::swap(s.a, s.b);
         }

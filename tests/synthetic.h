@@ -82,7 +82,8 @@ inline Frame syntheticFrame(int index, int width, int height, const SyntheticCam
 }
 
 // Every frame through one window, in order; the denoised frames as they come out.
-inline std::vector<DenoisedFrame> denoiseAll(std::vector<Frame> frames, const DenoiseOptions& options) {
+inline std::vector<DenoisedFrame> denoiseAll(std::vector<Frame> frames,
+                                             const DenoiseOptions& options) {
     Denoiser d(options);
     std::vector<DenoisedFrame> out;
     for (Frame& f : frames)

@@ -11,9 +11,9 @@
 #include "test_helpers.h"
 
 using namespace mcnr;
+using test::denoiseAll;
 using test::SyntheticCamera;
 using test::SyntheticObject;
-using test::denoiseAll;
 
 namespace {
 
@@ -469,6 +469,48 @@ TEST_CASE("silhouettes of a static scene are averaged: zero-weight taps do not t
         }
     CHECK(edgePixels > 30);
     CHECK(averaged == edgePixels);
+}
+
+TEST_CASE("with per-pixel variances the shadow filter blurs a penumbra no more than its noise",
+          "[denoiser]") {
+    // A soft shadow (a sine, every neighbour within the ratio of 2) with the renderer's
+    // variance per pixel. Noise far below the 3x3's blur: the guard keeps the pixels' own
+    // values, the paper's filter does not. Noise far above it: both average it away.
+    auto meanSquaredErrors = [](float sigma, float amplitude) {
+        Frame f =
+            test::syntheticFrame(0, 40, 30, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
+        std::mt19937 rng(11);
+        std::normal_distribution<float> g(0.0f, 1.0f);
+        std::vector<float> truth(f.pixelCount());
+        for (size_t p = 0; p < f.pixelCount(); ++p) {
+            truth[p] = 0.6f + amplitude * std::sin(0.8f * float(p % size_t(f.width)));
+            f.field(Field::Shadow)[p] = glm::vec3(truth[p] + sigma * g(rng));
+        }
+        f.fieldVariance[size_t(Field::Shadow)].assign(f.pixelCount(), 3.0f * sigma * sigma);
+        auto error = [&](const Image3& image) {
+            double sum = 0.0;
+            int n = 0;
+            for (int y = 1; y < f.height - 1; ++y)
+                for (int x = 1; x < f.width - 1; ++x, ++n)
+                    sum += std::pow(
+                        image[size_t(y) * f.width + x].x - truth[size_t(y) * f.width + x], 2);
+            return sum / n;
+        };
+        ShadowFilterOptions paper;
+        paper.guard = 0.0f;
+        Image3 guarded, plain;
+        filterShadow(f, ShadowFilterOptions{}, guarded);
+        filterShadow(f, paper, plain);
+        return std::array<double, 3>{error(f.field(Field::Shadow)), error(guarded), error(plain)};
+    };
+    const auto [ownLow, guardedLow, plainLow] = meanSquaredErrors(0.002f, 0.3f);
+    INFO("low noise: own " << ownLow << ", guarded " << guardedLow << ", paper " << plainLow);
+    CHECK(guardedLow < 1.5 * ownLow);
+    CHECK(plainLow > 10.0 * ownLow);
+    const auto [ownHigh, guardedHigh, plainHigh] = meanSquaredErrors(0.05f, 0.0f);
+    INFO("high noise: own " << ownHigh << ", guarded " << guardedHigh << ", paper " << plainHigh);
+    CHECK(guardedHigh < ownHigh / 5.0);
+    CHECK(guardedHigh < 1.2 * plainHigh);
 }
 
 TEST_CASE("the shadow filter keeps a negative pixel as it is and its neighbours finite",

@@ -11,9 +11,9 @@
 #include "synthetic.h"
 
 using namespace mcnr;
+using test::denoiseAll;
 using test::SyntheticCamera;
 using test::SyntheticObject;
-using test::denoiseAll;
 
 namespace {
 
@@ -22,6 +22,26 @@ SyntheticObject plane(float albedo) {
     o.albedo = [albedo](glm::vec2) { return glm::vec3(albedo); };
     o.shadow = glm::vec3(0.8f);
     return o;
+}
+
+// Nine 48x36 frames of a board with the texture 0.5 + 0.4 sin(k x) under a camera that
+// slides by fractions of a pixel, with Gaussian noise sigma (seeds 7 + seedStep i) and the
+// renderer's per-pixel variance set to match.
+std::vector<Frame> slidingSineFrames(float k, float sigma, uint32_t seedStep) {
+    std::vector<Frame> frames;
+    for (int i = 0; i < 9; ++i) {
+        SyntheticObject board = plane(0.0f);
+        board.albedo = [k](glm::vec2 q) { return glm::vec3(0.5f + 0.4f * std::sin(k * q.x)); };
+        SyntheticCamera cam;
+        cam.eye = glm::vec3(0.013f * float(i), 0.007f * float(i), 5.0f);
+        cam.target = cam.eye - glm::vec3(0, 0, 5);
+        Frame f =
+            test::syntheticFrame(i, 48, 36, cam, {board}, {sigma, 7 + seedStep * uint32_t(i)});
+        for (std::vector<float>& v : f.fieldVariance)
+            v.assign(f.pixelCount(), 3.0f * sigma * sigma);
+        frames.push_back(std::move(f));
+    }
+    return frames;
 }
 
 // A bright back plane and a dark disc in front of it, both parts of ONE object (one id, one
@@ -146,19 +166,7 @@ TEST_CASE("with little noise the blend reverts towards the pixel: no resampling 
     // samples per pixel) the result must stay within the noise of the input; the plain mean
     // blurs it far beyond.
     const float sigma = 0.002f;
-    auto texture = [](glm::vec2 q) { return glm::vec3(0.5f + 0.4f * std::sin(40.0f * q.x)); };
-    std::vector<Frame> frames;
-    for (int i = 0; i < 9; ++i) {
-        SyntheticObject board = plane(0.0f);
-        board.albedo = texture;
-        SyntheticCamera cam;
-        cam.eye = glm::vec3(0.013f * float(i), 0.007f * float(i), 5.0f);
-        cam.target = cam.eye - glm::vec3(0, 0, 5);
-        Frame f = test::syntheticFrame(i, 48, 36, cam, {board}, {sigma, 7});
-        for (std::vector<float>& v : f.fieldVariance)
-            v.assign(f.pixelCount(), 3.0f * sigma * sigma);
-        frames.push_back(std::move(f));
-    }
+    const std::vector<Frame> frames = slidingSineFrames(40.0f, sigma, 0);
     const Frame current = frames[4];
     auto meanSquaredChange = [&](float threshold) {
         DenoiseOptions options;
@@ -256,4 +264,32 @@ TEST_CASE("the kernel predicts as a plain double-precision eq. 4-7 does", "[deno
     INFO(compared << " predictions compared, " << warped << " warped");
     REQUIRE(compared > 200);
     CHECK(worst < 2e-4);
+}
+
+TEST_CASE("where the resampling error is above the noise the blend keeps the pixel's own value",
+          "[denoiser][quality]") {
+    // A sine texture under a camera moving by fractions of a pixel: each prediction is a cubic
+    // resampling that softens it, in every predictor frame alike, so its error does not average
+    // out. At k = 30 (2 to 3 pixels a period) the error is above the noise yet within the
+    // per-prediction blend's allowance; at k = 10 (6 to 8 pixels) it is small and the window
+    // must still average the noise away. Measured against the noise-free frames.
+    const float sigma = 0.01f;
+    auto errorRatio = [&](float k) {  // denoised / noisy mean squared error
+        const std::vector<Frame> frames = slidingSineFrames(k, sigma, 1),
+                                 clean = slidingSineFrames(k, 0.0f, 1);
+        const auto out = denoiseAll(frames, DenoiseOptions{});
+        double denoised = 0.0, noisy = 0.0;
+        for (int y = 4; y < 32; ++y)
+            for (int x = 4; x < 44; ++x) {
+                const size_t p = size_t(y) * 48 + size_t(x);
+                const float truth = clean[4].field(Field::Albedo)[p].x;
+                denoised += std::pow(out[4].frame.field(Field::Albedo)[p].x - truth, 2);
+                noisy += std::pow(frames[4].field(Field::Albedo)[p].x - truth, 2);
+            }
+        return denoised / noisy;
+    };
+    const double fine = errorRatio(30.0f), coarse = errorRatio(10.0f);
+    INFO("denoised over noisy squared error: fine " << fine << ", coarse " << coarse);
+    CHECK(fine < 1.0);     // 1.055 when the shared bias was not counted
+    CHECK(coarse < 0.35);  // 0.30 either way: the noise is still averaged
 }

@@ -132,6 +132,30 @@ TEST_CASE("the spatial stage's effective count does not overstate the variance i
     CHECK(predicted < 1.5 * measured);
 }
 
+TEST_CASE("a field given fewer passes is filtered no further than they reach", "[spatial]") {
+    // A change to the spot's temporal mean 6 pixels from a wall pixel: one pass (the default
+    // for the spot) reaches 2 pixels, and the blend's bias estimate 2 more, so the pixel keeps
+    // its value; three passes reach 14 and change it.
+    const std::vector<Frame> frames = highlightFrames(2.0f);
+    const DenoisedFrame temporal = middleFrame(frames, withSpatial(0));
+    const Frame& noisy = frames[2];
+    const int w = noisy.width, x = 6, y = noisy.height / 2;
+    const size_t p = size_t(y) * size_t(w) + size_t(x), far = p + 6;
+    for (int i = 0; i <= 8; ++i) REQUIRE(noisy.id[p + size_t(i)] == 1);  // all on the wall
+    REQUIRE(temporal.acceptance[int(Field::Spot)].accepted[p] < 5);
+    auto spotAt = [&](bool changed, bool allPasses) {
+        DenoisedFrame d = temporal;
+        if (changed) d.frame.field(Field::Spot)[far] += glm::vec3(0.2f);
+        SpatialFilterOptions s;
+        if (allPasses) s.fieldIterations.fill(-1);
+        REQUIRE(s.passesOf(Field::Spot) == (allPasses ? 3 : 1));
+        filterSpatially(noisy, d, 5, s);
+        return d.frame.field(Field::Spot)[p];
+    };
+    CHECK(spotAt(true, false) == spotAt(false, false));
+    CHECK(spotAt(true, true) != spotAt(false, true));
+}
+
 TEST_CASE("NaN and infinity in the spatial stage's input stay where they are", "[spatial]") {
     std::vector<Frame> frames = highlightFrames(2.0f);
     const size_t hole = 10 * 48 + 7, inf = 20 * 48 + 30;
@@ -154,6 +178,9 @@ TEST_CASE("bad spatial stage options are refused", "[spatial]") {
     o.spatial.iterations = -1;
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
     o.spatial.iterations = 3;
+    o.spatial.fieldIterations[int(Field::Spot)] = 9;
+    CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+    o.spatial.fieldIterations[int(Field::Spot)] = 1;
     o.spatial.sigmaValue = 0.0f;
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
     o.spatial.sigmaValue = std::nanf("");
@@ -223,9 +250,10 @@ TEST_CASE("the vectorised spatial stage follows the plain one", "[spatial]") {
                 for (DenoisedFrame& r : d.push(noisy.back())) temporal.push_back(std::move(r));
             }
             REQUIRE(temporal.size() == 3);
-            for (int iterations : {1, 3}) {
+            for (int iterations : {1, 3, -3}) {  // -3: every field three passes
                 SpatialFilterOptions s;
-                s.iterations = iterations;
+                s.iterations = std::abs(iterations);
+                if (iterations < 0) s.fieldIterations.fill(-1);
                 DenoisedFrame fast = temporal[2], plain = temporal[2];
                 const Frame& frame = noisy[2];
                 filterSpatially(frame, fast, 5, s);

@@ -22,7 +22,7 @@ struct BenchCommand {
     std::string frames;  // empty: 3/10, 5/10 and 7/10 of the sequence (--quick: the middle one)
     int maxSpp = 64;     // --quick: 8
     bool quick = false;
-    float relError = 0.01f;
+    float relError = 0.005f;
     DenoiseOptions denoise;
 };
 
@@ -150,7 +150,7 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
         ->check(nonEmpty("a list of frames (e.g. 3,15,27)"));
     sub->add_option("--max-spp", cmd->maxSpp, "Largest spp of the sweep 1, 2, 4, ... (default 64)")
         ->type_name("N");
-    sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.01)")
+    sub->add_option("--rel-error", cmd->relError, "The references' relative error (default 0.005)")
         ->type_name("E");
     sub->add_option("-D,--define", cmd->options.defines,
                     "Set a value of every scene before it is read, e.g. -D settings.width=160 "

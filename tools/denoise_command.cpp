@@ -28,6 +28,18 @@ struct DenoiseCommand {
     bool quiet = false;
 };
 
+// The index of the field named `name` (kFieldNames), for the options that list fields.
+int fieldNamed(const std::string& option, const std::string& name, const std::string& item) {
+    const auto it = std::find(kFieldNames.begin(), kFieldNames.end(), name);
+    if (it == kFieldNames.end()) {
+        std::string names;
+        for (const char* n : kFieldNames) names += std::string(names.empty() ? "" : ",") + n;
+        throw CLI::ValidationError(
+            option, "expected field names from " + names + ", found \"" + item + "\"");
+    }
+    return int(it - kFieldNames.begin());
+}
+
 // frame_NNNN.exr in `dir`, by frame number; they must be consecutive.
 std::vector<std::pair<int, std::string>> listFrames(const std::string& dir) {
     std::vector<std::pair<int, std::string>> frames;
@@ -171,6 +183,14 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
     app.add_option("--shadow-ratio", o.shadow.ratio,
                    "Intensity ratio of the shadow filter (default 2.0)")
         ->type_name("R");
+    char guard[32];
+    std::snprintf(guard, sizeof guard, "%g", double(o.shadow.guard));
+    app.add_option("--shadow-guard", o.shadow.guard,
+                   "Shadow filter: with per-pixel variances, a pixel whose filtered shadow is "
+                   "further from its own than this many times its noise keeps more of its own, "
+                   "0: the paper's filter (default " +
+                       std::string(guard) + ")")
+        ->type_name("K");
     app.add_option("--blend-threshold", o.blendThreshold,
                    "Variance-aware blend: a prediction further from the pixel than this many times "
                    "the noise both carry is down-weighted, 0: the paper's plain mean (default 3)")
@@ -184,7 +204,8 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
     app.add_option("--spot-turn", o.spotTurnDegrees,
                    "Average the spot field too where the eye and lights turn about the object by "
                    "at most this many degrees between frames, 0: only where they move as one "
-                   "(default " + std::string(spotTurn) + ")")
+                   "(default " +
+                       std::string(spotTurn) + ")")
         ->type_name("DEGREES");
     char unwarpedTurn[32];
     std::snprintf(unwarpedTurn, sizeof unwarpedTurn, "%g", double(o.unwarpedTurnDegrees));
@@ -202,6 +223,36 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
                    "(default " +
                        std::to_string(o.spatial.iterations) + ")")
         ->type_name("N");
+    std::string ownPasses;
+    for (int k = 0; k < kFieldCount; ++k)
+        if (o.spatial.fieldIterations[size_t(k)] >= 0)
+            ownPasses += std::string(ownPasses.empty() ? "" : ",") + kFieldNames[size_t(k)] + "=" +
+                         std::to_string(o.spatial.fieldIterations[size_t(k)]);
+    app.add_option_function<std::string>(
+           "--spatial-passes",
+           [&o](const std::string& list) {
+               o.spatial.fieldIterations.fill(-1);
+               std::stringstream items(list);
+               for (std::string item; std::getline(items, item, ',');) {
+                   // "FIELD=N": without '=' the count is empty, which from_chars refuses.
+                   const size_t eq = std::min(item.find('='), item.size());
+                   const int k = fieldNamed("--spatial-passes", item.substr(0, eq), item);
+                   const std::string count = item.substr(std::min(eq + 1, item.size()));
+                   int passes = -1;
+                   const char* to = count.data() + count.size();
+                   const auto [end, err] = std::from_chars(count.data(), to, passes);
+                   if (err != std::errc() || end != to || passes < 0)
+                       throw CLI::ValidationError("--spatial-passes",
+                                                  "expected FIELD=N items, N a count of passes, "
+                                                  "found \"" +
+                                                      item + "\"");
+                   o.spatial.fieldIterations[size_t(k)] = passes;
+               }
+           },
+           "Fields that take fewer a-trous passes than --spatial-iterations, FIELD=N "
+           "comma-separated; the others take them all, \"\": every field (default " +
+               ownPasses + ")")
+        ->type_name("LIST");
     char sigma[32];
     std::snprintf(sigma, sizeof sigma, "%g", double(o.spatial.sigmaValue));
     app.add_option("--spatial-sigma-value", o.spatial.sigmaValue,
@@ -224,16 +275,8 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
            [&o](const std::string& list) {
                o.spatial.fields = 0;
                std::stringstream names(list);
-               for (std::string name; std::getline(names, name, ',');) {
-                   const auto it = std::find(kFieldNames.begin(), kFieldNames.end(), name);
-                   if (it == kFieldNames.end())
-                       throw CLI::ValidationError(
-                           "--spatial-fields",
-                           "expected field names from albedo,emission,shadow,reflection,spot, "
-                           "found \"" +
-                               name + "\"");
-                   o.spatial.fields |= 1u << unsigned(it - kFieldNames.begin());
-               }
+               for (std::string name; std::getline(names, name, ',');)
+                   o.spatial.fields |= 1u << unsigned(fieldNamed("--spatial-fields", name, name));
            },
            "Fields the spatial stage filters, comma-separated (default: all)")
         ->type_name("FIELDS");

@@ -17,6 +17,12 @@ namespace mcnr {
 inline void keepFreedMemory() {
     mallopt(M_MMAP_THRESHOLD, 1 << 30);  // large blocks from the heap, not fresh mappings
     mallopt(M_TRIM_THRESHOLD, -1);       // never give the heap's top back
+    // One arena for every thread: a worker thread's own arena grows in 64 MB heaps, so a
+    // 1080p plane (100-500 MB) allocated there was a fresh mapping again, page-faulted in and
+    // unmapped on every frame. Measured at 1920x1080, n = 9, 2 threads: a denoiser push
+    // 1399-1528 -> 1307-1312 ms (medians); `mcnr run` of 6 frames: denoise 19.7 -> 17.3 s,
+    // peak resident 7.09 -> 6.62 GiB; at 320x243 no change (48.3-49.4 against 47.8-48.3 ms).
+    mallopt(M_ARENA_MAX, 1);
 }
 
 // What the kernel says can be allocated without swapping: MemAvailable in /proc/meminfo

@@ -12,8 +12,8 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 }
 
 // What extraSamplesFor and mergeSupersampled read of a noisy frame (its size, beauty, fields,
-// object ids, coverage, field variances and ambient), copied: about half of a whole frame, held from its render
-// until it is supersampled n/2 frames later.
+// object ids, coverage, field variances and ambient), copied: about half of a whole frame, held
+// from its render until it is supersampled n/2 frames later.
 Frame noiseEstimateInput(const Frame& noisy) {
     Frame f;
     f.index = noisy.index;
