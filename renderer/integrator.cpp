@@ -145,8 +145,10 @@ __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void sampleL
         const WorldSphereLight light = lanes.at(k);
         const SphereLightCone cone(light, p);
         // Not && : no branches, so the loop vectorises.
-        lit[k] =
-            !SphereLightCone::belowHorizon(light, p, n) & cone.valid() & (k < lanes.used) ? -1 : 0;
+        lit[k] = (int(!SphereLightCone::belowHorizon(light, p, n)) & int(cone.valid()) &
+                  int(k < lanes.used))
+                     ? -1
+                     : 0;
         cones.set(k, cone);
         const float share = cone.solidAngle() / count;
         weightR[k] = lanes.radianceR[k] * share;

@@ -45,7 +45,7 @@ class CookTorrance {
         const float value = a2_ * F /
                             (float(4.0 * M_PI) * denom * denom *
                              (1.0f + smithLambda(a2_, nl) + lambdaV_) * nl * nv_);
-        return (nl <= 0.0f) | (nv_ <= 0.0f) | (nh <= 0.0f) ? 0.0f : value;  // no branches
+        return ((nl <= 0.0f) | (nv_ <= 0.0f) | (nh <= 0.0f)) ? 0.0f : value;  // no branches
     }
 
   private:

@@ -69,7 +69,7 @@ template <class Int, class Float>
 [[gnu::always_inline]] inline Float grad(Int hash, Float x, Float y, Float z) {
     const Int h = hash & 15;
     const Float u = h < 8 ? x : y;
-    const Float v = h < 4 ? y : ((h == 12) | (h == 14) ? x : z);
+    const Float v = h < 4 ? y : (((h == 12) | (h == 14)) ? x : z);
     return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
 }
 

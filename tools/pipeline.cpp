@@ -44,11 +44,11 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
                 continue;
             }
             const auto t = std::chrono::steady_clock::now();
-            const std::vector<uint32_t> extra =
+            std::vector<uint32_t> extra =
                 extraSamplesFor(d, noisy.at(d.frame.index), options.window, spp, supersample);
             FrameStats stats;
             const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
-            const Frame final =
+            Frame final =
                 mergeSupersampled(d, noisy.at(d.frame.index), samples, options.window, spp);
             noisy.erase(d.frame.index);
             const double seconds = secondsSince(t);
@@ -56,8 +56,11 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
             s.extraRays += stats.rays();
             for (uint32_t e : extra) s.supersampledPixels += e > 0;
             s.pixels += extra.size();
-            if (hooks.finished)
-                hooks.finished(PipelineFrame{d, final, extra, stats.rays(), seconds});
+            if (hooks.finished) {
+                PipelineFrame p{std::move(d), std::move(final), std::move(extra), stats.rays(),
+                                seconds};
+                hooks.finished(p);
+            }
         }
     };
     for (int f = range.first; f <= range.last; ++f) {

@@ -16,11 +16,12 @@
 
 namespace mcnr {
 
-// One finished frame, as handed to PipelineHooks::finished.
+// One finished frame, as handed to PipelineHooks::finished, which may move its images out (to a
+// writer thread, say): the pipeline has no further use for them.
 struct PipelineFrame {
-    const DenoisedFrame& denoised;              // before supersampling
-    const Frame& final;                         // denoised + supersampled
-    const std::vector<uint32_t>& extraSamples;  // camera samples added per pixel
+    DenoisedFrame denoised;              // before supersampling
+    Frame final;                         // denoised + supersampled
+    std::vector<uint32_t> extraSamples;  // camera samples added per pixel
     uint64_t extraRays = 0;
     double supersampleSeconds = 0;  // choosing, taking and merging the extra samples
 };
@@ -28,7 +29,7 @@ struct PipelineFrame {
 struct PipelineHooks {
     // Each rendered frame, before it goes into the window.
     std::function<void(const Frame& noisy, const FrameStats&)> rendered;
-    std::function<void(const PipelineFrame&)> finished;
+    std::function<void(PipelineFrame&)> finished;
     // (frames rendered, fraction of the current frame), from any thread.
     std::function<void(int, double)> progress;
     // A frame's noisy image as stored (read back on --resume) instead of rendered, or nullopt;

@@ -185,7 +185,7 @@ void stageTable(std::ostringstream& html, const Report& report) {
              << "</td></tr>\n";
     if (report.wallSeconds >= 0)
         html << "<tr><th class=\"name\">wall time</th><th>" << htmlNumber(report.wallSeconds, 1)
-             << "</th><td class=\"name\">the stages and writing the files, MP4 and "
+             << "</th><td class=\"name\">the stages (writing overlaps them), MP4 and "
                 "report</td></tr>\n";
     html << "</tbody></table>\n";
 }

@@ -11,6 +11,7 @@
 #include "tools/chunk.h"
 #include "tools/denoise_command.h"
 #include "tools/frame_io.h"
+#include "tools/frame_writer.h"
 #include "tools/memory.h"
 #include "tools/metrics.h"
 #include "tools/output_dir.h"
@@ -218,6 +219,9 @@ int run(const RunCommand& cmd) {
 
     ProgressBar bar("run", framesToPush, cmd.options.quiet);
     bar.announce(describeJob(scene, frames, cmd.outDir));
+    // Frames are written on a thread of their own while the next ones render. One job queued
+    // besides the one being written bounds the frames held for writing to about three.
+    FrameWriter writer(1);
     PipelineHooks hooks;
     hooks.progress = [&](int done, double fraction) { bar.frameProgress(pushed + done, fraction); };
     hooks.stored = [&](int f) -> std::optional<Frame> {
@@ -236,16 +240,23 @@ int run(const RunCommand& cmd) {
         ExrHeader header =
             exrHeaderFor(renderer, keys.at(frame.index).noisy, ColourDepth::Float, stats.seconds);
         header.attributes = costAttributes(stats.rays(), stats.seconds);
-        writeFrameExr(framePath(noisyDir, frame.index, "exr"), frame, header);
-        writeBeautyPng(framePath(noisyDir, frame.index, "png"), frame);
+        // A copy: the frame itself goes on into the denoiser's window.
+        writer.add([frame, header, exr = framePath(noisyDir, frame.index, "exr"),
+                    png = framePath(noisyDir, frame.index, "png")] {
+            writeFrameExr(exr, frame, header);
+            writeBeautyPng(png, frame);
+        });
     };
     hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
-    hooks.finished = [&](const PipelineFrame& p) {
+    hooks.finished = [&](PipelineFrame& p) {
         const int i = p.denoised.frame.index;
         if (cmd.writes("denoised") || isReference(i)) {
             ExrHeader header = exrHeaderFor(renderer, keys.at(i).denoised, cmd.colour);
-            writeDenoisedExr(framePath(denoisedDir, i, "exr"), p.denoised, header);
-            writeBeautyPng(framePath(denoisedDir, i, "png"), p.denoised.frame);
+            writer.add([d = std::move(p.denoised), header, exr = framePath(denoisedDir, i, "exr"),
+                        png = framePath(denoisedDir, i, "png")] {
+                writeDenoisedExr(exr, d, header);
+                writeBeautyPng(png, d.frame);
+            });
         }
         // Its time: the render and the supersampling (the denoiser's share is not timed). The
         // base render's cost too, for when noisy/ is not written.
@@ -257,19 +268,25 @@ int run(const RunCommand& cmd) {
             p.extraSamples.begin(), p.extraSamples.end(), [](uint32_t e) { return e > 0; }));
         header.attributes["pixels"] = std::to_string(p.extraSamples.size());
         header.attributes["base_rays"] = std::to_string(base.rays());
-        writeFrameExr(framePath(finalDir, i, "exr"), p.final, header);
-        writeBeautyPng(framePath(finalDir, i, "png"), p.final);
+        writer.add([final = std::move(p.final), header, exr = framePath(finalDir, i, "exr"),
+                    png = framePath(finalDir, i, "png")] {
+            writeFrameExr(exr, final, header);
+            writeBeautyPng(png, final);
+        });
     };
     PipelineStats stats;
     for (const FrameRange& r : toRender) {
         stats.add(runPipeline(renderer, r, cmd.denoise, hooks, cmd.supersample));
         pushed += r.count();
     }
+    writer.finish();
     bar.done();
 
     const References refs = renderReferences(cmd, scene, dir, referenceFrames);
     const BruteForce brute = renderBruteForce(cmd, scene, dir, referenceFrames);
-    char renderNote[96], reused[64], bruteReused[64], done[64];
+    char renderNote[96], reused[64], bruteReused[64], done[64], writing[96];
+    std::snprintf(writing, sizeof writing,
+                  "on a thread of its own; the stages waited %.1f s for it", writer.waitSeconds());
     std::snprintf(renderNote, sizeof renderNote, "%.2f Mrays/s", bar.mraysPerSecond());
     std::snprintf(reused, sizeof reused, "%d of %d reused", refs.reused,
                   int(referenceFrames.size()));
@@ -283,17 +300,20 @@ int run(const RunCommand& cmd) {
                    {"supersample", stats.supersampleSeconds, ""},
                    {"references", refs.seconds, reused},
                    {"brute force at equal rays", brute.seconds,
-                    bruteReused + std::string("; for the metrics only")}};
-    char stages[400];
+                    bruteReused + std::string("; for the metrics only")},
+                   {"writing frames", writer.writeSeconds(), writing}};
+    char stages[512];
     std::snprintf(stages, sizeof stages,
                   "stages: render %.1f s (%s), denoise %.1f s, supersample %.1f s, references "
-                  "%.1f s (%s), brute force at equal rays %.1f s (%s); %s",
+                  "%.1f s (%s), brute force at equal rays %.1f s (%s); %s; writing frames %.1f s "
+                  "(%s)",
                   stats.renderSeconds, renderNote, stats.denoiseSeconds, stats.supersampleSeconds,
-                  refs.seconds, reused, brute.seconds, bruteReused, done);
+                  refs.seconds, reused, brute.seconds, bruteReused, done, writer.writeSeconds(),
+                  writing);
     head.wallSeconds = secondsSince(start);
     char total[128];
     std::snprintf(total, sizeof total,
-                  "wall time %.1f s (beyond the stages: writing the files, MP4, report)",
+                  "wall time %.1f s (beyond the stages: waiting for the writer, MP4, report)",
                   head.wallSeconds);
     head.summary = {describeJob(scene, frames, cmd.outDir)};
     const RunSummary summary = writeRunSummary(dir.string(), range, referenceFrames,
