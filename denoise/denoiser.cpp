@@ -96,11 +96,19 @@ std::vector<DenoisedFrame> Denoiser::finish() {
     return out;
 }
 
+size_t Denoiser::bytesHeld() const {
+    size_t bytes = 0;
+    for (const PreparedFrame& held : window_) bytes += heldBytes(held);
+    return bytes;
+}
+
 void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
     const int half = options_.window / 2;
     while (!window_.empty() && nextToEmit_ <= window_.back().frame.index &&
            (ending || window_.back().frame.index >= nextToEmit_ + half)) {
-        out.push_back(denoise(size_t(nextToEmit_ - window_.front().frame.index)));
+        const size_t current = size_t(nextToEmit_ - window_.front().frame.index);
+        out.push_back(denoise(current));
+        keepOnlyPredictorData(window_[current]);  // more than half its bytes
         ++nextToEmit_;
         // Keep only what the next frame's window needs: O(n) frames however long the sequence.
         while (!window_.empty() && window_.front().frame.index < nextToEmit_ - half)

@@ -57,6 +57,7 @@ class Denoiser {
 
     const DenoiseOptions& options() const { return options_; }
     size_t framesHeld() const { return window_.size(); }
+    size_t bytesHeld() const;  // in the window's planes
 
   private:
     DenoisedFrame denoise(size_t current) const;

@@ -128,6 +128,46 @@ std::optional<std::array<glm::vec3, kFieldCount>> constantBackgroundOf(const Fra
 
 }  // namespace
 
+namespace {
+template <class T>
+void release(std::vector<T>& plane) {
+    std::vector<T>().swap(plane);
+}
+template <class T>
+size_t bytesOf(const std::vector<T>& plane) {
+    return plane.capacity() * sizeof(T);
+}
+}  // namespace
+
+void keepOnlyPredictorData(PreparedFrame& held) {
+    Frame& f = held.frame;
+    release(f.beauty);
+    for (Image3& field : f.fields) release(field);
+    release(f.id);
+    release(f.z);
+    release(f.alpha);
+    release(f.normal);
+    release(f.occluders);
+    release(f.sampleCount);
+    release(f.beautyVariance);
+    for (std::vector<float>& v : f.fieldVariance) release(v);
+    release(held.filteredShadow);
+    for (std::vector<float>& v : held.variance) release(v);
+}
+
+size_t heldBytes(const PreparedFrame& held) {
+    const Frame& f = held.frame;
+    size_t bytes = bytesOf(f.beauty) + bytesOf(f.id) + bytesOf(f.z) + bytesOf(f.alpha) +
+                   bytesOf(f.normal) + bytesOf(f.occluders) + bytesOf(f.mirrored) +
+                   bytesOf(f.lightMask) + bytesOf(f.sampleCount) + bytesOf(f.beautyVariance) +
+                   bytesOf(f.coverage) + bytesOf(held.filteredShadow) + bytesOf(held.taps) +
+                   bytesOf(held.tapIds) + bytesOf(held.nearOccluders);
+    for (int k = 0; k < kFieldCount; ++k)
+        bytes += bytesOf(f.fields[size_t(k)]) + bytesOf(f.fieldVariance[size_t(k)]) +
+                 bytesOf(held.variance[size_t(k)]);
+    return bytes;
+}
+
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
     PreparedFrame held;
     filterShadow(frame, shadow, held.filteredShadow);

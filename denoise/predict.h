@@ -61,6 +61,14 @@ inline constexpr uint32_t kUnusableId = 0x0ffffffeu, kApronId = 0x0fffffffu;
 
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 
+// Once a frame has been denoised it only predicts its neighbours: free what its own
+// denoising read (the beauty, the fields, the normals, the depth, the variances, ...) and
+// keep what a prediction from it reads (taps, tap ids, near occluders, the light mask, the
+// mirrored sets, the coverage and the transforms). Predictions from it are unchanged.
+void keepOnlyPredictorData(PreparedFrame& held);
+// The bytes a prepared frame holds in its planes (for tests and the memory figures).
+size_t heldBytes(const PreparedFrame& held);
+
 // Every pixel of `current` predicted from `predictor`, one prediction each (for tests and
 // inspection): the status and, where accepted, the predicted fields.
 struct PredictedFrame {

@@ -124,3 +124,44 @@ TEST_CASE("denoised pixels do not depend on the thread count", "[denoiser][files
             CHECK(std::memcmp(one[i].frame.fields[k].data(), two[i].frame.fields[k].data(),
                               one[i].frame.pixelCount() * sizeof(glm::vec3)) == 0);
 }
+
+TEST_CASE("a denoised frame keeps only what predicting its neighbours needs, and predicts the same",
+          "[denoiser][memory]") {
+    for (int spp : {1, 2}) {  // 2 spp: with the renderer's per-pixel variances
+        Scene scene = test::smallPaperScene("paper-wood.json", 48, 36);
+        scene.settings.samplesPerPixel = spp;
+        Renderer renderer(scene);
+        const DenoiseOptions options;
+        const PreparedFrame current = prepareFrame(renderer.renderFrame(3), options.shadow);
+        PreparedFrame predictor = prepareFrame(renderer.renderFrame(4), options.shadow);
+        const PredictedFrame before = predictFrame(current, predictor, options);
+        const size_t full = heldBytes(predictor);
+        keepOnlyPredictorData(predictor);
+        INFO(spp << " spp: " << full << " bytes held, " << heldBytes(predictor) << " kept");
+        CHECK(heldBytes(predictor) < full / 2);
+        const PredictedFrame after = predictFrame(current, predictor, options);
+        REQUIRE(after.status == before.status);
+        int accepted = 0;
+        for (PredictStatus s : before.status) accepted += s == PredictStatus::Accepted;
+        CHECK(accepted > int(before.status.size()) / 3);  // the test predicts something
+        for (int k = 0; k < kFieldCount; ++k)
+            CHECK(std::memcmp(after.fields[size_t(k)].data(), before.fields[size_t(k)].data(),
+                              before.fields[size_t(k)].size() * sizeof(glm::vec3)) == 0);
+    }
+}
+
+TEST_CASE("the window holds the frames already denoised in their predictor form",
+          "[denoiser][memory]") {
+    Scene scene = test::smallPaperScene("paper-wood.json", 48, 36);
+    Renderer renderer(scene);
+    DenoiseOptions options;
+    options.window = 5;
+    Denoiser d(options);
+    const size_t full = heldBytes(prepareFrame(renderer.renderFrame(0), options.shadow));
+    for (int f = 0; f < 5; ++f) d.push(renderer.renderFrame(f));
+    // Frames 1 to 4 are held; 1 and 2 have been denoised.
+    REQUIRE(d.framesHeld() == 4);
+    INFO(d.bytesHeld() << " bytes held, a prepared frame " << full);
+    CHECK(d.bytesHeld() < 3 * full);
+    CHECK(d.bytesHeld() > 2 * full);
+}
