@@ -108,7 +108,7 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
            (ending || window_.back().frame.index >= nextToEmit_ + half)) {
         const size_t current = size_t(nextToEmit_ - window_.front().frame.index);
         out.push_back(denoise(current));
-        keepOnlyPredictorData(window_[current]);  // more than half its bytes
+        out.back().noisy = takeRenderedPlanes(window_[current]);  // more than half its bytes
         ++nextToEmit_;
         // Keep only what the next frame's window needs: O(n) frames however long the sequence.
         while (!window_.empty() && window_.front().frame.index < nextToEmit_ - half)

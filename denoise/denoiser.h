@@ -35,6 +35,9 @@ struct DenoisedFrame {
     // the variance the field's value is estimated to have (accepted where the stage left it,
     // more where it filtered). Empty when the stage is off: then it is `accepted`.
     std::array<std::vector<float>, kFieldCount> effectiveCount;
+    // The frame as rendered, for supersampling: its beauty, fields, ids, coverage and field
+    // variances (the other planes empty), moved out of the window once it is denoised.
+    Frame noisy;
 };
 
 // The beauty of a denoised frame from its fields: the rendered beauty plus the change the

@@ -155,6 +155,23 @@ void keepOnlyPredictorData(PreparedFrame& held) {
     for (std::vector<float>& v : held.variance) release(v);
 }
 
+Frame takeRenderedPlanes(PreparedFrame& held) {
+    Frame& f = held.frame;
+    Frame out;
+    out.index = f.index;
+    out.width = f.width;
+    out.height = f.height;
+    out.beauty = std::move(f.beauty);
+    out.fields = std::move(f.fields);
+    out.id = std::move(f.id);
+    out.coverage = f.coverage;  // a prediction from the frame reads it too
+    out.fieldVariance = std::move(f.fieldVariance);
+    out.samplesPerPixel = f.samplesPerPixel;
+    out.ambient = f.ambient;
+    keepOnlyPredictorData(held);
+    return out;
+}
+
 size_t heldBytes(const PreparedFrame& held) {
     const Frame& f = held.frame;
     size_t bytes = bytesOf(f.beauty) + bytesOf(f.id) + bytesOf(f.z) + bytesOf(f.alpha) +

@@ -66,6 +66,9 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 // keep what a prediction from it reads (taps, tap ids, near occluders, the light mask, the
 // mirrored sets, the coverage and the transforms). Predictions from it are unchanged.
 void keepOnlyPredictorData(PreparedFrame& held);
+// The same, but what supersampling reads of the frame as rendered (beauty, fields, ids,
+// coverage, field variances, spp and ambient) is moved out to the frame returned.
+Frame takeRenderedPlanes(PreparedFrame& held);
 // The bytes a prepared frame holds in its planes (for tests and the memory figures).
 size_t heldBytes(const PreparedFrame& held);
 

@@ -158,10 +158,25 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
     options.window = 5;
     Denoiser d(options);
     const size_t full = heldBytes(prepareFrame(renderer.renderFrame(0), options.shadow));
-    for (int f = 0; f < 5; ++f) d.push(renderer.renderFrame(f));
+    std::vector<DenoisedFrame> out;
+    for (int f = 0; f < 5; ++f)
+        for (DenoisedFrame& r : d.push(renderer.renderFrame(f))) out.push_back(std::move(r));
     // Frames 1 to 4 are held; 1 and 2 have been denoised.
     REQUIRE(d.framesHeld() == 4);
     INFO(d.bytesHeld() << " bytes held, a prepared frame " << full);
     CHECK(d.bytesHeld() < 3 * full);
     CHECK(d.bytesHeld() > 2 * full);
+    // What the window freed of frames 0 to 2, supersampling reads: it comes out with them.
+    REQUIRE(out.size() == 3);
+    for (const DenoisedFrame& r : out) {
+        const Frame rendered = renderer.renderFrame(r.frame.index);
+        CHECK(r.noisy.index == rendered.index);
+        CHECK(r.noisy.id == rendered.id);
+        CHECK(r.noisy.coverage == rendered.coverage);
+        const size_t bytes = rendered.pixelCount() * sizeof(glm::vec3);
+        CHECK(std::memcmp(r.noisy.beauty.data(), rendered.beauty.data(), bytes) == 0);
+        for (int k = 0; k < kFieldCount; ++k)
+            CHECK(std::memcmp(r.noisy.fields[size_t(k)].data(), rendered.fields[size_t(k)].data(),
+                              bytes) == 0);
+    }
 }

@@ -1,7 +1,6 @@
 #include "pipeline.h"
 
 #include <chrono>
-#include <map>
 
 #include "denoise/supersample.h"
 
@@ -10,24 +9,6 @@ namespace {
 double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
-
-// What extraSamplesFor and mergeSupersampled read of a noisy frame (its size, beauty, fields,
-// object ids, coverage, field variances and ambient), copied: about half of a whole frame, held
-// from its render until it is supersampled n/2 frames later.
-Frame noiseEstimateInput(const Frame& noisy) {
-    Frame f;
-    f.index = noisy.index;
-    f.width = noisy.width;
-    f.height = noisy.height;
-    f.beauty = noisy.beauty;
-    f.fields = noisy.fields;
-    f.id = noisy.id;
-    f.coverage = noisy.coverage;
-    f.fieldVariance = noisy.fieldVariance;
-    f.samplesPerPixel = noisy.samplesPerPixel;
-    f.ambient = noisy.ambient;
-    return f;
-}
 }  // namespace
 
 PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOptions& options,
@@ -35,22 +16,16 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
     const int spp = renderer.scene().settings.samplesPerPixel;
     Denoiser denoiser(options);
     PipelineStats s;
-    // The frames in the window as rendered, for the noise estimate (only what it reads).
-    std::map<int, Frame> noisy;
     auto finishFrames = [&](std::vector<DenoisedFrame> ready) {
         for (DenoisedFrame& d : ready) {
-            if (hooks.wanted && !hooks.wanted(d.frame.index)) {
-                noisy.erase(d.frame.index);
-                continue;
-            }
+            if (hooks.wanted && !hooks.wanted(d.frame.index)) continue;
             const auto t = std::chrono::steady_clock::now();
             std::vector<uint32_t> extra =
-                extraSamplesFor(d, noisy.at(d.frame.index), options.window, spp, supersample);
+                extraSamplesFor(d, d.noisy, options.window, spp, supersample);
             FrameStats stats;
             const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
-            Frame final =
-                mergeSupersampled(d, noisy.at(d.frame.index), samples, options.window, spp);
-            noisy.erase(d.frame.index);
+            Frame final = mergeSupersampled(d, d.noisy, samples, options.window, spp);
+            d.noisy = Frame();  // the hooks have no use for it
             const double seconds = secondsSince(t);
             s.supersampleSeconds += seconds;
             s.extraRays += stats.rays();
@@ -77,10 +52,8 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
             s.baseRays += stats.rays();
             if (hooks.rendered) hooks.rendered(*stored, stats);
         }
-        Frame frame = std::move(*stored);
-        noisy[f] = noiseEstimateInput(frame);
         t = std::chrono::steady_clock::now();
-        std::vector<DenoisedFrame> ready = denoiser.push(std::move(frame));
+        std::vector<DenoisedFrame> ready = denoiser.push(std::move(*stored));
         s.denoiseSeconds += secondsSince(t);
         finishFrames(std::move(ready));
     }
