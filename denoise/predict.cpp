@@ -126,9 +126,6 @@ std::optional<std::array<glm::vec3, kFieldCount>> constantBackgroundOf(const Fra
     return value;
 }
 
-}  // namespace
-
-namespace {
 template <class T>
 void release(std::vector<T>& plane) {
     std::vector<T>().swap(plane);

@@ -173,6 +173,8 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
         CHECK(r.noisy.index == rendered.index);
         CHECK(r.noisy.id == rendered.id);
         CHECK(r.noisy.coverage == rendered.coverage);
+        REQUIRE(r.noisy.beauty.size() == rendered.pixelCount());
+        for (const Image3& field : r.noisy.fields) REQUIRE(field.size() == rendered.pixelCount());
         const size_t bytes = rendered.pixelCount() * sizeof(glm::vec3);
         CHECK(std::memcmp(r.noisy.beauty.data(), rendered.beauty.data(), bytes) == 0);
         for (int k = 0; k < kFieldCount; ++k)

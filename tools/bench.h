@@ -31,9 +31,8 @@ struct BenchConfig {
     std::string referenceDir;  // non-empty: the references are written there as EXR and PNG
     // When no brute-force point of the sweep takes a time within mcnr's measured range (so the
     // equal-time table would be empty), brute force alone is measured at up to this many more
-    // spp, none above maxBruteSpp, until one does. 12: the search may double past the sweep
-    // and then halve the gap down to neighbouring spp, which a small or busy run can need when
-    // its timings are noisy (6 left a 16x12 --quick sweep on a loaded machine with none).
+    // spp, none above maxBruteSpp, until one does: enough to double past the sweep and then
+    // halve the gap down to neighbouring spp, which noisy timings of a small run can need.
     bool extendBrute = true;
     int maxExtraBrutePoints = 12;
     int maxBruteSpp = 4096;
