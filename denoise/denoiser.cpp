@@ -82,7 +82,8 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
         throw std::invalid_argument("denoiser: frame " + std::to_string(frame.index) +
                                     " has no transforms for its size");
 
-    window_.push_back(prepareFrame(std::move(frame), options_.shadow));
+    // Held compactly until its turn to be denoised comes (n/2 frames on).
+    window_.push_back(prepareWaiting(std::move(frame), options_.shadow));
 
     std::vector<DenoisedFrame> out;
     emitReady(out, false);
@@ -107,6 +108,7 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
     while (!window_.empty() && nextToEmit_ <= window_.back().frame.index &&
            (ending || window_.back().frame.index >= nextToEmit_ + half)) {
         const size_t current = size_t(nextToEmit_ - window_.front().frame.index);
+        makeCurrent(window_[current]);
         out.push_back(denoise(current));
         out.back().noisy = takeRenderedPlanes(window_[current]);  // more than half its bytes
         ++nextToEmit_;

@@ -8,6 +8,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "denoise/kernel.h"
 #include "denoise/predict_detail.h"
@@ -130,11 +131,56 @@ template <class T>
 void release(std::vector<T>& plane) {
     std::vector<T>().swap(plane);
 }
+
+// What prepareWaiting frees of a frame (see PreparedFrame::Stowed).
+void stow(Frame& f, PreparedFrame& held) {
+    PreparedFrame::Stowed s;
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            if (held.tapIds[held.tapIndex(x, y)] != kUnusableId) continue;
+            const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+            std::array<glm::vec3, kFieldCount + 1> values;
+            for (int k = 0; k < kFieldCount; ++k) values[size_t(k)] = f.fields[size_t(k)][p];
+            values[kFieldCount] = held.filteredShadow[p];
+            s.unusablePixels.push_back(uint32_t(p));
+            s.unusableValues.push_back(values);
+        }
+    for (int k = 0; k < kFieldCount; ++k)
+        if (k != int(Field::Shadow)) release(f.fields[size_t(k)]);
+    release(held.filteredShadow);
+    s.occluders = internIdSets(f.occluders);
+    release(f.occluders);
+    release(f.mirrored);  // held as PreparedFrame::mirrored
+    held.stowed = std::move(s);
+}
 template <class T>
 size_t bytesOf(const std::vector<T>& plane) {
     return plane.capacity() * sizeof(T);
 }
 }  // namespace
+
+IdSetPlane internIdSets(const std::vector<IdSet>& plane) {
+    IdSetPlane out;
+    out.index.resize(plane.size());
+    std::map<std::array<uint32_t, IdSet::kCapacity>, uint32_t> seen;
+    uint32_t last = 0;
+    for (size_t p = 0; p < plane.size(); ++p) {
+        // Neighbours mostly hold the same set: look it up only when it changes.
+        if (out.sets.empty() || !(plane[p] == out.sets[last])) {
+            const auto [it, added] = seen.emplace(plane[p].ids, uint32_t(out.sets.size()));
+            if (added) out.sets.push_back(plane[p]);
+            last = it->second;
+        }
+        out.index[p] = last;
+    }
+    return out;
+}
+
+std::vector<IdSet> expandIdSets(const IdSetPlane& plane) {
+    std::vector<IdSet> out(plane.size());
+    for (size_t p = 0; p < out.size(); ++p) out[p] = plane[p];
+    return out;
+}
 
 void keepOnlyPredictorData(PreparedFrame& held) {
     Frame& f = held.frame;
@@ -145,6 +191,8 @@ void keepOnlyPredictorData(PreparedFrame& held) {
     release(f.alpha);
     release(f.normal);
     release(f.occluders);
+    release(f.mirrored);  // held as PreparedFrame::mirrored
+    held.stowed.reset();
     release(f.sampleCount);
     release(f.beautyVariance);
     for (std::vector<float>& v : f.fieldVariance) release(v);
@@ -175,14 +223,17 @@ size_t heldBytes(const PreparedFrame& held) {
                    bytesOf(f.normal) + bytesOf(f.occluders) + bytesOf(f.mirrored) +
                    bytesOf(f.lightMask) + bytesOf(f.sampleCount) + bytesOf(f.beautyVariance) +
                    bytesOf(f.coverage) + bytesOf(held.filteredShadow) + bytesOf(held.taps) +
-                   bytesOf(held.tapIds) + bytesOf(held.nearOccluders);
+                   bytesOf(held.tapIds) + held.nearOccluders.bytes() + held.mirrored.bytes();
+    if (held.stowed)
+        bytes += held.stowed->occluders.bytes() + bytesOf(held.stowed->unusablePixels) +
+                 bytesOf(held.stowed->unusableValues);
     for (int k = 0; k < kFieldCount; ++k)
         bytes += bytesOf(f.fields[size_t(k)]) + bytesOf(f.fieldVariance[size_t(k)]) +
                  bytesOf(held.variance[size_t(k)]);
     return bytes;
 }
 
-PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
+PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
     PreparedFrame held;
     filterShadow(frame, shadow, held.filteredShadow);
     const int w = frame.width, h = frame.height, a = PreparedFrame::kApron;
@@ -207,10 +258,47 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
             held.tapIds[q] = usable ? frame.id[p] : kUnusableId;
         }
     });
-    held.nearOccluders = nearOccludersOf(frame, shadow.radius + 1);
+    held.nearOccluders = internIdSets(nearOccludersOf(frame, shadow.radius + 1));
+    held.mirrored = internIdSets(frame.mirrored);
     held.constantBackground = constantBackgroundOf(frame);
+    stow(frame, held);
     held.frame = std::move(frame);
+    return held;
+}
+
+void makeCurrent(PreparedFrame& held) {
+    if (!held.stowed) return;
+    Frame& f = held.frame;
+    PreparedFrame::Stowed& s = *held.stowed;
+    const size_t n = f.pixelCount();
+    for (int k = 0; k < kFieldCount; ++k)
+        if (k != int(Field::Shadow)) f.fields[size_t(k)].resize(n);
+    held.filteredShadow.resize(n);
+    tbb::parallel_for(0, f.height, [&](int y) {
+        for (int x = 0; x < f.width; ++x) {
+            const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+            const float* v = held.taps[held.tapIndex(x, y)].v.data();
+            for (int k = 0; k < kFieldCount; ++k) {
+                Image3& plane = k == int(Field::Shadow) ? held.filteredShadow : f.fields[size_t(k)];
+                plane[p] = glm::vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+            }
+        }
+    });
+    for (size_t i = 0; i < s.unusablePixels.size(); ++i) {
+        const size_t p = s.unusablePixels[i];
+        for (int k = 0; k < kFieldCount; ++k)
+            if (k != int(Field::Shadow)) f.fields[size_t(k)][p] = s.unusableValues[i][size_t(k)];
+        held.filteredShadow[p] = s.unusableValues[i][kFieldCount];
+    }
+    f.occluders = expandIdSets(s.occluders);
+    f.mirrored = expandIdSets(held.mirrored);
+    held.stowed.reset();
     neighbourhoodVariances(held);
+}
+
+PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
+    PreparedFrame held = prepareWaiting(std::move(frame), shadow);
+    makeCurrent(held);
     return held;
 }
 
@@ -279,7 +367,7 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
             }
             uint32_t bits = m.lightsMoveWith(id, f.lightMask[p]) ? kLightsMove : 0;
             if (m.setMovesWith(id, pred.nearOccluders[p])) bits |= kOccludersMove;
-            if (m.setMovesWith(id, f.mirrored[p])) bits |= kMirroredMove;
+            if (m.setMovesWith(id, pred.mirrored[p])) bits |= kMirroredMove;
             if (f.coverage.empty() || f.coverage[p] >= 1.0f) bits |= kPure;
             keys[q] = id << kKeyShift | bits;
         }
@@ -593,7 +681,7 @@ __attribute__((always_inline)) inline unsigned predictableFields(const PreparedF
         take |= 1u << int(Field::Shadow);
     if ((lightsMove && eyeMoves) || pair.spotNearlyStill[t.id]) take |= 1u << int(Field::Spot);
     if (eyeMoves && pair.allLightsMove[t.id] && (pr.moves & kMirroredMove) &&
-        m.setMovesWith(t.id, f.mirrored[t.p]))
+        m.setMovesWith(t.id, cur.mirrored[t.p]))
         take |= 1u << int(Field::Reflection);
     // A field absent here and in the prediction averages to zero either way.
     for (unsigned absent = t.ownZero & ~take; absent; absent &= absent - 1) {

@@ -31,6 +31,20 @@ enum class PredictStatus : uint8_t {
     Occluded,    // a kernel tap's depth is not the predicted point's: another part in front
 };
 
+// A plane of id sets held as an index into the frame's distinct sets: neighbouring pixels
+// mostly hold the same set (most of them none), so 4 bytes a pixel rather than 16.
+struct IdSetPlane {
+    std::vector<IdSet> sets;      // the distinct sets
+    std::vector<uint32_t> index;  // per pixel, into sets
+    const IdSet& operator[](size_t p) const { return sets[index[p]]; }
+    size_t size() const { return index.size(); }
+    size_t bytes() const {
+        return sets.capacity() * sizeof(IdSet) + index.capacity() * sizeof(uint32_t);
+    }
+};
+IdSetPlane internIdSets(const std::vector<IdSet>& plane);
+std::vector<IdSet> expandIdSets(const IdSetPlane& plane);
+
 // A frame as the window holds it: what its predictors read, prepared once. The tap arrays
 // cover the frame padded by kApron pixels on every side, so that no kernel needs a border
 // path: apron taps are cut off (weight zero, no test), as the kernel is at the image border.
@@ -44,13 +58,25 @@ struct PreparedFrame {
     // Per pixel, the shadow occluders of its same-id neighbourhood (the shadow filter's
     // footprint and one pixel more): a pixel whose few shadow rays missed a nearby moving
     // occluder must not count its shadow as predictable.
-    std::vector<IdSet> nearOccluders;
+    IdSetPlane nearOccluders;
+    IdSetPlane mirrored;  // Frame::mirrored, which predictions from the frame read
     // Per pixel and field, the variance of the pixel's value: the renderer's when it kept one
     // (2 spp or more), else estimated from the same-id 3x3 neighbourhood.
     std::array<std::vector<float>, kFieldCount> variance;
     // Every pure background pixel of the frame holds these fields (a constant background), so
     // such a pixel has no noise to average; empty if they differ or there is none.
     std::optional<std::array<glm::vec3, kFieldCount>> constantBackground;
+
+    // A frame that waits in the window for its turn to be denoised (see holdWaiting) keeps
+    // here what it will need then and holds no longer in its planes.
+    struct Stowed {
+        IdSetPlane occluders;
+        // The pixels whose taps are unusable (zeroed): their fields as rendered, and the
+        // filtered shadow, which the taps cannot give back.
+        std::vector<uint32_t> unusablePixels;
+        std::vector<std::array<glm::vec3, kFieldCount + 1>> unusableValues;
+    };
+    std::optional<Stowed> stowed;
 
     size_t tapIndex(int x, int y) const {
         return size_t(y + kApron) * size_t(stride) + size_t(x + kApron);
@@ -59,7 +85,16 @@ struct PreparedFrame {
 // Ids that no point can match: a pixel with a non-finite field, and the apron.
 inline constexpr uint32_t kUnusableId = 0x0ffffffeu, kApronId = 0x0fffffffu;
 
+// Prepared and ready to be denoised: holdWaiting(frame) then makeCurrent.
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
+// Prepared as a frame that waits in the window: what only its own denoising reads and what the
+// taps hold already is not held twice. The fields but the shadow are in the taps, and so is
+// the filtered shadow; the variances are made again from the taps; the occluders are held as
+// an IdSetPlane. Predictions from it are the same as from prepareFrame's.
+PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow);
+// Gives a waiting frame back what its denoising reads, bit for bit as prepareFrame made it
+// (a frame that is not waiting is left as it is).
+void makeCurrent(PreparedFrame& held);
 
 // Once a frame has been denoised it only predicts its neighbours: free what its own
 // denoising read (the beauty, the fields, the normals, the depth, the variances, ...) and

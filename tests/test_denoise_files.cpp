@@ -2,6 +2,7 @@
 #include <tbb/global_control.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -163,9 +164,13 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
         for (DenoisedFrame& r : d.push(renderer.renderFrame(f))) out.push_back(std::move(r));
     // Frames 1 to 4 are held; 1 and 2 have been denoised.
     REQUIRE(d.framesHeld() == 4);
-    INFO(d.bytesHeld() << " bytes held, a prepared frame " << full);
-    CHECK(d.bytesHeld() < 3 * full);
-    CHECK(d.bytesHeld() > 2 * full);
+    // Frames 3 and 4 wait for their turn, compactly: each holds about half a prepared frame.
+    const size_t waiting = heldBytes(prepareWaiting(renderer.renderFrame(0), options.shadow));
+    INFO(d.bytesHeld() << " bytes held, a prepared frame " << full << ", a waiting one "
+                       << waiting);
+    CHECK(waiting < full * 6 / 10);
+    CHECK(d.bytesHeld() < 2 * full);
+    CHECK(d.bytesHeld() > 2 * waiting);
     // What the window freed of frames 0 to 2, supersampling reads: it comes out with them.
     REQUIRE(out.size() == 3);
     for (const DenoisedFrame& r : out) {
@@ -181,4 +186,68 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
             CHECK(std::memcmp(r.noisy.fields[size_t(k)].data(), rendered.fields[size_t(k)].data(),
                               bytes) == 0);
     }
+}
+
+namespace {
+template <class T>
+bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+}  // namespace
+
+TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame makes it",
+          "[denoiser][memory]") {
+    for (int spp : {1, 2}) {
+        Scene scene = test::smallPaperScene("paper-wood.json", 48, 36);
+        scene.settings.samplesPerPixel = spp;
+        Renderer renderer(scene);
+        const DenoiseOptions options;
+        Frame rendered = renderer.renderFrame(3);
+        // Unusable pixels (a non-finite field) have zeroed taps: their values must come back
+        // from elsewhere.
+        rendered.field(Field::Albedo)[100] = glm::vec3(std::nanf(""), 0.5f, 0.25f);
+        rendered.field(Field::Spot)[101] = glm::vec3(INFINITY, 0.0f, 1.0f);
+        rendered.field(Field::Shadow)[102] = glm::vec3(std::nanf(""));
+        const PreparedFrame whole = prepareFrame(rendered, options.shadow);
+        PreparedFrame held = prepareWaiting(rendered, options.shadow);
+        INFO(spp << " spp: " << heldBytes(whole) << " bytes prepared, " << heldBytes(held)
+                 << " waiting");
+        CHECK(heldBytes(held) < heldBytes(whole) * 65 / 100);
+        CHECK(held.frame.fields[int(Field::Albedo)].empty());
+        CHECK(held.frame.occluders.empty());
+        makeCurrent(held);
+        CHECK(!held.stowed);
+        for (int k = 0; k < kFieldCount; ++k) {
+            CHECK(sameBytes(held.frame.fields[size_t(k)], whole.frame.fields[size_t(k)]));
+            CHECK(sameBytes(held.variance[size_t(k)], whole.variance[size_t(k)]));
+        }
+        CHECK(sameBytes(held.filteredShadow, whole.filteredShadow));
+        CHECK(held.frame.occluders == whole.frame.occluders);
+        CHECK(held.frame.mirrored == whole.frame.mirrored);
+        CHECK(held.frame.mirrored == rendered.mirrored);
+        CHECK(sameBytes(held.taps, whole.taps));
+        CHECK(held.tapIds == whole.tapIds);
+        CHECK(expandIdSets(held.nearOccluders) == expandIdSets(whole.nearOccluders));
+        makeCurrent(held);  // a frame that is current already is left as it is
+        CHECK(sameBytes(held.frame.fields[int(Field::Spot)], whole.frame.fields[int(Field::Spot)]));
+    }
+}
+
+TEST_CASE("id sets interned: one entry per distinct set, every pixel's set given back",
+          "[denoiser][memory]") {
+    std::vector<IdSet> plane(1000);
+    for (size_t p = 0; p < plane.size(); ++p) {
+        if (p % 7 == 0) plane[p].insert(3);
+        if (p % 11 == 0) plane[p].insert(5);
+        if (p % 13 == 0) plane[p].insert(uint32_t(p % 2 + 8));
+    }
+    for (uint32_t id = 1; id <= 5; ++id) plane[999].insert(id + 20);  // overflowed
+    const IdSetPlane interned = internIdSets(plane);
+    CHECK(expandIdSets(interned) == plane);
+    std::vector<IdSet> distinct = interned.sets;
+    CHECK(distinct.size() <= 12);
+    for (size_t i = 0; i < distinct.size(); ++i)
+        for (size_t j = i + 1; j < distinct.size(); ++j) CHECK(!(distinct[i] == distinct[j]));
+    CHECK(interned[999].overflowed());
+    CHECK(internIdSets({}).size() == 0);
 }
