@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -347,9 +348,10 @@ void SpatialFilterOptions::validate() const {
         throw std::invalid_argument("spatial filter variance radius: expected 1 to 8");
 }
 
-void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
-                     const SpatialFilterOptions& o) {
-    if (o.iterations == 0 || window < 2) return;
+namespace {
+// The whole stage on one frame (or on the rows of one band, as a frame of its own).
+void filterWhole(const Frame& noisy, DenoisedFrame& out, int window,
+                 const SpatialFilterOptions& o) {
     const std::array<Image3, kFieldCount> noise = pixelNoises(noisy, o.varianceRadius);
     // The largest step's outer taps reach 2 step pixels out.
     const Guide guide = makeGuide(noisy, 2 << (o.iterations - 1));
@@ -379,6 +381,94 @@ void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
         if (states[size_t(k)].any)
             blendField(noisy, guide.grid, states[size_t(k)], out.acceptance[size_t(k)].accepted,
                        window, o, out.frame.fields[size_t(k)], out.effectiveCount[size_t(k)]);
+}
+
+// Rows [first, last) of what the stage reads of a frame and of its temporal means, as a frame
+// of their own.
+void copyRows(const Frame& noisy, const DenoisedFrame& out, int first, int last, Frame& band,
+              DenoisedFrame& bandOut) {
+    const size_t w = size_t(noisy.width), from = size_t(first) * w, to = size_t(last) * w;
+    auto rows = [&](const auto& plane) {
+        using Plane = std::decay_t<decltype(plane)>;
+        return plane.empty()
+                   ? Plane()
+                   : Plane(plane.begin() + ptrdiff_t(from), plane.begin() + ptrdiff_t(to));
+    };
+    band.width = noisy.width;
+    band.height = last - first;
+    band.id = rows(noisy.id);
+    band.z = rows(noisy.z);
+    band.normal = rows(noisy.normal);
+    band.coverage = rows(noisy.coverage);
+    bandOut.frame.width = band.width;
+    bandOut.frame.height = band.height;
+    for (int k = 0; k < kFieldCount; ++k) {
+        band.fields[size_t(k)] = rows(noisy.fields[size_t(k)]);
+        band.fieldVariance[size_t(k)] = rows(noisy.fieldVariance[size_t(k)]);
+        bandOut.frame.fields[size_t(k)] = rows(out.frame.fields[size_t(k)]);
+        bandOut.acceptance[size_t(k)].accepted = rows(out.acceptance[size_t(k)].accepted);
+    }
+}
+
+// A band's filtered rows, [first, last) of the frame, from the band frame that starts at
+// `bandFirst`.
+struct BandResult {
+    int first = 0, last = 0, bandFirst = 0;
+    DenoisedFrame out;
+};
+void writeBack(const BandResult& r, DenoisedFrame& out) {
+    const size_t w = size_t(out.frame.width), offset = size_t(r.first - r.bandFirst) * w;
+    const size_t count = size_t(r.last - r.first) * w, to = size_t(r.first) * w;
+    for (int k = 0; k < kFieldCount; ++k) {
+        std::copy_n(r.out.frame.fields[size_t(k)].begin() + ptrdiff_t(offset), count,
+                    out.frame.fields[size_t(k)].begin() + ptrdiff_t(to));
+        std::copy_n(r.out.effectiveCount[size_t(k)].begin() + ptrdiff_t(offset), count,
+                    out.effectiveCount[size_t(k)].begin() + ptrdiff_t(to));
+    }
+}
+}  // namespace
+
+int spatialReachRows(const SpatialFilterOptions& o) {
+    // The passes' taps reach 2 step rows (steps 1, 2, 4, ...); the minimum-error blend reads
+    // the 5x5 around a pixel; the noise estimate its own radius, the guide's depth slope 1.
+    const int passes = 2 * ((1 << o.iterations) - 1);
+    return passes + 2 + std::max(o.varianceRadius, 1);
+}
+
+void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
+                     const SpatialFilterOptions& o, int bandRows) {
+    if (o.iterations == 0 || window < 2) return;
+    const int reach = spatialReachRows(o), h = noisy.height;
+    bandRows = std::max(bandRows, reach);
+    if (h <= bandRows + 2 * reach) return filterWhole(noisy, out, window, o);
+    for (int k = 0; k < kFieldCount; ++k) {
+        const std::vector<uint8_t>& accepted = out.acceptance[size_t(k)].accepted;
+        out.effectiveCount[size_t(k)].assign(accepted.begin(), accepted.end());
+    }
+    // A band's results are written back only once the next band has read its rows (which
+    // reach into this band: bandRows >= reach), as they were before any band was filtered.
+    std::optional<BandResult> pending;
+    for (int first = 0; first < h; first += bandRows) {
+        BandResult r;
+        r.first = first;
+        r.last = std::min(h, first + bandRows);
+        r.bandFirst = std::max(0, first - reach);
+        Frame band;
+        copyRows(noisy, out, r.bandFirst, std::min(h, r.last + reach), band, r.out);
+        filterWhole(band, r.out, window, o);
+        if (pending) writeBack(*pending, out);
+        pending = std::move(r);
+    }
+    writeBack(*pending, out);
+}
+
+void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
+                     const SpatialFilterOptions& o) {
+    // About 256K pixels a band (1920x1080: 137 rows, 0.15 GiB of planes), at least 8 times its
+    // reach so that the rows filtered twice are few.
+    const int width = std::max(noisy.width, 1);
+    filterSpatially(noisy, out, window, o,
+                    std::max(8 * spatialReachRows(o), (262144 + width - 1) / width));
 }
 
 }  // namespace mcnr

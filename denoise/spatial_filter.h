@@ -69,7 +69,15 @@ BlendWeight minimumErrorBlend(float vT, float vF, float meanSquaredDifference);
 
 // Filters the fields of `out` (the temporal means of `noisy`'s fields, with their acceptance
 // counts) in place and fills out.effectiveCount. `window` is n.
+// The frame is filtered in bands of rows, each with the rows its passes and its noise
+// estimate reach beyond it, so that the stage's planes take memory for a band rather than the
+// frame (at 1920x1080 they took 0.74 GiB): the pixels are the same whatever the band.
 void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
                      const SpatialFilterOptions& options);
+// The same with bands of `bandRows` rows (at least spatialReachRows), for tests.
+void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
+                     const SpatialFilterOptions& options, int bandRows);
+// How many rows beyond a band its filtered rows depend on.
+int spatialReachRows(const SpatialFilterOptions& options);
 
 }  // namespace mcnr

@@ -230,26 +230,36 @@ TEST_CASE("the noise estimate takes the renderer's variances where it kept them,
     CHECK(v == Approx(2e-4 * 4.0 / 9.0).epsilon(1e-3));
 }
 
+namespace {
+// Frames 0-4 of a small scene as rendered, and the temporal means of frames 0-2 (n = 5, the
+// spatial stage off), for the spatial stage to be tried on.
+std::pair<std::vector<Frame>, std::vector<DenoisedFrame>> temporalMeans(const char* name, int width,
+                                                                        int height, int spp) {
+    Scene scene = test::smallPaperScene(name, width, height);
+    scene.settings.samplesPerPixel = spp;
+    Renderer renderer(scene);
+    DenoiseOptions o;
+    o.window = 5;
+    o.spatial.iterations = 0;
+    Denoiser d(o);
+    std::vector<Frame> noisy;
+    std::vector<DenoisedFrame> temporal;
+    for (int f = 0; f < 5; ++f) {
+        noisy.push_back(renderer.renderFrame(f));
+        for (DenoisedFrame& r : d.push(noisy.back())) temporal.push_back(std::move(r));
+    }
+    REQUIRE(temporal.size() == 3);
+    return {std::move(noisy), std::move(temporal)};
+}
+}  // namespace
+
 TEST_CASE("the vectorised spatial stage follows the plain one", "[spatial]") {
     // paper-wood and the orbiting mirror at 1 and 4 spp, small: textures, silhouettes, mixed
     // pixels, highlights. The temporal mean first (stage off), then both spatial stages on
     // copies of it. They differ by rounding only: FMA and the order of the sums.
     for (const char* name : {"paper-wood.json", "shot-orbit-mirror.json"})
         for (int spp : {1, 4}) {
-            Scene scene = test::smallPaperScene(name, 70, 45);
-            scene.settings.samplesPerPixel = spp;
-            Renderer renderer(scene);
-            DenoiseOptions o;
-            o.window = 5;
-            o.spatial.iterations = 0;
-            Denoiser d(o);
-            std::vector<Frame> noisy;
-            std::vector<DenoisedFrame> temporal;
-            for (int f = 0; f < 5; ++f) {
-                noisy.push_back(renderer.renderFrame(f));
-                for (DenoisedFrame& r : d.push(noisy.back())) temporal.push_back(std::move(r));
-            }
-            REQUIRE(temporal.size() == 3);
+            const auto [noisy, temporal] = temporalMeans(name, 70, 45, spp);
             for (int iterations : {1, 3, -3}) {  // -3: every field three passes
                 SpatialFilterOptions s;
                 s.iterations = std::abs(iterations);
@@ -292,6 +302,37 @@ TEST_CASE("the noise estimates of a whole frame are pixelNoise's", "[noise]") {
                         for (int c = 0; c < 3; ++c)
                             REQUIRE(std::abs(fast[c] - plain[c]) <= 1e-5f * scale + 1e-12f);
                     }
+        }
+    }
+}
+
+TEST_CASE("the spatial stage in bands of rows gives the pixels of the whole frame at once",
+          "[spatial][memory]") {
+    for (int spp : {1, 4}) {  // 4: with the renderer's variances
+        const auto [noisy, temporal] = temporalMeans("paper-wood.json", 40, 120, spp);
+        for (int iterations : {1, 3, -2}) {  // -2: every field two passes
+            SpatialFilterOptions s;
+            s.iterations = std::abs(iterations);
+            if (iterations < 0) s.fieldIterations.fill(-1);
+            const int reach = spatialReachRows(s);
+            DenoisedFrame whole = temporal[2];
+            filterSpatially(noisy[2], whole, 5, s, 1 << 20);
+            int changed = 0;
+            for (int k = 0; k < kFieldCount; ++k)
+                for (size_t p = 0; p < noisy[2].pixelCount(); ++p)
+                    changed += whole.frame.fields[k][p] != temporal[2].frame.fields[k][p];
+            CHECK(changed > 100);  // the stage did filter
+            // Bands as small as allowed, and bands whose last one is short.
+            for (int rows : {reach, reach + 7, 1}) {
+                INFO("spp " << spp << ", iterations " << iterations << ", bands of " << rows);
+                REQUIRE(noisy[2].height > std::max(rows, reach) + 2 * reach);  // it does band
+                DenoisedFrame banded = temporal[2];
+                filterSpatially(noisy[2], banded, 5, s, rows);
+                for (int k = 0; k < kFieldCount; ++k) {
+                    CHECK(banded.frame.fields[k] == whole.frame.fields[k]);
+                    CHECK(banded.effectiveCount[k] == whole.effectiveCount[k]);
+                }
+            }
         }
     }
 }
