@@ -103,8 +103,30 @@ struct Planes {
     std::vector<uint32_t> id;
     std::array<std::vector<float>, 3 * kFieldCount> channel;
     std::array<std::vector<float>, kFieldCount> own;  // empty where the frame has none
+    // Per field, padded row and block of kLanes columns (and blocks enough either side for
+    // the largest radius, 8): 1 where a value or renderer's variance of the field is not zero.
+    // A block whose neighbourhood is all zero (most of the emission, the reflection away from
+    // mirrors) has zero noise, and its sums are skipped.
+    static constexpr int kBlockPad = (8 + kLanes - 1) / kLanes;
+    int blocks = 0;  // per padded row
+    std::array<std::vector<uint8_t>, kFieldCount> nonZero;
     size_t at(int x, int y) const {
         return size_t(y + radius) * size_t(stride) + size_t(x + radius);
+    }
+    // The block of column x (-8 <= x), counted from the padding's first.
+    static int blockOf(int x) { return (x + kBlockPad * kLanes) / kLanes; }
+    size_t blockAt(int x, int y) const {
+        return size_t(y + radius) * size_t(blocks) + size_t(blockOf(x));
+    }
+    // Every value of field k within `radius` of the block starting at x0 in row y is zero.
+    bool zeroAround(int k, int x0, int y) const {
+        const int from = blockOf(x0 - radius), to = blockOf(x0 + kLanes - 1 + radius);
+        for (int j = y - radius; j <= y + radius; ++j) {
+            const uint8_t* row = &nonZero[size_t(k)][size_t(j + radius) * size_t(blocks)];
+            for (int b = from; b <= to; ++b)
+                if (row[b]) return false;
+        }
+        return true;
     }
 };
 
@@ -118,15 +140,22 @@ Planes planesOf(const Frame& f, int radius) {
     for (int k = 0; k < kFieldCount; ++k)
         if (f.fieldVariance[size_t(k)].size() == f.pixelCount())
             pl.own[size_t(k)].assign(size, 0.0f);
+    pl.blocks = Planes::blockOf(f.width + kLanes + 8) + 1;  // every block zeroAround reads
+    for (auto& flags : pl.nonZero)
+        flags.assign(size_t(pl.blocks) * size_t(f.height + 2 * radius), 0);
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pl.at(x, y);
             pl.id[q] = f.id[p];
             for (int k = 0; k < kFieldCount; ++k) {
-                for (int c = 0; c < 3; ++c)
-                    pl.channel[size_t(3 * k + c)][q] = f.fields[size_t(k)][p][c];
-                if (!pl.own[size_t(k)].empty())
+                const glm::vec3 v = f.fields[size_t(k)][p];
+                for (int c = 0; c < 3; ++c) pl.channel[size_t(3 * k + c)][q] = v[c];
+                bool nonZero = v != glm::vec3(0.0f);  // NaN is not zero
+                if (!pl.own[size_t(k)].empty()) {
                     pl.own[size_t(k)][q] = f.fieldVariance[size_t(k)][p];
+                    nonZero |= f.fieldVariance[size_t(k)][p] != 0.0f;
+                }
+                if (nonZero) pl.nonZero[size_t(k)][pl.blockAt(x, y)] = 1;
             }
         }
     });
@@ -161,7 +190,14 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     const Mask useSame = sameCount >= 4.0f;
     const Floats count = simd::select(useSame, sameCount, allCount);
     const Floats inverse = 1.0f / simd::max(count, simd::broadcast(1.0f));
+    const int lanes = std::min(kLanes, f.width - x0);
     for (int k = 0; k < kFieldCount; ++k) {
+        Image3& o = out[size_t(k)];
+        if (pl.zeroAround(k, x0, y)) {  // every sum below would be zero
+            for (int l = 0; l < lanes; ++l)
+                o[size_t(y) * size_t(f.width) + size_t(x0 + l)] = glm::vec3(0.0f);
+            continue;
+        }
         Floats local[3];
         for (int c = 0; c < 3; ++c) {
             const std::vector<float>& plane = pl.channel[size_t(3 * k + c)];
@@ -200,8 +236,6 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
             for (int c = 0; c < 3; ++c)
                 result[c] = simd::select(shared, split * local[c], mine * (1.0f / 3.0f));
         }
-        const int lanes = std::min(kLanes, f.width - x0);
-        Image3& o = out[size_t(k)];
         for (int l = 0; l < lanes; ++l)
             o[size_t(y) * size_t(f.width) + size_t(x0 + l)] =
                 glm::vec3(result[0][l], result[1][l], result[2][l]);

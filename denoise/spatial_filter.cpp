@@ -1,8 +1,10 @@
 #include "spatial_filter.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -120,10 +122,14 @@ FieldState prepareField(const Frame& f, const Guide& g, const Image3& noiseOfOne
                         const std::vector<uint8_t>& accepted, int window, const Image3& field) {
     const Grid& grid = g.grid;
     FieldState s;
-    for (auto* plane : {&s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.filtered, &s.usable})
-        plane->assign(grid.size(), 0.0f);
-    s.a.area.assign(grid.size(), 1.0f);
+    // The planes are filled and copied on every thread: serially these left the other cores
+    // idle for about a tenth of the stage.
+    std::vector<float>* planes[] = {&s.a.r,      &s.a.g,    &s.a.b,   &s.a.variance,
+                                    &s.filtered, &s.usable, &s.a.area};
+    tbb::parallel_for(0, 7, [&](int i) { planes[i]->assign(grid.size(), i == 6 ? 1.0f : 0.0f); });
+    std::atomic<bool> any{false};
     tbb::parallel_for(0, f.height, [&](int y) {
+        bool anyHere = false;
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = grid.at(x, y);
             const glm::vec3 n = noiseOfOnePixel[p], v = field[p];
@@ -134,14 +140,20 @@ FieldState prepareField(const Frame& f, const Guide& g, const Image3& noiseOfOne
             s.a.g[q] = v.y;
             s.a.b[q] = v.z;
             s.a.variance[q] = variance;
-            if (accepted[p] < window && f.id[p] != kBackgroundId && variance > 0.0f)
+            if (accepted[p] < window && f.id[p] != kBackgroundId && variance > 0.0f) {
                 s.filtered[q] = 1.0f;
+                anyHere = true;
+            }
         }
+        if (anyHere) any.store(true, std::memory_order_relaxed);
     });
-    s.any = std::find(s.filtered.begin(), s.filtered.end(), 1.0f) != s.filtered.end();
-    if (!s.any) return FieldState{};  // nothing to filter: hold no planes (1080p: 100 MB a field)
-    s.temporalVariance = s.a.variance;
-    s.b = s.a;
+    if (!any) return FieldState{};  // nothing to filter: hold no planes (1080p: 100 MB a field)
+    s.any = true;
+    std::vector<float>* copies[] = {&s.temporalVariance, &s.b.r,   &s.b.g, &s.b.b,
+                                    &s.b.variance,       &s.b.area};
+    const std::vector<float>* sources[] = {&s.a.variance, &s.a.r,        &s.a.g,
+                                           &s.a.b,        &s.a.variance, &s.a.area};
+    tbb::parallel_for(0, 6, [&](int i) { *copies[i] = *sources[i]; });
     return s;
 }
 
@@ -366,9 +378,15 @@ void filterWhole(const Frame& noisy, DenoisedFrame& out, int window,
         if (states[size_t(k)].any) active.push_back(&states[size_t(k)]);
     }
     if (active.empty()) return;
-    std::vector<float> anyFiltered(guide.grid.size(), 0.0f);
-    for (const FieldState* s : active)
-        for (size_t q = 0; q < anyFiltered.size(); ++q) anyFiltered[q] += s->filtered[q];
+    std::vector<float> anyFiltered(guide.grid.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, anyFiltered.size(), size_t(1) << 16),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t q = r.begin(); q != r.end(); ++q) {
+                              float sum = 0.0f;
+                              for (const FieldState* s : active) sum += s->filtered[q];
+                              anyFiltered[q] = sum;
+                          }
+                      });
     for (int i = 0; i < o.iterations; ++i) {
         for (int k = 0; k < kFieldCount; ++k)
             if (i == o.passesOf(Field(k))) std::erase(active, &states[size_t(k)]);
@@ -396,18 +414,38 @@ void copyRows(const Frame& noisy, const DenoisedFrame& out, int first, int last,
     };
     band.width = noisy.width;
     band.height = last - first;
-    band.id = rows(noisy.id);
-    band.z = rows(noisy.z);
-    band.normal = rows(noisy.normal);
-    band.coverage = rows(noisy.coverage);
     bandOut.frame.width = band.width;
     bandOut.frame.height = band.height;
-    for (int k = 0; k < kFieldCount; ++k) {
-        band.fields[size_t(k)] = rows(noisy.fields[size_t(k)]);
-        band.fieldVariance[size_t(k)] = rows(noisy.fieldVariance[size_t(k)]);
-        bandOut.frame.fields[size_t(k)] = rows(out.frame.fields[size_t(k)]);
-        bandOut.acceptance[size_t(k)].accepted = rows(out.acceptance[size_t(k)].accepted);
-    }
+    // Plane by plane on every thread: a serial copy left the other cores idle.
+    tbb::parallel_for(0, 4 * kFieldCount + 4, [&](int i) {
+        const size_t k = size_t(i % kFieldCount);
+        switch (i < 4 * kFieldCount ? i / kFieldCount : 4 + i - 4 * kFieldCount) {
+            case 0:
+                band.fields[k] = rows(noisy.fields[k]);
+                break;
+            case 1:
+                band.fieldVariance[k] = rows(noisy.fieldVariance[k]);
+                break;
+            case 2:
+                bandOut.frame.fields[k] = rows(out.frame.fields[k]);
+                break;
+            case 3:
+                bandOut.acceptance[k].accepted = rows(out.acceptance[k].accepted);
+                break;
+            case 4:
+                band.id = rows(noisy.id);
+                break;
+            case 5:
+                band.z = rows(noisy.z);
+                break;
+            case 6:
+                band.normal = rows(noisy.normal);
+                break;
+            default:
+                band.coverage = rows(noisy.coverage);
+                break;
+        }
+    });
 }
 
 // A band's filtered rows, [first, last) of the frame, from the band frame that starts at
@@ -419,12 +457,15 @@ struct BandResult {
 void writeBack(const BandResult& r, DenoisedFrame& out) {
     const size_t w = size_t(out.frame.width), offset = size_t(r.first - r.bandFirst) * w;
     const size_t count = size_t(r.last - r.first) * w, to = size_t(r.first) * w;
-    for (int k = 0; k < kFieldCount; ++k) {
-        std::copy_n(r.out.frame.fields[size_t(k)].begin() + ptrdiff_t(offset), count,
-                    out.frame.fields[size_t(k)].begin() + ptrdiff_t(to));
-        std::copy_n(r.out.effectiveCount[size_t(k)].begin() + ptrdiff_t(offset), count,
-                    out.effectiveCount[size_t(k)].begin() + ptrdiff_t(to));
-    }
+    tbb::parallel_for(0, 2 * kFieldCount, [&](int i) {
+        const size_t k = size_t(i / 2);
+        if (i % 2 == 0)
+            std::copy_n(r.out.frame.fields[k].begin() + ptrdiff_t(offset), count,
+                        out.frame.fields[k].begin() + ptrdiff_t(to));
+        else
+            std::copy_n(r.out.effectiveCount[k].begin() + ptrdiff_t(offset), count,
+                        out.effectiveCount[k].begin() + ptrdiff_t(to));
+    });
 }
 }  // namespace
 
@@ -464,11 +505,12 @@ void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
 
 void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
                      const SpatialFilterOptions& o) {
-    // About 256K pixels a band (1920x1080: 137 rows, 0.15 GiB of planes), at least 8 times its
-    // reach so that the rows filtered twice are few.
+    // About 512K pixels a band (1920x1080: 4 bands of 274 rows, 0.3 GiB of planes rather than
+    // 0.74), at least 8 times its reach so that the rows filtered twice are few. Bands of 137
+    // rows measured about 5% slower a push; these within the machine's noise of one band.
     const int width = std::max(noisy.width, 1);
     filterSpatially(noisy, out, window, o,
-                    std::max(8 * spatialReachRows(o), (262144 + width - 1) / width));
+                    std::max(8 * spatialReachRows(o), (524288 + width - 1) / width));
 }
 
 }  // namespace mcnr

@@ -71,7 +71,7 @@ BlendWeight minimumErrorBlend(float vT, float vF, float meanSquaredDifference);
 // counts) in place and fills out.effectiveCount. `window` is n.
 // The frame is filtered in bands of rows, each with the rows its passes and its noise
 // estimate reach beyond it, so that the stage's planes take memory for a band rather than the
-// frame (at 1920x1080 they took 0.74 GiB): the pixels are the same whatever the band.
+// frame (at 1920x1080 they took 0.74 GiB, now 0.3): the pixels are the same whatever the band.
 void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
                      const SpatialFilterOptions& options);
 // The same with bands of `bandRows` rows (at least spatialReachRows), for tests.

@@ -306,6 +306,32 @@ TEST_CASE("the noise estimates of a whole frame are pixelNoise's", "[noise]") {
     }
 }
 
+TEST_CASE("the noise estimate is zero exactly where a field's neighbourhood is zero", "[noise]") {
+    // One non-zero pixel (and one renderer's variance) in zero fields: the estimate skips the
+    // sums of a block whose neighbourhood is zero, and must not skip one that reaches it.
+    for (int radius : {1, 2, 5, 8})
+        for (const glm::ivec2 at : {glm::ivec2(0, 0), glm::ivec2(16, 7), glm::ivec2(38, 19)}) {
+            Frame f(0, 39, 20);
+            std::fill(f.id.begin(), f.id.end(), 1u);
+            f.field(Field::Emission)[size_t(at.y * f.width + at.x)] = glm::vec3(1.0f, 0.5f, 0.0f);
+            f.fieldVariance[int(Field::Spot)].assign(f.pixelCount(), 0.0f);
+            f.fieldVariance[int(Field::Spot)][size_t(at.y * f.width + at.x)] = 0.25f;
+            const std::array<Image3, kFieldCount> all = pixelNoises(f, radius);
+            for (int y = 0; y < f.height; ++y)
+                for (int x = 0; x < f.width; ++x) {
+                    INFO("radius " << radius << ", pixel " << x << ", " << y);
+                    const bool near = std::abs(x - at.x) <= radius && std::abs(y - at.y) <= radius;
+                    for (Field k : {Field::Emission, Field::Spot}) {
+                        const glm::vec3 fast = all[int(k)][size_t(y * f.width + x)],
+                                        plain = pixelNoise(f, int(k), x, y, radius);
+                        CHECK((fast != glm::vec3(0.0f)) == near);
+                        for (int c = 0; c < 3; ++c) CHECK(std::abs(fast[c] - plain[c]) <= 1e-6f);
+                    }
+                    CHECK(all[int(Field::Albedo)][size_t(y * f.width + x)] == glm::vec3(0.0f));
+                }
+        }
+}
+
 TEST_CASE("the spatial stage in bands of rows gives the pixels of the whole frame at once",
           "[spatial][memory]") {
     for (int spp : {1, 4}) {  // 4: with the renderer's variances
