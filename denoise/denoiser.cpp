@@ -152,7 +152,11 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
             channel->resize(n);
     });
     tbb::task_group passThrough;
-    passThrough.run([&] { copyAllButShading(f, out.frame); });
+    passThrough.run([&] {
+        copyAllButShading(f, out.frame);
+        out.frame.occluders = expandIdSets(cur.occluders);
+        out.frame.mirrored = expandIdSets(cur.mirrored);
+    });
 
     // Tiles of 8x8: each pair's footprint of a tile (about 13x13 taps of 64 bytes) stays in L1
     // while the tile's pixels are predicted from it.

@@ -43,7 +43,13 @@ struct IdSet {
     }
     bool overflowed() const { return ids.back() == kOverflow; }
     bool empty() const { return ids.front() == kBackgroundId; }
-    bool operator==(const IdSet&) const = default;
+    // Element by element: the defaulted comparison called memcmp, 2-3% of a 1080p push (the
+    // near-occluder and interning loops compare neighbours' sets).
+    bool operator==(const IdSet& o) const {
+        static_assert(kCapacity == 4);
+        return ((ids[0] ^ o.ids[0]) | (ids[1] ^ o.ids[1]) | (ids[2] ^ o.ids[2]) |
+                (ids[3] ^ o.ids[3])) == 0;
+    }
 };
 
 // Everything eq. 3 needs for one frame: model -> world per object id, world -> camera,

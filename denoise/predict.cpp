@@ -148,9 +148,6 @@ void stow(Frame& f, PreparedFrame& held) {
     for (int k = 0; k < kFieldCount; ++k)
         if (k != int(Field::Shadow)) release(f.fields[size_t(k)]);
     release(held.filteredShadow);
-    s.occluders = internIdSets(f.occluders);
-    release(f.occluders);
-    release(f.mirrored);  // held as PreparedFrame::mirrored
     held.stowed = std::move(s);
 }
 template <class T>
@@ -190,8 +187,7 @@ void keepOnlyPredictorData(PreparedFrame& held) {
     release(f.z);
     release(f.alpha);
     release(f.normal);
-    release(f.occluders);
-    release(f.mirrored);  // held as PreparedFrame::mirrored
+    held.occluders = IdSetPlane();
     held.stowed.reset();
     release(f.sampleCount);
     release(f.beautyVariance);
@@ -223,10 +219,10 @@ size_t heldBytes(const PreparedFrame& held) {
                    bytesOf(f.normal) + bytesOf(f.occluders) + bytesOf(f.mirrored) +
                    bytesOf(f.lightMask) + bytesOf(f.sampleCount) + bytesOf(f.beautyVariance) +
                    bytesOf(f.coverage) + bytesOf(held.filteredShadow) + bytesOf(held.taps) +
-                   bytesOf(held.tapIds) + held.nearOccluders.bytes() + held.mirrored.bytes();
+                   bytesOf(held.tapIds) + held.nearOccluders.bytes() + held.mirrored.bytes() +
+                   held.occluders.bytes();
     if (held.stowed)
-        bytes += held.stowed->occluders.bytes() + bytesOf(held.stowed->unusablePixels) +
-                 bytesOf(held.stowed->unusableValues);
+        bytes += bytesOf(held.stowed->unusablePixels) + bytesOf(held.stowed->unusableValues);
     for (int k = 0; k < kFieldCount; ++k)
         bytes += bytesOf(f.fields[size_t(k)]) + bytesOf(f.fieldVariance[size_t(k)]) +
                  bytesOf(held.variance[size_t(k)]);
@@ -260,6 +256,9 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
     });
     held.nearOccluders = internIdSets(nearOccludersOf(frame, shadow.radius + 1));
     held.mirrored = internIdSets(frame.mirrored);
+    held.occluders = internIdSets(frame.occluders);
+    release(frame.mirrored);
+    release(frame.occluders);
     held.constantBackground = constantBackgroundOf(frame);
     stow(frame, held);
     held.frame = std::move(frame);
@@ -290,8 +289,6 @@ void makeCurrent(PreparedFrame& held) {
             if (k != int(Field::Shadow)) f.fields[size_t(k)][p] = s.unusableValues[i][size_t(k)];
         held.filteredShadow[p] = s.unusableValues[i][kFieldCount];
     }
-    f.occluders = expandIdSets(s.occluders);
-    f.mirrored = expandIdSets(held.mirrored);
     held.stowed.reset();
     neighbourhoodVariances(held);
 }

@@ -60,6 +60,9 @@ struct PreparedFrame {
     // occluder must not count its shadow as predictable.
     IdSetPlane nearOccluders;
     IdSetPlane mirrored;  // Frame::mirrored, which predictions from the frame read
+    // Frame::occluders, which only the denoised frame's output reads (nearOccluders is made
+    // from it). Frame::occluders and Frame::mirrored are released for these.
+    IdSetPlane occluders;
     // Per pixel and field, the variance of the pixel's value: the renderer's when it kept one
     // (2 spp or more), else estimated from the same-id 3x3 neighbourhood.
     std::array<std::vector<float>, kFieldCount> variance;
@@ -70,7 +73,6 @@ struct PreparedFrame {
     // A frame that waits in the window for its turn to be denoised (see holdWaiting) keeps
     // here what it will need then and holds no longer in its planes.
     struct Stowed {
-        IdSetPlane occluders;
         // The pixels whose taps are unusable (zeroed): their fields as rendered, and the
         // filtered shadow, which the taps cannot give back.
         std::vector<uint32_t> unusablePixels;
@@ -89,8 +91,8 @@ inline constexpr uint32_t kUnusableId = 0x0ffffffeu, kApronId = 0x0fffffffu;
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 // Prepared as a frame that waits in the window: what only its own denoising reads and what the
 // taps hold already is not held twice. The fields but the shadow are in the taps, and so is
-// the filtered shadow; the variances are made again from the taps; the occluders are held as
-// an IdSetPlane. Predictions from it are the same as from prepareFrame's.
+// the filtered shadow; the variances are made again from the taps. Predictions from it are the same
+// as from prepareFrame's.
 PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow);
 // Gives a waiting frame back what its denoising reads, bit for bit as prepareFrame made it
 // (a frame that is not waiting is left as it is).

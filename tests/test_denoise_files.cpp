@@ -164,12 +164,12 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
         for (DenoisedFrame& r : d.push(renderer.renderFrame(f))) out.push_back(std::move(r));
     // Frames 1 to 4 are held; 1 and 2 have been denoised.
     REQUIRE(d.framesHeld() == 4);
-    // Frames 3 and 4 wait for their turn, compactly: each holds about half a prepared frame.
+    // Frames 3 and 4 wait for their turn, compactly: about two thirds of a prepared frame.
     const size_t waiting = heldBytes(prepareWaiting(renderer.renderFrame(0), options.shadow));
     INFO(d.bytesHeld() << " bytes held, a prepared frame " << full << ", a waiting one "
                        << waiting);
-    CHECK(waiting < full * 6 / 10);
-    CHECK(d.bytesHeld() < 2 * full);
+    CHECK(waiting < full * 7 / 10);
+    CHECK(d.bytesHeld() < full * 23 / 10);  // two waiting, two in the predictor form
     CHECK(d.bytesHeld() > 2 * waiting);
     // What the window freed of frames 0 to 2, supersampling reads: it comes out with them.
     REQUIRE(out.size() == 3);
@@ -212,7 +212,7 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
         PreparedFrame held = prepareWaiting(rendered, options.shadow);
         INFO(spp << " spp: " << heldBytes(whole) << " bytes prepared, " << heldBytes(held)
                  << " waiting");
-        CHECK(heldBytes(held) < heldBytes(whole) * 65 / 100);
+        CHECK(heldBytes(held) < heldBytes(whole) * 7 / 10);
         CHECK(held.frame.fields[int(Field::Albedo)].empty());
         CHECK(held.frame.occluders.empty());
         makeCurrent(held);
@@ -222,9 +222,10 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
             CHECK(sameBytes(held.variance[size_t(k)], whole.variance[size_t(k)]));
         }
         CHECK(sameBytes(held.filteredShadow, whole.filteredShadow));
-        CHECK(held.frame.occluders == whole.frame.occluders);
-        CHECK(held.frame.mirrored == whole.frame.mirrored);
-        CHECK(held.frame.mirrored == rendered.mirrored);
+        CHECK(expandIdSets(held.occluders) == rendered.occluders);
+        CHECK(expandIdSets(whole.occluders) == rendered.occluders);
+        CHECK(expandIdSets(held.mirrored) == rendered.mirrored);
+        CHECK(expandIdSets(whole.mirrored) == rendered.mirrored);
         CHECK(sameBytes(held.taps, whole.taps));
         CHECK(held.tapIds == whole.tapIds);
         CHECK(expandIdSets(held.nearOccluders) == expandIdSets(whole.nearOccluders));
