@@ -70,8 +70,8 @@ struct PreparedFrame {
     // such a pixel has no noise to average; empty if they differ or there is none.
     std::optional<std::array<glm::vec3, kFieldCount>> constantBackground;
 
-    // A frame that waits in the window for its turn to be denoised (see holdWaiting) keeps
-    // here what it will need then and holds no longer in its planes.
+    // A frame that waits in the window for its turn to be denoised (see prepareWaiting) keeps
+    // here what it will need then and its taps cannot give back.
     struct Stowed {
         // The pixels whose taps are unusable (zeroed): their fields as rendered, and the
         // filtered shadow, which the taps cannot give back.
@@ -87,7 +87,7 @@ struct PreparedFrame {
 // Ids that no point can match: a pixel with a non-finite field, and the apron.
 inline constexpr uint32_t kUnusableId = 0x0ffffffeu, kApronId = 0x0fffffffu;
 
-// Prepared and ready to be denoised: holdWaiting(frame) then makeCurrent.
+// Prepared and ready to be denoised: prepareWaiting, then makeCurrent.
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 // Prepared as a frame that waits in the window: what only its own denoising reads and what the
 // taps hold already is not held twice. The fields but the shadow are in the taps, and so is
