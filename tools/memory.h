@@ -37,13 +37,16 @@ uint64_t exrWriteBytes(uint64_t pixels);
 // Frames' worth held at once (in units of frameBytes): the denoiser's window of prepared
 // frames (each a frame plus its filtered shadow and packed fields) and the frames being
 // denoised and written. Measured: `render --denoise --window 5` at 640x480 peaks at 621 MiB
-// resident (/usr/bin/time -v), the estimate is 665 MiB. `mcnr run` also keeps the noisy frames
-// of the window, the supersampled and final frames, and four images per reference frame.
+// resident (/usr/bin/time -v), the estimate is 665 MiB.
 inline int denoiseFramesHeld(int window) {
     return 2 * window + 3;
 }
+// `mcnr run`: the window (its waiting and denoised frames compact, docs/memory.md), the frame
+// being denoised, supersampled and written, and four images per reference frame. Measured at
+// 1920x1080, n = 9, 12 frames, every folder written: 4.37 GiB resident, 15.7 frames of
+// frameBytes; the estimate is 17 (4.7 GiB) and the EXR buffer.
 inline int runFramesHeld(int window, int referenceFrames) {
-    return denoiseFramesHeld(window) + window / 2 + 1 + 3 + 4 * referenceFrames;
+    return (8 * window + 4) / 5 + 2 + 4 * referenceFrames;
 }
 
 // Throws InputError "<what>: needs N GiB (...), the machine has M GiB available" when `bytes`
