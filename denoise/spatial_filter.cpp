@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -417,35 +418,17 @@ void copyRows(const Frame& noisy, const DenoisedFrame& out, int first, int last,
     bandOut.frame.width = band.width;
     bandOut.frame.height = band.height;
     // Plane by plane on every thread: a serial copy left the other cores idle.
-    tbb::parallel_for(0, 4 * kFieldCount + 4, [&](int i) {
-        const size_t k = size_t(i % kFieldCount);
-        switch (i < 4 * kFieldCount ? i / kFieldCount : 4 + i - 4 * kFieldCount) {
-            case 0:
-                band.fields[k] = rows(noisy.fields[k]);
-                break;
-            case 1:
-                band.fieldVariance[k] = rows(noisy.fieldVariance[k]);
-                break;
-            case 2:
-                bandOut.frame.fields[k] = rows(out.frame.fields[k]);
-                break;
-            case 3:
-                bandOut.acceptance[k].accepted = rows(out.acceptance[k].accepted);
-                break;
-            case 4:
-                band.id = rows(noisy.id);
-                break;
-            case 5:
-                band.z = rows(noisy.z);
-                break;
-            case 6:
-                band.normal = rows(noisy.normal);
-                break;
-            default:
-                band.coverage = rows(noisy.coverage);
-                break;
-        }
-    });
+    std::vector<std::function<void()>> copies = {
+        [&] { band.id = rows(noisy.id); }, [&] { band.z = rows(noisy.z); },
+        [&] { band.normal = rows(noisy.normal); }, [&] { band.coverage = rows(noisy.coverage); }};
+    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
+        copies.push_back([&, k] { band.fields[k] = rows(noisy.fields[k]); });
+        copies.push_back([&, k] { band.fieldVariance[k] = rows(noisy.fieldVariance[k]); });
+        copies.push_back([&, k] { bandOut.frame.fields[k] = rows(out.frame.fields[k]); });
+        copies.push_back(
+            [&, k] { bandOut.acceptance[k].accepted = rows(out.acceptance[k].accepted); });
+    }
+    tbb::parallel_for(size_t(0), copies.size(), [&](size_t i) { copies[i](); });
 }
 
 // A band's filtered rows, [first, last) of the frame, from the band frame that starts at
