@@ -110,7 +110,9 @@ TEST_CASE("EXR channel names are the documented ones", "[exr]") {
 
 TEST_CASE("EXR values round-trip bit-exactly", "[exr]") {
     const auto dir = tempDir("roundtrip");
-    const Frame f = randomFrame(37, 19);  // not a multiple of any tile or block size
+    // Not a multiple of any tile or block size; the rows span three of the writer's bands of 64,
+    // the last one short.
+    const Frame f = randomFrame(37, 150);
     const std::string path = (dir / "f.exr").string();
     writeFrameExr(path, f);
     const Frame g = readFrameExr(path);
@@ -216,8 +218,9 @@ TEST_CASE("the background's depth is written finite and read back as +inf", "[ex
 
 TEST_CASE("half colour is the float rounded to half, the rest stays exact", "[exr]") {
     const auto dir = tempDir("half");
-    Frame f = randomFrame(11, 7);
+    Frame f = randomFrame(11, 70);             // two of the writer's bands of rows
     f.beauty[0] = {1e6f, -1e6f, 1.0f / 3.0f};  // beyond half's range: clamped, not inf
+    f.beauty[1].x = std::numeric_limits<float>::quiet_NaN();  // stays NaN
     ExrHeader header;
     header.colour = ColourDepth::Half;
     const std::string path = (dir / "h.exr").string();
@@ -240,7 +243,8 @@ TEST_CASE("half colour is the float rounded to half, the rest stays exact", "[ex
     };
     CHECK(g.beauty[0] == glm::vec3(kHalfMax, -kHalfMax, half(1.0f / 3.0f)));
     CHECK(g.beauty[0].z != 1.0f / 3.0f);
-    for (size_t i = 1; i < f.pixelCount(); ++i) {
+    CHECK(std::isnan(g.beauty[1].x));
+    for (size_t i = 2; i < f.pixelCount(); ++i) {
         INFO(i);
         CHECK(g.beauty[i].x == half(f.beauty[i].x));
         CHECK(g.field(Field::Shadow)[i].y == half(f.field(Field::Shadow)[i].y));

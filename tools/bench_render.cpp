@@ -6,14 +6,17 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <map>
 
 #include "renderer/integrator.h"
 #include "renderer/scene_json.h"
+#include "tools/frame_io.h"
 #include "tools/memory.h"
 
 namespace {
@@ -128,6 +131,24 @@ void BM_RenderAndFloorOneThread(benchmark::State& state) {
     state.counters["ratio"] = render / floor;
 }
 
+// Writing a rendered frame's two EXRs (OpenEXR compresses on its own threads), colour in half
+// (arg 0: what denoised/ and final/ hold) or float (arg 1: noisy/). The CPU time of all threads
+// is what `mcnr run`'s writer takes from rendering and denoising.
+void BM_WriteFrameExr(benchmark::State& state) {
+    Renderer& renderer = paperWood();
+    Frame f;
+    renderer.renderFrame(kFrame, f);
+    ExrHeader header = exrHeaderFor(renderer, "0123456789abcdef",
+                                    state.range(0) ? ColourDepth::Float : ColourDepth::Half);
+    const std::string path = std::filesystem::temp_directory_path() /
+                             ("mcnr_bench_write_" + std::to_string(getpid()) + ".exr");
+    for (auto _ : state) writeFrameExr(path, f, header);
+    std::filesystem::remove(path);
+    std::filesystem::remove(bookkeepingPath(path));
+    state.counters["Mpixel_per_s"] = benchmark::Counter(
+        double(f.pixelCount()) * double(state.iterations()) * 1e-6, benchmark::Counter::kIsRate);
+}
+
 // CPU times are of the whole process (all worker threads): on a machine shared with other work
 // they change less than the real times, so the ratio is printed for both.
 BENCHMARK(BM_RenderFrame)
@@ -141,6 +162,13 @@ BENCHMARK(BM_RayCastFloor)
     ->MeasureProcessCPUTime()
     ->MinTime(2.0);
 BENCHMARK(BM_RenderFrameOneThread)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_WriteFrameExr)
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime()

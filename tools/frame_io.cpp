@@ -79,21 +79,110 @@ void addFrameAttributes(OIIO::ImageSpec& spec, const Frame& f, const ExrHeader& 
     if (!h.renderKey.empty()) spec.attribute("mcnr:render_key", h.renderKey);
 }
 
-void writeExr(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc format,
-              const void* data) {
+// One channel of an EXR as written: its name, its type in the file (HALF, FLOAT or UINT32) and
+// its values.
+struct OutChannel {
+    std::string name;
+    OIIO::TypeDesc type;
+    ChannelFill fill;
+};
+
+// Fills of the usual planes.
+ChannelFill wordsOf(const std::vector<uint32_t>& v) {
+    return [&v](size_t first, std::span<uint32_t> out) {
+        std::copy_n(v.begin() + std::ptrdiff_t(first), out.size(), out.begin());
+    };
+}
+ChannelFill floatsOf(const std::vector<float>& v) {
+    return [&v](size_t first, std::span<uint32_t> out) {
+        for (size_t i = 0; i < out.size(); ++i) out[i] = floatBits(v[first + i]);
+    };
+}
+ChannelFill componentOf(const Image3& image, int c) {
+    return [&image, c](size_t first, std::span<uint32_t> out) {
+        for (size_t i = 0; i < out.size(); ++i) out[i] = floatBits(image[first + i][size_t(c)]);
+    };
+}
+template <typename Value>
+ChannelFill perPixel(Value value) {
+    return [value](size_t first, std::span<uint32_t> out) {
+        for (size_t i = 0; i < out.size(); ++i) out[i] = value(first + i);
+    };
+}
+
+// Rows written per call: a few of OpenEXR's blocks (16 scanlines for zip, 32 for piz), so its
+// threads compress them in parallel, and the interleaved copy stays small (20 MB at 1920 wide).
+constexpr int kBandRows = 64;
+
+// Float bits to half bits, rounded to the nearest even as OpenEXR's own conversion is, clamped
+// to +-kHalfMax rather than overflow to inf; F16C's vcvtps2ph where the processor has it.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void toHalves(
+    std::span<const uint32_t> words, uint16_t* out) {
+    for (size_t i = 0; i < words.size(); ++i) {
+        const float f = std::clamp(std::bit_cast<float>(words[i]), -kHalfMax, kHalfMax);
+        out[i] = std::bit_cast<uint16_t>(static_cast<_Float16>(f));
+    }
+}
+
+// Lays out `channels`' values at pixels [first, first + count) as the file stores them,
+// interleaved, each in its own type: half for colour, else the 4-byte words as they are. A run of
+// pixels at a time, every channel of it, so that the run's bytes stay in the cache.
+void interleave(const std::vector<OutChannel>& channels, const std::vector<size_t>& offsets,
+                size_t pixelBytes, size_t first, size_t count, std::byte* out) {
+    constexpr size_t kRun = 256;
+    uint32_t words[kRun];
+    uint16_t halves[kRun];
+    for (size_t start = 0; start < count; start += kRun) {
+        const size_t run = std::min(kRun, count - start);
+        for (size_t c = 0; c < channels.size(); ++c) {
+            channels[c].fill(first + start, std::span(words, run));
+            std::byte* dst = out + start * pixelBytes + offsets[c];
+            if (channels[c].type == OIIO::TypeDesc::HALF) {
+                toHalves(std::span(words, run), halves);
+                for (size_t i = 0; i < run; ++i, dst += pixelBytes) std::memcpy(dst, &halves[i], 2);
+            } else {
+                for (size_t i = 0; i < run; ++i, dst += pixelBytes) std::memcpy(dst, &words[i], 4);
+            }
+        }
+    }
+}
+
+// Writes `channels` as the EXR `path` with `spec`'s size and attributes, a band of rows at a time.
+void writeExr(const std::string& path, OIIO::ImageSpec spec,
+              const std::vector<OutChannel>& channels) {
+    spec.nchannels = int(channels.size());
+    spec.channelnames.clear();
+    spec.channelformats.clear();
+    std::vector<size_t> offsets;
+    size_t pixelBytes = 0;
+    for (const OutChannel& c : channels) {
+        spec.channelnames.push_back(c.name);
+        spec.channelformats.push_back(c.type);
+        offsets.push_back(pixelBytes);
+        pixelBytes += c.type.size();
+    }
+    const size_t width = size_t(spec.width);
+    std::vector<std::byte> band(width * kBandRows * pixelBytes);
     writeAtomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
         if (!out)
             throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
-        if (!out->open(tmp, spec) || !out->write_image(format, data) || !out->close())
-            throw std::runtime_error(path + ": " + out->geterror());
+        if (!out->open(tmp, spec)) throw std::runtime_error(path + ": " + out->geterror());
+        for (int y = 0; y < spec.height; y += kBandRows) {
+            const int rows = std::min(kBandRows, spec.height - y);
+            const size_t count = width * size_t(rows);
+            interleave(channels, offsets, pixelBytes, size_t(y) * width, count, band.data());
+            // TypeUnknown: the band is in each channel's own type.
+            if (!out->write_scanlines(y, y + rows, 0, OIIO::TypeUnknown, band.data()))
+                throw std::runtime_error(path + ": " + out->geterror());
+        }
+        if (!out->close()) throw std::runtime_error(path + ": " + out->geterror());
     });
 }
 
-// The compositor's file: float pixels, converted by OpenImageIO to each channel's format.
+// The compositor's file.
 void writeFramePart(const std::string& path, const Frame& f, const ExrHeader& h) {
     const size_t n = f.pixelCount();
-    const bool half = h.colour == ColourDepth::Half;
     // The Cryptomatte manifest: every object of the scene, or every id seen.
     std::vector<std::string> names = h.objectNames;
     if (names.empty()) {
@@ -103,34 +192,36 @@ void writeFramePart(const std::string& path, const Frame& f, const ExrHeader& h)
     std::vector<float> idOf(names.size() + 1, 0.0f);
     for (size_t id = 1; id <= names.size(); ++id) idOf[id] = cryptomatteId(names[id - 1]);
 
-    std::vector<float> data(n * kFrameChannels);
-    for (size_t i = 0; i < n; ++i) {
-        float* px = &data[i * kFrameChannels];
-        for (int c = 0; c < 3; ++c) px[c] = f.beauty[i][c];
-        px[3] = f.alpha[i];
-        for (int k = 0; k < kFieldCount; ++k)
-            for (int c = 0; c < 3; ++c) px[kFieldChannel + 3 * k + c] = f.fields[k][i][c];
-        if (half)  // the largest half rather than inf
-            for (int c = 0; c < kColourChannels; ++c)
-                px[c] = std::clamp(px[c], -kHalfMax, kHalfMax);
-        for (int c = 0; c < 3; ++c) px[kNChannel + c] = f.normal[i][c];
-        px[kZChannel] = std::isinf(f.z[i]) && f.z[i] > 0 ? kBackgroundDepth : f.z[i];
-        const uint32_t id = f.id[i];
-        px[kIndexChannel] = float(id);
-        // Rank 0: the object at the pixel centre, covering the samples that saw it (all that
-        // hit an object when the coverage was not recorded). Rank 1 (B, A) is left empty: the
-        // renderer keeps one id per pixel.
-        const bool named = id != kBackgroundId && id < idOf.size();
-        px[kCryptoChannel] = named ? idOf[id] : 0.0f;
-        px[kCryptoChannel + 1] = !named ? 0.0f : f.coverage.empty() ? f.alpha[i] : f.coverage[i];
-        px[kCryptoChannel + 2] = px[kCryptoChannel + 3] = 0.0f;
-    }
-    OIIO::ImageSpec spec(f.width, f.height, kFrameChannels, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = frameChannelNames();
-    spec.channelformats.assign(kFrameChannels, OIIO::TypeDesc::FLOAT);
-    if (half)
-        std::fill_n(spec.channelformats.begin(), kColourChannels,
-                    OIIO::TypeDesc(OIIO::TypeDesc::HALF));
+    const OIIO::TypeDesc colour =
+        h.colour == ColourDepth::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT;
+    const OIIO::TypeDesc real = OIIO::TypeDesc::FLOAT;
+    const std::vector<std::string> channelNames = frameChannelNames();
+    std::vector<OutChannel> ch;
+    for (int c = 0; c < 3; ++c) ch.push_back({"", colour, componentOf(f.beauty, c)});
+    ch.push_back({"", colour, floatsOf(f.alpha)});
+    for (int k = 0; k < kFieldCount; ++k)
+        for (int c = 0; c < 3; ++c) ch.push_back({"", colour, componentOf(f.fields[k], c)});
+    for (int c = 0; c < 3; ++c) ch.push_back({"", real, componentOf(f.normal, c)});
+    ch.push_back({"", real, perPixel([&](size_t i) {
+                      return floatBits(std::isinf(f.z[i]) && f.z[i] > 0 ? kBackgroundDepth
+                                                                        : f.z[i]);
+                  })});
+    ch.push_back({"", real, perPixel([&](size_t i) { return floatBits(float(f.id[i])); })});
+    // Rank 0: the object at the pixel centre, covering the samples that saw it (all that hit an
+    // object when the coverage was not recorded). Rank 1 (B, A) is left empty: the renderer
+    // keeps one id per pixel.
+    auto named = [&](size_t i) { return f.id[i] != kBackgroundId && f.id[i] < idOf.size(); };
+    ch.push_back(
+        {"", real, perPixel([&](size_t i) { return floatBits(named(i) ? idOf[f.id[i]] : 0.0f); })});
+    ch.push_back(
+        {"", real, perPixel([&](size_t i) {
+             return floatBits(!named(i) ? 0.0f : f.coverage.empty() ? f.alpha[i] : f.coverage[i]);
+         })});
+    for (int k = 0; k < 2; ++k) ch.push_back({"", real, perPixel([](size_t) { return 0u; })});
+    if (ch.size() != size_t(kFrameChannels)) throw std::logic_error("frame file channels");
+    for (size_t c = 0; c < ch.size(); ++c) ch[c].name = channelNames[c];
+
+    OIIO::ImageSpec spec(f.width, f.height, int(ch.size()), OIIO::TypeDesc::FLOAT);
     spec.alpha_channel = 3;
     spec.z_channel = kZChannel;
     addFrameAttributes(spec, f, h);
@@ -161,35 +252,27 @@ void writeFramePart(const std::string& path, const Frame& f, const ExrHeader& h)
     spec.attribute(key + "hash", "MurmurHash3_32");
     spec.attribute(key + "conversion", "uint32_to_float32");
     spec.attribute(key + "manifest", cryptomatteManifest(names));
-    writeExr(path, spec, OIIO::TypeDesc::FLOAT, data.data());
+    writeExr(path, spec, ch);
 }
 
 // The denoiser's file: uint32 and float channels, 4 bytes each, written as they are.
 void writeBookkeepingPart(const std::string& path, const Frame& f, const ExrHeader& h,
                           const std::vector<ExtraChannel>& extra) {
-    const size_t n = f.pixelCount();
-    const size_t total = kBookkeepingChannels + extra.size();
-    std::vector<uint32_t> data(n * total);
-    for (size_t i = 0; i < n; ++i) {
-        uint32_t* px = &data[i * total];
-        px[0] = f.id[i];
-        for (int k = 0; k < kIdChannels; ++k) {
-            px[kOccluderChannel + k] = f.occluders[i].ids[k];
-            px[kMirroredChannel + k] = f.mirrored[i].ids[k];
-        }
-        px[kLightsChannel] = f.lightMask[i];
-        for (size_t e = 0; e < extra.size(); ++e) px[kBookkeepingChannels + e] = extra[e].values[i];
-    }
-    OIIO::ImageSpec spec(f.width, f.height, int(total), OIIO::TypeDesc::UINT32);
-    spec.channelnames = bookkeepingChannelNames();
-    spec.channelformats.assign(total, OIIO::TypeDesc::UINT32);
-    for (size_t e = 0; e < extra.size(); ++e) {
-        spec.channelnames.push_back(extra[e].name);
-        if (extra[e].isFloat) spec.channelformats[kBookkeepingChannels + e] = OIIO::TypeDesc::FLOAT;
-    }
+    const OIIO::TypeDesc word = OIIO::TypeDesc::UINT32;
+    const std::vector<std::string> names = bookkeepingChannelNames();
+    std::vector<OutChannel> ch;
+    ch.push_back({names[0], word, wordsOf(f.id)});
+    for (const std::vector<IdSet>* sets : {&f.occluders, &f.mirrored})
+        for (int k = 0; k < kIdChannels; ++k)
+            ch.push_back({names[ch.size()], word,
+                          perPixel([sets, k](size_t i) { return (*sets)[i].ids[size_t(k)]; })});
+    ch.push_back({names[kLightsChannel], word, wordsOf(f.lightMask)});
+    if (ch.size() != size_t(kBookkeepingChannels)) throw std::logic_error("bookkeeping channels");
+    for (const ExtraChannel& e : extra)
+        ch.push_back({e.name, e.isFloat ? OIIO::TypeDesc::FLOAT : word, e.fill});
+    OIIO::ImageSpec spec(f.width, f.height, int(ch.size()), word);
     addFrameAttributes(spec, f, h);
-    // TypeUnknown: the buffer is in each channel's own format.
-    writeExr(path, spec, OIIO::TypeUnknown, data.data());
+    writeExr(path, spec, ch);
 }
 
 }  // namespace
@@ -270,23 +353,16 @@ ExrHeader exrHeaderFor(const Sequence& sequence, ColourDepth colour) {
 
 void writeFrameExr(const std::string& path, const Frame& f, const ExrHeader& header,
                    std::vector<ExtraChannel> extra) {
-    const size_t n = f.pixelCount();
-    if (!f.sampleCount.empty()) extra.push_back({"spp", f.sampleCount});
+    if (!f.sampleCount.empty()) extra.push_back({"spp", wordsOf(f.sampleCount)});
     if (!f.beautyVariance.empty())
-        for (int c = 0; c < 3; ++c) {
-            ExtraChannel v{std::string("variance.") + "RGB"[c], std::vector<uint32_t>(n), true};
-            for (size_t i = 0; i < n; ++i) v.values[i] = floatBits(f.beautyVariance[i][c]);
-            extra.push_back(std::move(v));
-        }
-    auto addFloats = [&](const std::string& name, const std::vector<float>& values) {
-        if (values.empty()) return;
-        ExtraChannel v{name, std::vector<uint32_t>(n), true};
-        for (size_t i = 0; i < n; ++i) v.values[i] = floatBits(values[i]);
-        extra.push_back(std::move(v));
-    };
-    addFloats("coverage", f.coverage);
+        for (int c = 0; c < 3; ++c)
+            extra.push_back(
+                {std::string("variance.") + "RGB"[c], componentOf(f.beautyVariance, c), true});
+    if (!f.coverage.empty()) extra.push_back({"coverage", floatsOf(f.coverage), true});
     for (int k = 0; k < kFieldCount; ++k)
-        addFloats(std::string("fieldVariance.") + kFieldNames[size_t(k)], f.fieldVariance[k]);
+        if (!f.fieldVariance[k].empty())
+            extra.push_back({std::string("fieldVariance.") + kFieldNames[size_t(k)],
+                             floatsOf(f.fieldVariance[k]), true});
     // The bookkeeping first: a frame file is only there when its bookkeeping is.
     writeBookkeepingPart(bookkeepingPath(path), f, header, extra);
     writeFramePart(path, f, header);
@@ -560,7 +636,10 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d, const Exr
         const FieldAcceptance& a = d.acceptance[size_t(k)];
         for (const std::vector<uint8_t>* v :
              {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.occluded, &a.unpredictable})
-            extra.push_back({names[extra.size()], std::vector<uint32_t>(v->begin(), v->end())});
+            extra.push_back({names[extra.size()], [v](size_t first, std::span<uint32_t> out) {
+                                 std::copy_n(v->begin() + std::ptrdiff_t(first), out.size(),
+                                             out.begin());
+                             }});
     }
     writeFrameExr(path, d.frame, header, extra);
 }

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -61,11 +62,15 @@ struct ExrHeader {
 ExrHeader exrHeaderFor(const Renderer& renderer, std::string renderKey, ColourDepth colour,
                        double renderSeconds = -1.0);
 
-// Extra per-pixel channels of the bookkeeping file (the denoiser's acceptance counts), uint32.
+// The values of a run of pixels, [first, first + words.size()), as 4-byte words: a uint32, or a
+// float's bits. Files are written a band of rows at a time, so no channel is copied whole.
+using ChannelFill = std::function<void(size_t first, std::span<uint32_t> words)>;
+
+// An extra per-pixel channel of the bookkeeping file (the denoiser's acceptance counts), uint32.
 struct ExtraChannel {
     std::string name;
-    std::vector<uint32_t> values;
-    bool isFloat = false;  // the values are a float's bits, written as a float channel
+    ChannelFill fill;
+    bool isFloat = false;  // the words are a float's bits, written as a float channel
 };
 
 // A frame with sample counts (a reference) also gets an `spp` channel, and one with a beauty
