@@ -138,13 +138,36 @@ std::vector<uint32_t> equalised(const std::vector<PixelResidual>& r, double targ
     return extra;
 }
 
+// The pixels with a residual to lower (a field not averaged over the whole window), in order, in
+// blocks of kBlock pixels. The rest have none whatever their samples (about 95% of paper-wood's
+// pixels), so the searches below skip them; the blocks are kept so that every sum adds the same
+// terms in the same order as over all pixels (a skipped pixel adds an exact 0).
+struct ActivePixels {
+    static constexpr size_t kBlock = 4096;
+    std::vector<uint32_t> pixels;
+    std::vector<size_t> blockBegin;  // per block, its first entry in pixels; then pixels.size()
+
+    explicit ActivePixels(const std::vector<PixelResidual>& r) {
+        for (size_t p = 0; p < r.size(); ++p) {
+            if (p % kBlock == 0) blockBegin.push_back(pixels.size());
+            const auto& v = r[p].variance;
+            if (std::any_of(v.begin(), v.end(), [](double x) { return x > 0.0; }))
+                pixels.push_back(uint32_t(p));
+        }
+        blockBegin.push_back(pixels.size());
+    }
+    size_t blocks() const { return blockBegin.size() - 1; }
+};
+
 // The sum of the residuals for given extra samples, in a fixed order whatever the threads.
-double totalResidual(const std::vector<PixelResidual>& r, const std::vector<uint32_t>& extra) {
-    constexpr size_t kBlock = 4096;
-    std::vector<double> partial((r.size() + kBlock - 1) / kBlock, 0.0);
+double totalResidual(const std::vector<PixelResidual>& r, const ActivePixels& active,
+                     const std::vector<uint32_t>& extra) {
+    std::vector<double> partial(active.blocks(), 0.0);
     tbb::parallel_for(size_t(0), partial.size(), [&](size_t b) {
-        for (size_t p = b * kBlock, end = std::min(r.size(), p + kBlock); p < end; ++p)
+        for (size_t i = active.blockBegin[b]; i < active.blockBegin[b + 1]; ++i) {
+            const uint32_t p = active.pixels[i];
             partial[b] += r[p](extra[p]);
+        }
     });
     double sum = 0.0;
     for (double s : partial) sum += s;
@@ -155,15 +178,18 @@ double totalResidual(const std::vector<PixelResidual>& r, const std::vector<uint
 // sample goes where it lowers the error most, so every pixel takes samples until the next
 // one's gain falls below one threshold, found by bisection (the classic allocation in
 // proportion to the noise's standard deviation, not its variance).
-std::vector<uint32_t> fewestRays(const std::vector<PixelResidual>& r, double budget, uint32_t cap) {
+std::vector<uint32_t> fewestRays(const std::vector<PixelResidual>& r, const ActivePixels& active,
+                                 double budget, uint32_t cap) {
     std::vector<uint32_t> extra(r.size(), 0u);
     auto allocate = [&](double gain) {
-        tbb::parallel_for(size_t(0), r.size(),
-                          [&](size_t p) { extra[p] = r[p].samplesForGain(gain, cap); });
-        return totalResidual(r, extra);
+        tbb::parallel_for(size_t(0), active.pixels.size(), [&](size_t i) {
+            const uint32_t p = active.pixels[i];
+            extra[p] = r[p].samplesForGain(gain, cap);
+        });
+        return totalResidual(r, active, extra);
     };
     double lo = 0.0, hi = 0.0;  // the gain threshold: allocate(hi) > budget >= allocate(lo)
-    for (const PixelResidual& p : r) hi = std::max(hi, p(0) - p(1));
+    for (uint32_t p : active.pixels) hi = std::max(hi, r[p](0) - r[p](1));
     if (hi <= 0.0 || allocate(hi) <= budget) return std::vector<uint32_t>(r.size(), 0u);
     for (int i = 0; i < 60 && hi - lo > 1e-9 * hi; ++i) {
         const double mid = 0.5 * (lo + hi);
@@ -184,7 +210,8 @@ std::vector<uint32_t> noiseModel(const DenoisedFrame& d, const Frame& noisy, int
     std::vector<uint32_t> extra =
         equalised(r, options.errorScale * equalisedTarget(r, window, baseSpp), cap);
     if (options.model == SupersampleModel::NoiseEqualised) return extra;
-    return fewestRays(r, totalResidual(r, extra), cap);
+    const ActivePixels active(r);
+    return fewestRays(r, active, totalResidual(r, active, extra), cap);
 }
 }  // namespace
 
