@@ -55,11 +55,12 @@ Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) {
 
 void Denoiser::reset() {
     window_.clear();
+    predictOnly_.clear();
     nextToEmit_ = 0;
     started_ = false;
 }
 
-std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
+std::vector<DenoisedFrame> Denoiser::push(Frame frame, bool denoise) {
     // The sequence so far, even when the window has emptied (a window of one frame).
     if (started_) {
         if (frame.index != lastIndex_ + 1)
@@ -83,6 +84,7 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame) {
                                     " has no transforms for its size");
 
     // Held compactly until its turn to be denoised comes (n/2 frames on).
+    if (!denoise) predictOnly_.insert(frame.index);
     window_.push_back(prepareWaiting(std::move(frame), options_.shadow));
 
     std::vector<DenoisedFrame> out;
@@ -108,9 +110,13 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
     while (!window_.empty() && nextToEmit_ <= window_.back().frame.index &&
            (ending || window_.back().frame.index >= nextToEmit_ + half)) {
         const size_t current = size_t(nextToEmit_ - window_.front().frame.index);
-        makeCurrent(window_[current]);
-        out.push_back(denoise(current));
-        out.back().noisy = takeRenderedPlanes(window_[current]);  // more than half its bytes
+        if (predictOnly_.erase(nextToEmit_)) {
+            keepOnlyPredictorData(window_[current]);  // as a denoised frame leaves it
+        } else {
+            makeCurrent(window_[current]);
+            out.push_back(denoise(current));
+            out.back().noisy = takeRenderedPlanes(window_[current]);  // more than half its bytes
+        }
         ++nextToEmit_;
         // Keep only what the next frame's window needs: O(n) frames however long the sequence.
         while (!window_.empty() && window_.front().frame.index < nextToEmit_ - half)

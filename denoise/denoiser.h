@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <set>
 #include <vector>
 
 #include "denoise/frame.h"
@@ -50,8 +51,10 @@ class Denoiser {
     explicit Denoiser(const DenoiseOptions& options);
 
     // Frames must come in order, each index one more than the last. Returns the frames that
-    // are now complete: frame i once frame i + n/2 is in.
-    std::vector<DenoisedFrame> push(Frame frame);
+    // are now complete: frame i once frame i + n/2 is in. A frame pushed with `denoise` false
+    // only predicts its neighbours (a frame beyond the range asked for): it is never denoised
+    // nor returned, and its neighbours are denoised as if it were.
+    std::vector<DenoisedFrame> push(Frame frame, bool denoise = true);
     // The sequence has ended: the remaining frames, with their windows cut short. The
     // denoiser is then reset for a new sequence.
     std::vector<DenoisedFrame> finish();
@@ -68,6 +71,7 @@ class Denoiser {
 
     DenoiseOptions options_;
     std::deque<PreparedFrame> window_;
+    std::set<int> predictOnly_;  // frames pushed with denoise false, not yet passed
     int nextToEmit_ = 0;
     bool started_ = false;  // a frame has come since the last reset
     int lastIndex_ = 0, width_ = 0, height_ = 0;

@@ -642,3 +642,38 @@ TEST_CASE("a constant background is not predicted; one that changes is", "[denoi
     CHECK(moving.frame.field(Field::Emission)[0].x > 0.0f);
     CHECK(still.frame.field(Field::Emission)[0].x == 0.0f);
 }
+
+TEST_CASE("a frame pushed only to predict is not denoised, and its neighbours do not change",
+          "[denoiser]") {
+    Renderer renderer(test::smallPaperScene("paper-wood.json", 40, 30));
+    std::vector<Frame> frames;
+    for (int i = 0; i < 8; ++i) frames.push_back(renderer.renderFrame(i));
+    DenoiseOptions options;
+    options.window = 5;
+    const std::vector<DenoisedFrame> all = denoiseAll(frames, options);
+    // Frames 2-4 asked for: 0-1 and 5-7 only predict (5 and 6 are in 4's window, 7 is in none).
+    Denoiser d(options);
+    std::vector<DenoisedFrame> some;
+    for (const Frame& f : frames)
+        for (DenoisedFrame& r : d.push(f, f.index >= 2 && f.index <= 4))
+            some.push_back(std::move(r));
+    for (DenoisedFrame& r : d.finish()) some.push_back(std::move(r));
+    REQUIRE(some.size() == 3);
+    for (size_t i = 0; i < some.size(); ++i) {
+        const DenoisedFrame &got = some[i], &want = all[i + 2];
+        REQUIRE(got.frame.index == int(i) + 2);
+        CHECK(std::memcmp(got.frame.beauty.data(), want.frame.beauty.data(),
+                          got.frame.pixelCount() * sizeof(glm::vec3)) == 0);
+        for (int k = 0; k < kFieldCount; ++k) {
+            CHECK(std::memcmp(got.frame.fields[k].data(), want.frame.fields[k].data(),
+                              got.frame.pixelCount() * sizeof(glm::vec3)) == 0);
+            CHECK(got.acceptance[size_t(k)].accepted == want.acceptance[size_t(k)].accepted);
+        }
+    }
+    // Frame 4 averaged predictors from frames 5 and 6, which were never denoised.
+    const auto& accepted = some[2].acceptance[int(Field::Albedo)].accepted;
+    CHECK(*std::max_element(accepted.begin(), accepted.end()) == 5);
+    // A new sequence after finish: nothing is left marked to skip.
+    CHECK(d.push(frames[0]).empty());
+    CHECK(d.finish().size() == 1);
+}

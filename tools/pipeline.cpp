@@ -53,7 +53,9 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
             if (hooks.rendered) hooks.rendered(*stored, stats);
         }
         t = std::chrono::steady_clock::now();
-        std::vector<DenoisedFrame> ready = denoiser.push(std::move(*stored));
+        // A frame not wanted (the halo beyond the range, or done before --resume) only predicts.
+        std::vector<DenoisedFrame> ready =
+            denoiser.push(std::move(*stored), !hooks.wanted || hooks.wanted(f));
         s.denoiseSeconds += secondsSince(t);
         finishFrames(std::move(ready));
     }
