@@ -125,7 +125,7 @@ int run(const DenoiseCommand& cmd) {
     const auto frames = listFrames(cmd.inDir);
     const uint64_t pixels = uint64_t(seq.width) * uint64_t(seq.height);
     checkMemory(frameBytes(pixels) * uint64_t(denoiseFramesHeld(cmd.options.window)) +
-                    exrWriteBytes(pixels),
+                    exrWriteBytes(uint64_t(seq.width)),
                 seqPath + ": " + std::to_string(seq.width) + "x" + std::to_string(seq.height),
                 std::to_string(denoiseFramesHeld(cmd.options.window)) + " frames of " +
                     formatBytes(frameBytes(pixels)) + " for a window of " +

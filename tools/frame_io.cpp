@@ -110,10 +110,6 @@ ChannelFill perPixel(Value value) {
     };
 }
 
-// Rows written per call: a few of OpenEXR's blocks (16 scanlines for zip, 32 for piz), so its
-// threads compress them in parallel, and the interleaved copy stays small (20 MB at 1920 wide).
-constexpr int kBandRows = 64;
-
 // Float bits to half bits, rounded to the nearest even as OpenEXR's own conversion is, clamped
 // to +-kHalfMax rather than overflow to inf; F16C's vcvtps2ph where the processor has it.
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void toHalves(
@@ -162,14 +158,14 @@ void writeExr(const std::string& path, OIIO::ImageSpec spec,
         pixelBytes += c.type.size();
     }
     const size_t width = size_t(spec.width);
-    std::vector<std::byte> band(width * kBandRows * pixelBytes);
+    std::vector<std::byte> band(width * kExrBandRows * pixelBytes);
     writeAtomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
         if (!out)
             throw std::runtime_error(path + ": cannot create an EXR writer: " + OIIO::geterror());
         if (!out->open(tmp, spec)) throw std::runtime_error(path + ": " + out->geterror());
-        for (int y = 0; y < spec.height; y += kBandRows) {
-            const int rows = std::min(kBandRows, spec.height - y);
+        for (int y = 0; y < spec.height; y += kExrBandRows) {
+            const int rows = std::min(kExrBandRows, spec.height - y);
             const size_t count = width * size_t(rows);
             interleave(channels, offsets, pixelBytes, size_t(y) * width, count, band.data());
             // TypeUnknown: the band is in each channel's own type.

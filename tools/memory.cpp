@@ -33,10 +33,10 @@ uint64_t frameBytes(uint64_t pixels) {
     return pixels * perPixel;
 }
 
-uint64_t exrWriteBytes(uint64_t pixels) {
-    // The written channels plus the denoiser's 25 acceptance channels, 4 bytes each.
-    return pixels * 4 *
-           (3 * (1 + kFieldCount) + 5 + 2 * IdSet::kCapacity + 1 + 4 + 5 * kFieldCount);
+uint64_t exrWriteBytes(uint64_t width) {
+    // The written channels plus the denoiser's acceptance channels, at most 4 bytes each.
+    return width * kExrBandRows * 4 *
+           (3 * (1 + kFieldCount) + 5 + 2 * IdSet::kCapacity + 1 + 4 + 6 * kFieldCount);
 }
 
 std::string formatBytes(uint64_t bytes) {

@@ -29,10 +29,15 @@ inline void keepFreedMemory() {
 // (free memory plus reclaimable caches), else sysconf's available pages.
 uint64_t availableMemoryBytes();
 
+// EXRs are written a band of this many rows at a time (frame_io.cpp): a few of OpenEXR's
+// blocks (16 scanlines for zip), so its threads compress them in parallel, and the band's
+// interleaved copy stays small (about 30 MB at 1920 wide).
+inline constexpr int kExrBandRows = 64;
+
 // Bytes a Frame of this many pixels holds (every per-pixel vector, adaptive extras included),
-// and what writing it as an EXR adds (the interleaved channel buffer).
+// and what writing a frame of this width as an EXR adds (a band of rows interleaved).
 uint64_t frameBytes(uint64_t pixels);
-uint64_t exrWriteBytes(uint64_t pixels);
+uint64_t exrWriteBytes(uint64_t width);
 
 // Frames' worth held at once (in units of frameBytes): the denoiser's window of prepared
 // frames (each a frame plus its filtered shadow and packed fields) and the frames being
@@ -43,8 +48,9 @@ inline int denoiseFramesHeld(int window) {
 }
 // `mcnr run`: the window (its waiting and denoised frames compact, docs/memory.md), the frame
 // being denoised, supersampled and written, and four images per reference frame. Measured at
-// 1920x1080, n = 9, 12 frames, every folder written: 4.37 GiB resident, 15.7 frames of
-// frameBytes; the estimate is 17 (4.7 GiB) and the EXR buffer.
+// 1920x1080, n = 9, 12 frames, every folder written: 3.59 GiB resident, 12.9 frames of
+// frameBytes (4.37 GiB, 15.7 frames, before the EXRs were written in bands); the estimate is 17
+// (4.7 GiB): the writer's queue, full when writing is the slowest stage, holds up to three jobs.
 inline int runFramesHeld(int window, int referenceFrames) {
     return (8 * window + 4) / 5 + 2 + 4 * referenceFrames;
 }

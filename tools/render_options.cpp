@@ -157,7 +157,7 @@ std::string describeJob(const Scene& scene, const std::vector<int>& frames,
 void checkSceneFits(const Scene& scene, int framesHeld) {
     const RenderSettings& s = scene.settings;
     const uint64_t pixels = uint64_t(s.width) * uint64_t(s.height);
-    const uint64_t frame = frameBytes(pixels), exr = exrWriteBytes(pixels);
+    const uint64_t frame = frameBytes(pixels), exr = exrWriteBytes(uint64_t(s.width));
     checkMemory(frame * uint64_t(framesHeld) + exr,
                 scene.path + ": " + std::to_string(s.width) + "x" + std::to_string(s.height),
                 std::to_string(framesHeld) + " frames of " + formatBytes(frame) +
