@@ -221,14 +221,19 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& d, const Frame& noisy
     return noiseModel(d, noisy, window, baseSpp, options);
 }
 
-Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const Frame& extra, int window,
-                        int baseSpp) {
-    if (extra.width != d.frame.width || extra.height != d.frame.height ||
+namespace {
+void checkMergeSizes(const Frame& denoised, const Frame& noisy, const Frame& extra) {
+    if (extra.width != denoised.width || extra.height != denoised.height ||
         extra.sampleCount.size() != extra.pixelCount())
         throw std::invalid_argument("mergeSupersampled: the extra samples do not match the frame");
-    if (noisy.width != d.frame.width || noisy.height != d.frame.height)
+    if (noisy.width != denoised.width || noisy.height != denoised.height)
         throw std::invalid_argument("mergeSupersampled: the noisy frame does not match the frame");
-    Frame out = d.frame;
+}
+
+// `out` holds the denoised frame's images and becomes the final frame; `d` gives the acceptance
+// and effective counts. Each pixel reads its own denoised values before it writes them.
+void mergeInto(Frame& out, const DenoisedFrame& d, const Frame& noisy, const Frame& extra,
+               int window, int baseSpp) {
     out.sampleCount = extra.sampleCount;
     const float base = float(baseSpp);
     tbb::parallel_for(0, out.height, [&](int y) {
@@ -242,15 +247,33 @@ Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const Frame&
                 if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
                 const float worth = effectiveCount(d, k, p, window) * base;
                 out.fields[k][p] =
-                    (worth * d.frame.fields[k][p] + e * extra.fields[k][p]) / (worth + e);
+                    (worth * out.fields[k][p] + e * extra.fields[k][p]) / (worth + e);
             }
             // Recomposed as the denoiser does, about the samples' own beauty: at a silhouette
             // the product of the mean albedo and the mean shadow is not the mean product.
             const glm::vec3 beauty = (base * noisy.beauty[p] + e * extra.beauty[p]) / (base + e);
             out.beauty[p] = beauty + compose(out, p) - compose(rendered, noisy.ambient);
-            out.alpha[p] = (base * d.frame.alpha[p] + e * extra.alpha[p]) / (base + e);
+            out.alpha[p] = (base * out.alpha[p] + e * extra.alpha[p]) / (base + e);
         }
     });
+}
+}  // namespace
+
+Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const Frame& extra, int window,
+                        int baseSpp) {
+    checkMergeSizes(d.frame, noisy, extra);
+    Frame out = d.frame;
+    mergeInto(out, d, noisy, extra, window, baseSpp);
+    return out;
+}
+
+Frame mergeSupersampledInPlace(DenoisedFrame& d, const Frame& noisy, const Frame& extra, int window,
+                               int baseSpp) {
+    checkMergeSizes(d.frame, noisy, extra);
+    Frame out = std::move(d.frame);
+    d.frame = Frame();
+    d.frame.index = out.index;
+    mergeInto(out, d, noisy, extra, window, baseSpp);
     return out;
 }
 

@@ -54,5 +54,10 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, const Frame
 // the extra samples, and sampleCount holds the extra samples taken.
 Frame mergeSupersampled(const DenoisedFrame& denoised, const Frame& noisy, const Frame& extra,
                         int window, int baseSpp);
+// The same, made in place from the denoised frame's images, which are moved out of `denoised`
+// (its frame left empty but for its index; its acceptance and effective counts stay): no copy
+// of a frame when the denoised one is not wanted beside the final.
+Frame mergeSupersampledInPlace(DenoisedFrame& denoised, const Frame& noisy, const Frame& extra,
+                               int window, int baseSpp);
 
 }  // namespace mcnr

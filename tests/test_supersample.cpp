@@ -1,5 +1,6 @@
 // Adaptive supersampling where the denoiser could not average, on real renders.
 #include <catch2/catch.hpp>
+#include <cstring>
 
 #include "denoise/supersample.h"
 #include "renderer/integrator.h"
@@ -98,6 +99,20 @@ TEST_CASE("supersampling raises the SNR where the highlights are not predictable
         const std::vector<uint32_t> extra = extraSamplesFor(d, noisy[4], window, 1, options);
         const Frame samples = renderer.supersample(12, extra, 1);
         const Frame final = mergeSupersampled(d, noisy[4], samples, window, 1);
+        {  // Made in place from a copy of the denoised frame: the same bits, and no frame left.
+            DenoisedFrame copy = d;
+            const Frame inPlace = mergeSupersampledInPlace(copy, noisy[4], samples, window, 1);
+            CHECK(copy.frame.index == d.frame.index);
+            CHECK(copy.frame.beauty.empty());
+            CHECK(copy.acceptance[0].accepted == d.acceptance[0].accepted);
+            const size_t bytes = final.pixelCount() * sizeof(glm::vec3);
+            CHECK(std::memcmp(inPlace.beauty.data(), final.beauty.data(), bytes) == 0);
+            for (int k = 0; k < kFieldCount; ++k)
+                CHECK(std::memcmp(inPlace.fields[k].data(), final.fields[k].data(), bytes) == 0);
+            CHECK(inPlace.alpha == final.alpha);
+            CHECK(inPlace.sampleCount == final.sampleCount);
+            CHECK(inPlace.id == final.id);
+        }
         uint64_t total = 0;
         for (size_t p = 0; p < mask.size(); ++p) {
             total += extra[p];

@@ -24,7 +24,10 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
                 extraSamplesFor(d, d.noisy, options.window, spp, supersample);
             FrameStats stats;
             const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
-            Frame final = mergeSupersampled(d, d.noisy, samples, options.window, spp);
+            const int i = d.frame.index;
+            Frame final = !hooks.needsDenoised || hooks.needsDenoised(i)
+                              ? mergeSupersampled(d, d.noisy, samples, options.window, spp)
+                              : mergeSupersampledInPlace(d, d.noisy, samples, options.window, spp);
             d.noisy = Frame();  // the hooks have no use for it
             const double seconds = secondsSince(t);
             s.supersampleSeconds += seconds;

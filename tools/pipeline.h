@@ -36,8 +36,13 @@ struct PipelineHooks {
     // `rendered` is not called for it. The renderer is deterministic: either gives the same bits.
     std::function<std::optional<Frame>(int)> stored;
     // Whether a frame is supersampled and handed to `finished` (all when empty); the others are
-    // only in the range for their neighbours' windows (a chunk's halo, finished frames).
+    // only in the range for their neighbours' windows (a chunk's halo, finished frames), and are
+    // neither denoised nor supersampled.
     std::function<bool(int)> wanted;
+    // Whether `finished` reads the denoised frame's images beside the final (all when empty).
+    // When not, the final is made from them in place and PipelineFrame::denoised.frame is empty
+    // but for its index (its acceptance stays): no copy of the frame.
+    std::function<bool(int)> needsDenoised;
 };
 
 struct PipelineStats {

@@ -248,6 +248,7 @@ int run(const RunCommand& cmd) {
         });
     };
     hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
+    hooks.needsDenoised = [&](int f) { return cmd.writes("denoised") || isReference(f); };
     hooks.finished = [&](PipelineFrame& p) {
         const int i = p.denoised.frame.index;
         if (cmd.writes("denoised") || isReference(i)) {
