@@ -49,6 +49,15 @@ void DenoiseOptions::validate() const {
     spatial.validate();
 }
 
+namespace {
+// The current frame's planes that only the temporal stage reads, freed before the spatial stage
+// allocates its own: that is when the denoiser holds the most.
+void releaseTemporalInputs(PreparedFrame& held) {
+    for (std::vector<float>& v : held.variance) std::vector<float>().swap(v);
+    Image3().swap(held.filteredShadow);
+}
+}  // namespace
+
 Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) {
     options_.validate();
 }
@@ -113,9 +122,14 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
         if (predictOnly_.erase(nextToEmit_)) {
             keepOnlyPredictorData(window_[current]);  // as a denoised frame leaves it
         } else {
-            makeCurrent(window_[current]);
-            out.push_back(denoise(current));
-            out.back().noisy = takeRenderedPlanes(window_[current]);  // more than half its bytes
+            PreparedFrame& held = window_[current];
+            makeCurrent(held);
+            DenoisedFrame d = denoiseTemporally(current);  // its pairs' keys freed on return
+            releaseTemporalInputs(held);
+            filterSpatially(held.frame, d, options_.window, options_.spatial);
+            recomposeBeauty(held.frame, d);
+            d.noisy = takeRenderedPlanes(held);  // more than half its bytes
+            out.push_back(std::move(d));
         }
         ++nextToEmit_;
         // Keep only what the next frame's window needs: O(n) frames however long the sequence.
@@ -124,7 +138,7 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
     }
 }
 
-DenoisedFrame Denoiser::denoise(size_t current) const {
+DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
     const PreparedFrame& cur = window_[current];
     const Frame& f = cur.frame;
     const int w = f.width, h = f.height;
@@ -177,8 +191,6 @@ DenoisedFrame Denoiser::denoise(size_t current) const {
             }
         });
     passThrough.wait();
-    filterSpatially(f, out, options_.window, options_.spatial);
-    recomposeBeauty(f, out);
     return out;
 }
 

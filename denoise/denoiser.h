@@ -66,7 +66,8 @@ class Denoiser {
     size_t bytesHeld() const;  // in the window's planes
 
   private:
-    DenoisedFrame denoise(size_t current) const;
+    // The temporal mean of window_[current] (made current), before the spatial stage.
+    DenoisedFrame denoiseTemporally(size_t current) const;
     void emitReady(std::vector<DenoisedFrame>& out, bool ending);
 
     DenoiseOptions options_;
