@@ -1,6 +1,8 @@
 #include "frame_io.h"
 
+#include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <bit>
@@ -111,13 +113,31 @@ ChannelFill perPixel(Value value) {
 }
 
 // Float bits to half bits, rounded to the nearest even as OpenEXR's own conversion is, clamped
-// to +-kHalfMax rather than overflow to inf; F16C's vcvtps2ph where the processor has it.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void toHalves(
-    std::span<const uint32_t> words, uint16_t* out) {
-    for (size_t i = 0; i < words.size(); ++i) {
-        const float f = std::clamp(std::bit_cast<float>(words[i]), -kHalfMax, kHalfMax);
-        out[i] = std::bit_cast<uint16_t>(static_cast<_Float16>(f));
+// to +-kHalfMax rather than overflow to inf (NaN stays NaN). F16C's vcvtps2ph where the
+// processor has it, else Imath's conversion, which rounds the same.
+__attribute__((target("avx,f16c"))) void toHalvesF16c(std::span<const uint32_t> words,
+                                                      uint16_t* out) {
+    const __m256 lo = _mm256_set1_ps(-kHalfMax), hi = _mm256_set1_ps(kHalfMax);
+    size_t i = 0;
+    for (; i + 8 <= words.size(); i += 8) {
+        const __m256 v = _mm256_loadu_ps(reinterpret_cast<const float*>(&words[i]));
+        // max and min return their second operand when either is NaN: v's NaN is kept.
+        const __m256 clamped = _mm256_min_ps(hi, _mm256_max_ps(lo, v));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
+                         _mm256_cvtps_ph(clamped, _MM_FROUND_TO_NEAREST_INT));
     }
+    for (; i < words.size(); ++i)
+        out[i] =
+            Imath::half(std::clamp(std::bit_cast<float>(words[i]), -kHalfMax, kHalfMax)).bits();
+}
+
+void toHalves(std::span<const uint32_t> words, uint16_t* out) {
+    // Every processor with AVX2 has F16C (which clang 14's builtin cannot name).
+    static const bool f16c = __builtin_cpu_supports("avx2");
+    if (f16c) return toHalvesF16c(words, out);
+    for (size_t i = 0; i < words.size(); ++i)
+        out[i] =
+            Imath::half(std::clamp(std::bit_cast<float>(words[i]), -kHalfMax, kHalfMax)).bits();
 }
 
 // Lays out `channels`' values at pixels [first, first + count) as the file stores them,
