@@ -49,15 +49,6 @@ void DenoiseOptions::validate() const {
     spatial.validate();
 }
 
-namespace {
-// The current frame's planes that only the temporal stage reads, freed before the spatial stage
-// allocates its own: that is when the denoiser holds the most.
-void releaseTemporalInputs(PreparedFrame& held) {
-    for (std::vector<float>& v : held.variance) std::vector<float>().swap(v);
-    Image3().swap(held.filteredShadow);
-}
-}  // namespace
-
 Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) {
     options_.validate();
 }
@@ -125,7 +116,7 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
             PreparedFrame& held = window_[current];
             makeCurrent(held);
             DenoisedFrame d = denoiseTemporally(current);  // its pairs' keys freed on return
-            releaseTemporalInputs(held);
+            releaseTemporalInputs(held);  // before the spatial stage, the denoiser's peak
             filterSpatially(held.frame, d, options_.window, options_.spatial);
             recomposeBeauty(held.frame, d);
             d.noisy = takeRenderedPlanes(held);  // more than half its bytes

@@ -196,6 +196,11 @@ void keepOnlyPredictorData(PreparedFrame& held) {
     for (std::vector<float>& v : held.variance) release(v);
 }
 
+void releaseTemporalInputs(PreparedFrame& held) {
+    for (std::vector<float>& v : held.variance) release(v);
+    release(held.filteredShadow);
+}
+
 Frame takeRenderedPlanes(PreparedFrame& held) {
     Frame& f = held.frame;
     Frame out;

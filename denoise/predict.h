@@ -103,6 +103,9 @@ void makeCurrent(PreparedFrame& held);
 // keep what a prediction from it reads (taps, tap ids, near occluders, the light mask, the
 // mirrored sets, the coverage and the transforms). Predictions from it are unchanged.
 void keepOnlyPredictorData(PreparedFrame& held);
+// Frees what of a current frame only its temporal stage reads (the variances, the filtered
+// shadow), so that the spatial stage, where the denoiser holds the most, does not carry them.
+void releaseTemporalInputs(PreparedFrame& held);
 // The same, but what supersampling reads of the frame as rendered (beauty, fields, ids,
 // coverage, field variances, spp and ambient) is moved out to the frame returned.
 Frame takeRenderedPlanes(PreparedFrame& held);

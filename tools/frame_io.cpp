@@ -90,7 +90,8 @@ struct OutChannel {
 };
 
 // Fills of the usual planes.
-ChannelFill wordsOf(const std::vector<uint32_t>& v) {
+template <typename Word>  // uint32_t, or a smaller unsigned count widened to one
+ChannelFill wordsOf(const std::vector<Word>& v) {
     return [&v](size_t first, std::span<uint32_t> out) {
         std::copy_n(v.begin() + std::ptrdiff_t(first), out.size(), out.begin());
     };
@@ -115,6 +116,10 @@ ChannelFill perPixel(Value value) {
 // Float bits to half bits, rounded to the nearest even as OpenEXR's own conversion is, clamped
 // to +-kHalfMax rather than overflow to inf (NaN stays NaN). F16C's vcvtps2ph where the
 // processor has it, else Imath's conversion, which rounds the same.
+uint16_t halfBits(uint32_t word) {
+    return Imath::half(std::clamp(std::bit_cast<float>(word), -kHalfMax, kHalfMax)).bits();
+}
+
 __attribute__((target("avx,f16c"))) void toHalvesF16c(std::span<const uint32_t> words,
                                                       uint16_t* out) {
     const __m256 lo = _mm256_set1_ps(-kHalfMax), hi = _mm256_set1_ps(kHalfMax);
@@ -126,18 +131,14 @@ __attribute__((target("avx,f16c"))) void toHalvesF16c(std::span<const uint32_t> 
         _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
                          _mm256_cvtps_ph(clamped, _MM_FROUND_TO_NEAREST_INT));
     }
-    for (; i < words.size(); ++i)
-        out[i] =
-            Imath::half(std::clamp(std::bit_cast<float>(words[i]), -kHalfMax, kHalfMax)).bits();
+    for (; i < words.size(); ++i) out[i] = halfBits(words[i]);
 }
 
 void toHalves(std::span<const uint32_t> words, uint16_t* out) {
     // Every processor with AVX2 has F16C (which clang 14's builtin cannot name).
     static const bool f16c = __builtin_cpu_supports("avx2");
     if (f16c) return toHalvesF16c(words, out);
-    for (size_t i = 0; i < words.size(); ++i)
-        out[i] =
-            Imath::half(std::clamp(std::bit_cast<float>(words[i]), -kHalfMax, kHalfMax)).bits();
+    for (size_t i = 0; i < words.size(); ++i) out[i] = halfBits(words[i]);
 }
 
 // Lays out `channels`' values at pixels [first, first + count) as the file stores them,
@@ -652,10 +653,7 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d, const Exr
         const FieldAcceptance& a = d.acceptance[size_t(k)];
         for (const std::vector<uint8_t>* v :
              {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.occluded, &a.unpredictable})
-            extra.push_back({names[extra.size()], [v](size_t first, std::span<uint32_t> out) {
-                                 std::copy_n(v->begin() + std::ptrdiff_t(first), out.size(),
-                                             out.begin());
-                             }});
+            extra.push_back({names[extra.size()], wordsOf(*v)});
     }
     writeFrameExr(path, d.frame, header, extra);
 }

@@ -18,7 +18,6 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
     PipelineStats s;
     auto finishFrames = [&](std::vector<DenoisedFrame> ready) {
         for (DenoisedFrame& d : ready) {
-            if (hooks.wanted && !hooks.wanted(d.frame.index)) continue;
             const auto t = std::chrono::steady_clock::now();
             std::vector<uint32_t> extra =
                 extraSamplesFor(d, d.noisy, options.window, spp, supersample);

@@ -251,7 +251,7 @@ int run(const RunCommand& cmd) {
     hooks.needsDenoised = [&](int f) { return cmd.writes("denoised") || isReference(f); };
     hooks.finished = [&](PipelineFrame& p) {
         const int i = p.denoised.frame.index;
-        if (cmd.writes("denoised") || isReference(i)) {
+        if (hooks.needsDenoised(i)) {
             ExrHeader header = exrHeaderFor(renderer, keys.at(i).denoised, cmd.colour);
             writer.add([d = std::move(p.denoised), header, exr = framePath(denoisedDir, i, "exr"),
                         png = framePath(denoisedDir, i, "png")] {
