@@ -9,6 +9,11 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <type_traits>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "denoise/kernel.h"
 #include "denoise/predict_detail.h"
@@ -358,20 +363,20 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
     const Frame& f = pred.frame;
     const PairMotion& m = motion;
-    keys.assign(pred.tapIds.size(), kApronId << kKeyShift);
+    keys.assign(pred.tapIds.size(), TapKey{kApronId << kKeyShift, 0.0f});
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pred.tapIndex(x, y);
             const uint32_t id = pred.tapIds[q];
             if (!m.hasId(id)) {  // no point has this id: the tap never passes the id test
-                keys[q] = kUnusableId << kKeyShift;
+                keys[q].key = kUnusableId << kKeyShift;
                 continue;
             }
             uint32_t bits = m.lightsMoveWith(id, f.lightMask[p]) ? kLightsMove : 0;
             if (m.setMovesWith(id, pred.nearOccluders[p])) bits |= kOccludersMove;
             if (m.setMovesWith(id, pred.mirrored[p])) bits |= kMirroredMove;
             if (f.coverage.empty() || f.coverage[p] >= 1.0f) bits |= kPure;
-            keys[q] = id << kKeyShift | bits;
+            keys[q] = {id << kKeyShift | bits, pred.taps[q].v[kTapDepth]};
         }
     });
     const size_t ids = m.objectClass.size();
@@ -505,7 +510,7 @@ __attribute__((always_inline)) inline void addTap(const PairPredictor& pair, con
     if (std::fabs(w) < 1e-4f) return;
     const PreparedFrame& pred = *pair.predictor;
     const size_t q = pred.tapIndex(cx, cy);
-    const uint32_t key = pair.keys[q], tapId = key >> kKeyShift;
+    const uint32_t key = pair.keys[q].key, tapId = key >> kKeyShift;
     if (tapId == kApronId) return;  // outside the frame: the kernel is cut off
     // The transformation-number test (eq. 5); a pure pixel also refuses a mixed tap, whose
     // jittered samples saw another object than its centre's id says.
@@ -517,7 +522,7 @@ __attribute__((always_inline)) inline void addTap(const PairPredictor& pair, con
     if (pl.testDepth) {
         const glm::vec2 d(float(cx) + 0.5f - pl.pj.x, float(cy) + 0.5f - pl.pj.y);
         const float expected = pl.depth + glm::dot(pl.depthSlope, d);
-        if (!(std::fabs(v[kTapDepth] - expected) <= pl.depthTolerance)) s.occluded = true;
+        if (!(std::fabs(pair.keys[q].depth - expected) <= pl.depthTolerance)) s.occluded = true;
     }
     s.moves &= key;
     s.acc.addScaled(w, v);
@@ -545,15 +550,14 @@ __attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, co
         for (int t = 0; t < 16; ++t) {
             const int i = t & 3, j = t >> 2;
             const size_t q = base + size_t(j) * stride + size_t(i);
-            const uint32_t key = pair.keys[q], tapId = key >> kKeyShift;
+            const uint32_t key = pair.keys[q].key, tapId = key >> kKeyShift;
             const float wt = wx[i] * wy[j];
             const bool counts = std::fabs(wt) >= 1e-4f && tapId != kApronId;
             bad |= counts & ((tapId != id) | ((key & purity) != purity));
             if (pl.testDepth) {
                 const float dx = float(bx + i) + 0.5f - pj.x, dy = float(by + j) + 0.5f - pj.y;
                 const float expected = pl.depth + pl.depthSlope.x * dx + pl.depthSlope.y * dy;
-                hidden |= counts &
-                          !(std::fabs(pred.taps[q].v[kTapDepth] - expected) <= pl.depthTolerance);
+                hidden |= counts & !(std::fabs(pair.keys[q].depth - expected) <= pl.depthTolerance);
             }
             moves &= counts ? key : kMoveBits;
             w[t] = counts ? wt : 0.0f;
@@ -796,88 +800,71 @@ void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& ou
 
 }  // namespace
 
-// Built for AVX-512, AVX2 with FMA and plain x86-64, chosen once by the processor: the taps'
-// 16 floats are one, two or four vector registers.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void filterTile(
-    const PreparedFrame& cur, std::span<const PairPredictor> pairs,
-    const CameraUnprojection& camera, const DenoiseOptions& options, bool stillBackground, int x0,
-    int y0, int x1, int y1, DenoisedFrame& out) {
-    const float maxSkew = std::sin(glm::radians(options.unwarpedTurnDegrees));
-    TilePixel tile[kMaxTilePixels];
-    const int count = (x1 - x0) * (y1 - y0);
-    int moving = 0;  // pixels that are predicted
-    for (int i = 0; i < count; ++i) {
-        startPixel(cur, camera, stillBackground, int(pairs.size()) + 1, x0 + i % (x1 - x0),
-                   y0 + i / (x1 - x0), tile[i]);
-        moving += !tile[i].still;
-    }
-    if (moving == 0 || pairs.empty()) {
-        for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], out);
-        return;
-    }
-    // Pair k + 1 is placed, and its footprint of the tile asked for, before pair k's kernels
-    // run: the taps, a cache line each, are the kernels' wait, and this gives them a pair's
-    // work to arrive.
-    Placement placements[2][kMaxTilePixels];
-    PredictStatus statuses[2][kMaxTilePixels];
-    auto placeAndPrefetch = [&](const PairPredictor& pair, Placement* placed, PredictStatus* status)
-        __attribute__((always_inline)) {
-        int fx0 = INT32_MAX, fx1 = INT32_MIN, fy0 = INT32_MAX, fy1 = INT32_MIN;
-        for (int i = 0; i < count; ++i) {
-            if (tile[i].still) continue;
-            status[i] = place(tile[i].point, tile[i].id, pair, options, maxSkew, placed[i]);
-            if (status[i] != PredictStatus::Accepted) continue;
-            fx0 = std::min(fx0, int(placed[i].pj.x));
-            fx1 = std::max(fx1, int(placed[i].pj.x));
-            fy0 = std::min(fy0, int(placed[i].pj.y));
-            fy1 = std::max(fy1, int(placed[i].pj.y));
-        }
-        const PreparedFrame& pred = *pair.predictor;
-        // A footprint much larger than a tile's (a fast zoom) is not worth asking for at once.
-        if (fx0 <= fx1 && (fx1 - fx0) * (fy1 - fy0) <= 32 * 32)
-            for (int y = std::max(fy0 - 2, 0); y <= std::min(fy1 + 2, pred.frame.height - 1); ++y) {
-                const int from = std::max(fx0 - 2, 0), to = std::min(fx1 + 2, pred.frame.width - 1);
-                for (int x = from; x <= to; ++x)
-                    __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
-                __builtin_prefetch(&pair.keys[pred.tapIndex(from, y)]);
-            }
-    };
-    placeAndPrefetch(pairs[0], placements[0], statuses[0]);
-    Prediction pr;
-    for (size_t k = 0; k < pairs.size(); ++k) {
-        const PairPredictor& pair = pairs[k];
-        const Placement* placed = placements[k & 1];
-        const PredictStatus* status = statuses[k & 1];
-        if (k + 1 < pairs.size())
-            placeAndPrefetch(pairs[k + 1], placements[(k + 1) & 1], statuses[(k + 1) & 1]);
-        for (int i = 0; i < count; ++i) {
-            TilePixel& t = tile[i];
-            if (t.still) continue;
-            pr.status = status[i];
-            if (pr.status == PredictStatus::Accepted)
-                predictPlaced(placed[i], t.id, t.pure, pair, options, pr);
-            switch (pr.status) {
-                case PredictStatus::Accepted:
-                    blendPrediction(pr, predictableFields(cur, pair, pr, t), options.blendThreshold,
-                                    t);
-                    break;
-                case PredictStatus::Offscreen:
-                    ++t.offscreen;
-                    break;
-                case PredictStatus::Singular:
-                    ++t.singular;
-                    break;
-                case PredictStatus::IdMismatch:
-                    ++t.idMismatch;
-                    break;
-                case PredictStatus::Occluded:
-                    ++t.occluded;
-                    break;
-            }
-        }
-    }
-    if (options.blendThreshold > 0.0f) estimateSharedBias(cur, std::span(tile, size_t(count)));
-    for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], out);
+// The tile kernel, built for AVX-512, for AVX2 with FMA and for plain x86-64; the processor
+// chooses one once, so the pixels do not depend on the thread count (the builds may differ
+// from each other by rounding: FMA is on here). clang, which the sanitizer build uses, ignores
+// the regions and builds the plain one three times.
+#if defined(__GNUC__) && !defined(__clang__)
+#define MCNR_TARGET_REGION(isa) _Pragma("GCC push_options") _Pragma(isa)
+#define MCNR_END_TARGET_REGION _Pragma("GCC pop_options")
+#define MCNR_GATHERS 1
+#else
+#define MCNR_TARGET_REGION(isa)
+#define MCNR_END_TARGET_REGION
+#define MCNR_GATHERS 0
+#endif
+MCNR_TARGET_REGION("GCC target(\"arch=x86-64-v4\")")
+#define MCNR_TILE_ISA (MCNR_GATHERS ? 4 : 1)
+namespace x86_64_v4 {
+#include "denoise/tile_kernel.inc"
+}  // namespace x86_64_v4
+#undef MCNR_TILE_ISA
+MCNR_END_TARGET_REGION
+MCNR_TARGET_REGION("GCC target(\"arch=x86-64-v3\")")
+#define MCNR_TILE_ISA (MCNR_GATHERS ? 3 : 1)
+namespace x86_64_v3 {
+#include "denoise/tile_kernel.inc"
+}  // namespace x86_64_v3
+#undef MCNR_TILE_ISA
+MCNR_END_TARGET_REGION
+#define MCNR_TILE_ISA 1
+namespace x86_64 {
+#include "denoise/tile_kernel.inc"
+}  // namespace x86_64
+#undef MCNR_TILE_ISA
+
+namespace {
+// The build of the tile kernel this processor runs, chosen once.
+struct TileKernel {
+    decltype(&x86_64::filterTile) filterTile;
+    decltype(&x86_64::predictTile) predictTile;
+};
+const TileKernel& tileKernel() {
+    static const TileKernel kernel = []() -> TileKernel {
+        __builtin_cpu_init();
+        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+            __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+            return {&x86_64_v4::filterTile, &x86_64_v4::predictTile};
+        // (clang 14 cannot ask for f16c, which every processor with these has)
+        if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+            __builtin_cpu_supports("bmi2"))
+            return {&x86_64_v3::filterTile, &x86_64_v3::predictTile};
+        return {&x86_64::filterTile, &x86_64::predictTile};
+    }();
+    return kernel;
+}
+}  // namespace
+
+void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
+                const CameraUnprojection& camera, const DenoiseOptions& options,
+                bool stillBackground, int x0, int y0, int x1, int y1, DenoisedFrame& out) {
+    tileKernel().filterTile(cur, pairs, camera, options, stillBackground, x0, y0, x1, y1, out);
+}
+
+void predictTile(const PreparedFrame& cur, const PairPredictor& pair,
+                 const CameraUnprojection& camera, const DenoiseOptions& options, int x0, int y0,
+                 int x1, int y1, std::span<Prediction> out) {
+    tileKernel().predictTile(cur, pair, camera, options, x0, y0, x1, y1, out);
 }
 
 }  // namespace detail

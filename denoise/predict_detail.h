@@ -37,7 +37,13 @@ inline constexpr uint32_t kPure = 8;
 struct PairPredictor {
     const PreparedFrame* predictor = nullptr;
     PairMotion motion;
-    std::vector<uint32_t> keys;  // padded like PreparedFrame::taps
+    // Per predictor pixel, padded like PreparedFrame::taps: its key and its depth beside it, so
+    // that a kernel's tests read 8 bytes a tap rather than the tap's whole cache line.
+    struct TapKey {
+        uint32_t key;
+        float depth;
+    };
+    std::vector<TapKey> keys;
     // Per id of the current frame, whether the eye and whether every light move with it.
     std::vector<uint8_t> eyeMoves, allLightsMove;
     // Per id: the eye and every light, seen from the object, turn by at most
@@ -73,5 +79,12 @@ Prediction predict(const PixelPoint& point, uint32_t id, bool pure, const PairPr
 void filterTile(const PreparedFrame& current, std::span<const PairPredictor> pairs,
                 const CameraUnprojection& camera, const DenoiseOptions& options,
                 bool stillBackground, int x0, int y0, int x1, int y1, DenoisedFrame& out);
+
+// The tile kernel's prediction of every pixel of a tile (at most 8x8, row by row) from one
+// pair, as filterTile makes them (for tests: the plain 4x4 is worked out for a tile's pixels
+// together in vector lanes, not by predict()).
+void predictTile(const PreparedFrame& current, const PairPredictor& pair,
+                 const CameraUnprojection& camera, const DenoiseOptions& options, int x0, int y0,
+                 int x1, int y1, std::span<Prediction> out);
 
 }  // namespace mcnr::detail

@@ -7,6 +7,8 @@
 #include <filesystem>
 
 #include "denoise/denoiser.h"
+#include "denoise/motion.h"
+#include "denoise/predict_detail.h"
 #include "renderer/integrator.h"
 #include "test_helpers.h"
 #include "tools/frame_io.h"
@@ -251,4 +253,58 @@ TEST_CASE("id sets interned: one entry per distinct set, every pixel's set given
         for (size_t j = i + 1; j < distinct.size(); ++j) CHECK(!(distinct[i] == distinct[j]));
     CHECK(interned[999].overflowed());
     CHECK(internIdSets({}).size() == 0);
+}
+
+TEST_CASE("the tile kernel's lanes predict as the one-pixel kernel does",
+          "[denoiser][files][kernel]") {
+    // The tile kernel places, weighs and tests the plain 4x4 for a tile's pixels together in
+    // vector lanes (FMA, gathers); predict() does it one pixel at a time and is itself tested
+    // against eq. 4-7 in double. They may differ by rounding only: a borderline test may fall
+    // the other way for a few pixels, and the fields agree to float rounding. The shots cover
+    // a zoom (warped kernels), an orbiting camera with a mirror, and a fast ball (occlusion).
+    for (const char* name :
+         {"paper-wood.json", "shot-zoom.json", "shot-orbit-mirror.json", "shot-fast-ball.json"}) {
+        Scene scene = test::smallPaperScene(name, 61, 45);  // tiles cut at both edges
+        Renderer renderer(scene);
+        const DenoiseOptions options;
+        const PreparedFrame current = prepareFrame(renderer.renderFrame(4), options.shadow);
+        for (int other : {1, 3, 6}) {
+            const PreparedFrame predictor =
+                prepareFrame(renderer.renderFrame(other), options.shadow);
+            const PredictedFrame one = predictFrame(current, predictor, options);
+            const detail::PairPredictor pair(current, predictor);
+            const CameraUnprojection camera(current.frame.transforms);
+            const int w = current.frame.width, h = current.frame.height;
+            int differ = 0, accepted = 0;
+            double worst = 0.0;
+            for (int y0 = 0; y0 < h; y0 += 8)
+                for (int x0 = 0; x0 < w; x0 += 8) {
+                    const int x1 = std::min(x0 + 8, w), y1 = std::min(y0 + 8, h);
+                    std::vector<detail::Prediction> lanes(64);
+                    detail::predictTile(current, pair, camera, options, x0, y0, x1, y1, lanes);
+                    for (int i = 0; i < (x1 - x0) * (y1 - y0); ++i) {
+                        const size_t p =
+                            size_t(y0 + i / (x1 - x0)) * size_t(w) + size_t(x0 + i % (x1 - x0));
+                        if (lanes[size_t(i)].status != one.status[p]) {
+                            ++differ;
+                            continue;
+                        }
+                        if (one.status[p] != PredictStatus::Accepted) continue;
+                        ++accepted;
+                        for (int k = 0; k < kFieldCount; ++k)
+                            for (int c = 0; c < 3; ++c) {
+                                const float a = lanes[size_t(i)].values[3 * k + c],
+                                            b = one.fields[size_t(k)][p][c];
+                                worst = std::max(worst, double(std::fabs(a - b)) /
+                                                            std::max(1.0, double(std::fabs(b))));
+                            }
+                    }
+                }
+            INFO(name << ", frame 4 from " << other << ": " << accepted << " accepted, " << differ
+                      << " statuses differ, worst field difference " << worst);
+            CHECK(accepted > w * h / 4);
+            CHECK(differ <= w * h / 500);
+            CHECK(worst < 1e-5);
+        }
+    }
 }
