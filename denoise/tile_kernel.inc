@@ -336,7 +336,9 @@ void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
                 const int from = std::max(fx0 - 2, 0), to = std::min(fx1 + 2, pred.frame.width - 1);
                 for (int x = from; x <= to; ++x)
                     __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
-                __builtin_prefetch(&pair.keys[pred.tapIndex(from, y)]);
+                // The keys, 8 bytes a tap: a row's may span a line more than 8 taps do.
+                for (int x = from; x < to + 8; x += 8)
+                    __builtin_prefetch(&pair.keys[pred.tapIndex(std::min(x, to), y)]);
             }
     };
     placeAndPrefetch(pairs[0], placements[0]);
