@@ -363,20 +363,20 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
     const Frame& f = pred.frame;
     const PairMotion& m = motion;
-    keys.assign(pred.tapIds.size(), TapKey{kApronId << kKeyShift, 0.0f});
+    keys.assign(pred.tapIds.size(), kApronId << kKeyShift);
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pred.tapIndex(x, y);
             const uint32_t id = pred.tapIds[q];
             if (!m.hasId(id)) {  // no point has this id: the tap never passes the id test
-                keys[q].key = kUnusableId << kKeyShift;
+                keys[q] = kUnusableId << kKeyShift;
                 continue;
             }
             uint32_t bits = m.lightsMoveWith(id, f.lightMask[p]) ? kLightsMove : 0;
             if (m.setMovesWith(id, pred.nearOccluders[p])) bits |= kOccludersMove;
             if (m.setMovesWith(id, pred.mirrored[p])) bits |= kMirroredMove;
             if (f.coverage.empty() || f.coverage[p] >= 1.0f) bits |= kPure;
-            keys[q] = {id << kKeyShift | bits, pred.taps[q].v[kTapDepth]};
+            keys[q] = id << kKeyShift | bits;
         }
     });
     const size_t ids = m.objectClass.size();
@@ -510,7 +510,7 @@ __attribute__((always_inline)) inline void addTap(const PairPredictor& pair, con
     if (std::fabs(w) < 1e-4f) return;
     const PreparedFrame& pred = *pair.predictor;
     const size_t q = pred.tapIndex(cx, cy);
-    const uint32_t key = pair.keys[q].key, tapId = key >> kKeyShift;
+    const uint32_t key = pair.keys[q], tapId = key >> kKeyShift;
     if (tapId == kApronId) return;  // outside the frame: the kernel is cut off
     // The transformation-number test (eq. 5); a pure pixel also refuses a mixed tap, whose
     // jittered samples saw another object than its centre's id says.
@@ -522,7 +522,7 @@ __attribute__((always_inline)) inline void addTap(const PairPredictor& pair, con
     if (pl.testDepth) {
         const glm::vec2 d(float(cx) + 0.5f - pl.pj.x, float(cy) + 0.5f - pl.pj.y);
         const float expected = pl.depth + glm::dot(pl.depthSlope, d);
-        if (!(std::fabs(pair.keys[q].depth - expected) <= pl.depthTolerance)) s.occluded = true;
+        if (!(std::fabs(v[kTapDepth] - expected) <= pl.depthTolerance)) s.occluded = true;
     }
     s.moves &= key;
     s.acc.addScaled(w, v);
@@ -550,14 +550,15 @@ __attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, co
         for (int t = 0; t < 16; ++t) {
             const int i = t & 3, j = t >> 2;
             const size_t q = base + size_t(j) * stride + size_t(i);
-            const uint32_t key = pair.keys[q].key, tapId = key >> kKeyShift;
+            const uint32_t key = pair.keys[q], tapId = key >> kKeyShift;
             const float wt = wx[i] * wy[j];
             const bool counts = std::fabs(wt) >= 1e-4f && tapId != kApronId;
             bad |= counts & ((tapId != id) | ((key & purity) != purity));
             if (pl.testDepth) {
                 const float dx = float(bx + i) + 0.5f - pj.x, dy = float(by + j) + 0.5f - pj.y;
                 const float expected = pl.depth + pl.depthSlope.x * dx + pl.depthSlope.y * dy;
-                hidden |= counts & !(std::fabs(pair.keys[q].depth - expected) <= pl.depthTolerance);
+                hidden |= counts &
+                          !(std::fabs(pred.taps[q].v[kTapDepth] - expected) <= pl.depthTolerance);
             }
             moves &= counts ? key : kMoveBits;
             w[t] = counts ? wt : 0.0f;

@@ -37,13 +37,7 @@ inline constexpr uint32_t kPure = 8;
 struct PairPredictor {
     const PreparedFrame* predictor = nullptr;
     PairMotion motion;
-    // Per predictor pixel, padded like PreparedFrame::taps: its key and its depth beside it, so
-    // that a kernel's tests read 8 bytes a tap rather than the tap's whole cache line.
-    struct TapKey {
-        uint32_t key;
-        float depth;
-    };
-    std::vector<TapKey> keys;
+    std::vector<uint32_t> keys;  // padded like PreparedFrame::taps
     // Per id of the current frame, whether the eye and whether every light move with it.
     std::vector<uint8_t> eyeMoves, allLightsMove;
     // Per id: the eye and every light, seen from the object, turn by at most

@@ -180,20 +180,19 @@ struct PlainLanes {
         pair.sameView ? Ints{} : simd::loadInts(reinterpret_cast<const uint32_t*>(tile.purity + o));
     const Floats depth = simd::load(placed.depth + o), slopeX = simd::load(placed.slopeX + o),
                  slopeY = simd::load(placed.slopeY + o), tol = simd::load(placed.tolerance + o);
-    // The keys and depths as one array of words, two a tap.
-    const uint32_t* keys = &pair.keys.data()->key;
-    const float* depths = reinterpret_cast<const float*>(pair.keys.data());
+    const uint32_t* keys = pair.keys.data();
+    const float* depths = pred.taps.data()->v.data() + kTapDepth;
     Mask bad{}, hidden{};
     Ints moves = Ints{} + int32_t(kMoveBits);
     for (int t = 0; t < 16; ++t) {
         const int i = t & 3, j = t >> 2;
         const Ints q = base + (j * stride + i);
-        const Ints key = gather(keys, q + q), tapId = (key >> kKeyShift) & 0x0fffffff;
+        const Ints key = gather(keys, q), tapId = (key >> kKeyShift) & 0x0fffffff;
         const Floats wt = wx[i] * wy[j];
         const Mask counts = plain & (simd::abs(wt) >= 1e-4f) & (tapId != int32_t(kApronId));
         bad |= counts & ((tapId != id) | ((key & purity) != purity));
         const Floats expected = depth + slopeX * dx[i] + slopeY * dy[j];
-        hidden |= counts & ~(simd::abs(gather(depths, q + q + 1) - expected) <= tol);
+        hidden |= counts & ~(simd::abs(gather(depths, q * kTapFloats) - expected) <= tol);
         moves &= selectInts(counts, key, Ints{} + int32_t(kMoveBits));
         simd::store(out.weight[t] + o, simd::select(counts, wt, Floats{}));
     }
@@ -336,8 +335,8 @@ void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
                 const int from = std::max(fx0 - 2, 0), to = std::min(fx1 + 2, pred.frame.width - 1);
                 for (int x = from; x <= to; ++x)
                     __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
-                // The keys, 8 bytes a tap: a row's may span a line more than 8 taps do.
-                for (int x = from; x < to + 8; x += 8)
+                // The keys: a row's may span a line more than 16 taps do.
+                for (int x = from; x < to + 16; x += 16)
                     __builtin_prefetch(&pair.keys[pred.tapIndex(std::min(x, to), y)]);
             }
     };
