@@ -29,14 +29,31 @@ bool finite(const glm::vec3& v) {
 
 // The union of the shadow occluders of the same-id pixels within `radius` of each pixel.
 std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
+    const int w = f.width, h = f.height;
     std::vector<IdSet> out(f.pixelCount());
-    tbb::parallel_for(0, f.height, [&](int y) {
-        for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+    // Most pixels have no occluder anywhere within `radius`: their set stays empty, and a
+    // column count of the rows within reach says so without visiting the neighbours.
+    std::vector<uint8_t> occluded(f.pixelCount());
+    tbb::parallel_for(0, h, [&](int y) {
+        for (size_t p = size_t(y) * size_t(w), end = p + size_t(w); p < end; ++p)
+            occluded[p] = !f.occluders[p].empty();
+    });
+    tbb::parallel_for(0, h, [&](int y) {
+        const int y0 = std::max(0, y - radius), y1 = std::min(h - 1, y + radius);
+        std::vector<int> column(size_t(w) + 1, 0);  // prefix sums over x of the rows' counts
+        for (int x = 0; x < w; ++x) {
+            int n = 0;
+            for (int j = y0; j <= y1; ++j) n += occluded[size_t(j) * size_t(w) + size_t(x)];
+            column[size_t(x) + 1] = column[size_t(x)] + n;
+        }
+        for (int x = 0; x < w; ++x) {
+            const int x0 = std::max(0, x - radius), x1 = std::min(w - 1, x + radius);
+            if (column[size_t(x1) + 1] == column[size_t(x0)]) continue;  // none near: empty
+            const size_t p = size_t(y) * size_t(w) + size_t(x);
             IdSet set = f.occluders[p], last = set;
-            for (int j = std::max(0, y - radius); j <= std::min(f.height - 1, y + radius); ++j)
-                for (int i = std::max(0, x - radius); i <= std::min(f.width - 1, x + radius); ++i) {
-                    const size_t q = size_t(j) * size_t(f.width) + size_t(i);
+            for (int j = y0; j <= y1; ++j)
+                for (int i = x0; i <= x1; ++i) {
+                    const size_t q = size_t(j) * size_t(w) + size_t(i);
                     // Neighbours mostly hold the same set: merging it again changes nothing.
                     if (f.id[q] != f.id[p] || f.occluders[q].empty() || f.occluders[q] == last)
                         continue;

@@ -15,7 +15,6 @@ using simd::Mask;
 
 // A placement status beside PredictStatus's: placed, for the warped kernel.
 constexpr int32_t kWarped = 16;
-constexpr int kTileGroups = kMaxTilePixels / kLanes;
 
 // The tile's pixels as lanes, padded to whole groups with pixels that are not predicted.
 struct TileLanes {
