@@ -216,9 +216,12 @@ TEST_CASE("brute force is measured at more spp until one falls within mcnr's sec
 
 TEST_CASE("the equal-time table is not empty when brute force's sweep is cheaper than mcnr",
           "[bench]") {
-    // A sweep of 1, 2 and 4 spp: mcnr (render, denoise, supersample) at 1 spp costs more than
-    // the brute-force render at 4 spp, so brute force needs more spp for an equal-time row.
-    BenchConfig config = tinyConfig({1, 2, 4});
+    // A sweep of 1, 2 and 8 spp: mcnr (render, denoise, supersample) at 1 spp costs more than
+    // the brute-force render at a few spp, so brute force may need more spp for an equal-time
+    // row. mcnr's seconds span about 7 spp of rendering, so an integer spp of brute force falls
+    // inside them even when the machine's load moves the times (a sweep to 4 spp spanned only
+    // 3, and failed once under ASan with the suite running on both cores).
+    BenchConfig config = tinyConfig({1, 2, 8});
     const BenchResult result = runBench(tinyScene(24, 18), config);
     const auto rows = equalTime(result.points);
     int filled = 0;
@@ -226,7 +229,7 @@ TEST_CASE("the equal-time table is not empty when brute force's sweep is cheaper
     CHECK(filled >= 1);
     // The extra points are brute force's; mcnr is measured at the sweep's spp only.
     for (const BenchPoint& p : result.points)
-        if (p.method == "mcnr") CHECK(p.spp <= 4);
+        if (p.method == "mcnr") CHECK(p.spp <= 8);
 }
 
 TEST_CASE("the summary of several scenes has a row per scene and spp", "[bench]") {
