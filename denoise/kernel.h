@@ -8,13 +8,15 @@
 namespace mcnr {
 
 // H(x) for a < 0 (the paper uses a = -0.75): positive on (0, 1), negative on (1, 2).
-// Both pieces are evaluated and one is selected: no branch to mispredict per tap.
-inline float keysCubic(float x, float a) {
-    x = std::fabs(x);
-    const float inner = ((a + 2.0f) * x - (a + 3.0f)) * x * x + 1.0f;
-    const float outer = ((a * x - 5.0f * a) * x + 8.0f * a) * x - 4.0f * a;
-    const float v = x < 1.0f ? inner : outer;
-    return x < 2.0f ? v : 0.0f;
+// Both pieces are evaluated and one is selected: no branch to mispredict per tap. T is float,
+// or a vector of floats (denoise/simd.h), whose comparisons select lane by lane.
+template <class T>
+inline T keysCubic(T x, float a) {
+    x = x < 0.0f ? -x : x;
+    const T inner = ((a + 2.0f) * x - (a + 3.0f)) * x * x + 1.0f;
+    const T outer = ((a * x - 5.0f * a) * x + 8.0f * a) * x - 4.0f * a;
+    const T v = x < 1.0f ? inner : outer;
+    return x < 2.0f ? v : T{};
 }
 
 // A = U diag(sigma) V^T with sigma.x >= sigma.y >= 0. U and V are rotations (V may include a

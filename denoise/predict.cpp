@@ -214,8 +214,7 @@ void keepOnlyPredictorData(PreparedFrame& held) {
     release(f.sampleCount);
     release(f.beautyVariance);
     for (std::vector<float>& v : f.fieldVariance) release(v);
-    release(held.filteredShadow);
-    for (std::vector<float>& v : held.variance) release(v);
+    releaseTemporalInputs(held);
 }
 
 void releaseTemporalInputs(PreparedFrame& held) {

@@ -43,6 +43,9 @@ using Mask = Ints;
 [[gnu::always_inline]] inline Floats select(Mask m, Floats a, Floats b) {
     return m ? a : b;
 }
+[[gnu::always_inline]] inline Ints select(Mask m, Ints a, Ints b) {
+    return m ? a : b;
+}
 [[gnu::always_inline]] inline Floats min(Floats a, Floats b) {
     return a < b ? a : b;
 }

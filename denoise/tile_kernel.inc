@@ -32,9 +32,6 @@ struct PlacedLanes {
     alignas(64) int32_t status[kMaxTilePixels];   // PredictStatus, or kWarped
 };
 
-[[gnu::always_inline]] inline Ints selectInts(Mask m, Ints a, Ints b) {
-    return m ? a : b;
-}
 // base[index] per lane: one gather instruction per register where the region has them (the
 // lane-by-lane loop is not made into one by GCC, and costs the kernel half its time).
 template <class T>
@@ -69,12 +66,6 @@ template <class T>
     for (int l = 0; l < kLanes; ++l) r[l] = decltype(r[0] + 0)(base[index[l]]);
 #endif
     return r;
-}
-[[gnu::always_inline]] inline Floats keysCubic(Floats x, float a) {
-    x = simd::abs(x);
-    const Floats inner = ((a + 2.0f) * x - (a + 3.0f)) * x * x + 1.0f;
-    const Floats outer = ((a * x - 5.0f * a) * x + 8.0f * a) * x - 4.0f * a;
-    return x < 2.0f ? simd::select(x < 1.0f, inner, outer) : Floats{};
 }
 
 // eq. 3, J, the singular-value test and the choice of kernel for one group of lanes, as
@@ -122,9 +113,9 @@ template <class T>
     const Mask turns = ~(trace > 0.0f) | (det <= 0.0f) |
                        (simd::abs(skew) > maxSkew * simd::sqrt(trace * trace + skew * skew));
     const Mask plain = (sx <= options.unwarpedMagnification) & ~turns;
-    Ints status = selectInts(plain, Ints{} + int32_t(PredictStatus::Accepted), Ints{} + kWarped);
-    status = selectInts(sharp, status, Ints{} + int32_t(PredictStatus::Singular));
-    status = selectInts(ok, status, Ints{} + int32_t(PredictStatus::Offscreen));
+    Ints status = simd::select(plain, Ints{} + int32_t(PredictStatus::Accepted), Ints{} + kWarped);
+    status = simd::select(sharp, status, Ints{} + int32_t(PredictStatus::Singular));
+    status = simd::select(ok, status, Ints{} + int32_t(PredictStatus::Offscreen));
     std::memcpy(out.status + o, &status, sizeof status);
     simd::store(out.pjx + o, pjx);
     simd::store(out.pjy + o, pjy);
@@ -173,7 +164,7 @@ struct PlainLanes {
     }
     const Ints bx = __builtin_convertvector(flx, Ints) - 1 + a;
     const Ints by = __builtin_convertvector(fly, Ints) - 1 + a;
-    const Ints base = selectInts(plain, by * stride + bx, Ints{});  // tap 0 is the apron's
+    const Ints base = simd::select(plain, by * stride + bx, Ints{});  // tap 0 is the apron's
     const Ints id = simd::loadInts(reinterpret_cast<const uint32_t*>(tile.id + o));
     const Ints purity =
         pair.sameView ? Ints{} : simd::loadInts(reinterpret_cast<const uint32_t*>(tile.purity + o));
@@ -192,7 +183,7 @@ struct PlainLanes {
         bad |= counts & ((tapId != id) | ((key & purity) != purity));
         const Floats expected = depth + slopeX * dx[i] + slopeY * dy[j];
         hidden |= counts & ~(simd::abs(gather(depths, q * kTapFloats) - expected) <= tol);
-        moves &= selectInts(counts, key, Ints{} + int32_t(kMoveBits));
+        moves &= simd::select(counts, key, Ints{} + int32_t(kMoveBits));
         simd::store(out.weight[t] + o, simd::select(counts, wt, Floats{}));
     }
     std::memcpy(out.base + o, &base, sizeof base);
