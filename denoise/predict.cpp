@@ -15,6 +15,7 @@
 #include <immintrin.h>
 #endif
 
+#include "denoise/half.h"
 #include "denoise/kernel.h"
 #include "denoise/predict_detail.h"
 #include "denoise/shadow_filter.h"
@@ -22,10 +23,6 @@
 
 namespace mcnr {
 namespace {
-
-bool finite(const glm::vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 
 // The union of the shadow occluders of the same-id pixels within `radius` of each pixel.
 std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
@@ -67,7 +64,8 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
 }
 
 // One row of neighbourhoodVariances. Built for AVX-512, AVX2 with FMA and plain x86-64, chosen
-// once by the processor: a tap's 16 floats are one, two or four registers.
+// once by the processor: a tap's 16 values are one, two or four registers (the depth's slot
+// read as a half too: its spread is not used).
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
 neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y) {
     const Frame& f = held.frame;
@@ -77,7 +75,7 @@ neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y) {
         // A tap's 16 floats as vectors (shifted by the centre's: keeps precision).
         simd::Floats c[kChunks], sum[kChunks] = {}, sum2[kChunks] = {};
         for (int h = 0; h < kChunks; ++h)
-            c[h] = simd::load(held.taps[q].v.data() + h * simd::kLanes);
+            c[h] = half::loadHalves(held.taps[q].v.data() + h * simd::kLanes);
         float own[kFieldCount] = {};
         int n = 0;
         for (int j = -1; j <= 1; ++j)
@@ -86,7 +84,7 @@ neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y) {
                 if (held.tapIds[r] != held.tapIds[q]) continue;  // the apron never matches
                 for (int h = 0; h < kChunks; ++h) {
                     const simd::Floats d =
-                        simd::load(held.taps[r].v.data() + h * simd::kLanes) - c[h];
+                        half::loadHalves(held.taps[r].v.data() + h * simd::kLanes) - c[h];
                     sum[h] += d;
                     sum2[h] += d * d;
                 }
@@ -270,13 +268,17 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
             for (int k = 0; k < kFieldCount; ++k) {
                 const glm::vec3 v =
                     k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
-                usable &= finite(v);
-                for (int c = 0; c < 3; ++c) t.v[size_t(3 * k + c)] = v[c];
+                for (int c = 0; c < 3; ++c) {
+                    const uint16_t h = half::fromFloat(v[c]);
+                    usable &= half::finite(h);  // NaN, or beyond the half range
+                    t.v[size_t(3 * k + c)] = h;
+                }
             }
-            // A tap of zero weight may still multiply its floats: keep them finite. Only an
+            // A tap of zero weight may still multiply its values: keep them finite. Only an
             // object's taps are depth-tested; the background's depth is never read.
-            if (!usable) t.v.fill(0.0f);
-            t.v[kTapDepth] = usable && std::isfinite(frame.z[p]) ? frame.z[p] : 0.0f;
+            if (!usable) t.v.fill(0);
+            t.v[kTapDepth] =
+                usable && std::isfinite(frame.z[p]) ? half::bfloatFromFloat(frame.z[p]) : 0;
             held.tapIds[q] = usable ? frame.id[p] : kUnusableId;
         }
     });
@@ -302,10 +304,10 @@ void makeCurrent(PreparedFrame& held) {
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x);
-            const float* v = held.taps[held.tapIndex(x, y)].v.data();
+            const TapValues& t = held.taps[held.tapIndex(x, y)];
             for (int k = 0; k < kFieldCount; ++k) {
                 Image3& plane = k == int(Field::Shadow) ? held.filteredShadow : f.fields[size_t(k)];
-                plane[p] = glm::vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+                for (int c = 0; c < 3; ++c) plane[p][c] = half::toFloat(t.v[size_t(3 * k + c)]);
             }
         }
     });
@@ -491,22 +493,22 @@ __attribute__((always_inline)) inline PredictStatus place(const PixelPoint& poin
 }
 
 // The sums of one prediction's taps and the outcome of their tests.
-// A tap's 16 floats as two 8-float vectors (GCC vector extensions): one AVX register each, or
-// two SSE ones; the auto-vectoriser does not see through the tap loops.
-using Float8 = float __attribute__((vector_size(32)));
+// A tap's 16 values as simd::Floats (one AVX-512 register in a GCC build, four SSE ones in
+// clang's); the auto-vectoriser does not see through the tap loops.
 struct Taps16 {
-    Float8 lo{}, hi{};
-    void addScaled(float w, const float* v) {
-        Float8 a, b;
-        std::memcpy(&a, v, sizeof a);
-        std::memcpy(&b, v + 8, sizeof b);
-        lo += w * a;
-        hi += w * b;
+    static constexpr int kChunks = kTapFloats / simd::kLanes;
+    simd::Floats acc[kChunks] = {};
+    void addScaled(float w, const TapValues& t) {
+        for (int h = 0; h < kChunks; ++h) acc[h] += w * tapChunk(t, h);
     }
     void storeScaled(float s, float* out) const {
-        const Float8 a = lo * s, b = hi * s;
-        std::memcpy(out, &a, sizeof a);
-        std::memcpy(out + 8, &b, sizeof b);
+        for (int h = 0; h < kChunks; ++h) simd::store(out + h * simd::kLanes, acc[h] * s);
+    }
+    // Chunk h of a tap's values as floats, the depth's slot as zero.
+    [[gnu::always_inline]] static simd::Floats tapChunk(const TapValues& t, int h) {
+        simd::Floats v = half::loadHalves(t.v.data() + h * simd::kLanes);
+        if (h == kChunks - 1) v[simd::kLanes - 1] = 0.0f;
+        return v;
     }
 };
 
@@ -534,14 +536,13 @@ __attribute__((always_inline)) inline void addTap(const PairPredictor& pair, con
         s.mismatch = true;
         return;
     }
-    const float* v = pred.taps[q].v.data();
     if (pl.testDepth) {
         const glm::vec2 d(float(cx) + 0.5f - pl.pj.x, float(cy) + 0.5f - pl.pj.y);
         const float expected = pl.depth + glm::dot(pl.depthSlope, d);
-        if (!(std::fabs(v[kTapDepth] - expected) <= pl.depthTolerance)) s.occluded = true;
+        if (!(std::fabs(tapDepth(pred.taps[q]) - expected) <= pl.depthTolerance)) s.occluded = true;
     }
     s.moves &= key;
-    s.acc.addScaled(w, v);
+    s.acc.addScaled(w, pred.taps[q]);
     s.weight += w;
 }
 
@@ -573,8 +574,8 @@ __attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, co
             if (pl.testDepth) {
                 const float dx = float(bx + i) + 0.5f - pj.x, dy = float(by + j) + 0.5f - pj.y;
                 const float expected = pl.depth + pl.depthSlope.x * dx + pl.depthSlope.y * dy;
-                hidden |= counts &
-                          !(std::fabs(pred.taps[q].v[kTapDepth] - expected) <= pl.depthTolerance);
+                hidden |=
+                    counts & !(std::fabs(tapDepth(pred.taps[q]) - expected) <= pl.depthTolerance);
             }
             moves &= counts ? key : kMoveBits;
             w[t] = counts ? wt : 0.0f;
@@ -584,8 +585,7 @@ __attribute__((always_inline)) inline void sumTaps(const PairPredictor& pair, co
         s.moves = moves;
         if (bad) return;
         for (int t = 0; t < 16; ++t) {
-            const float* v = pred.taps[base + size_t(t >> 2) * stride + size_t(t & 3)].v.data();
-            s.acc.addScaled(w[t], v);
+            s.acc.addScaled(w[t], pred.taps[base + size_t(t >> 2) * stride + size_t(t & 3)]);
             s.weight += w[t];
         }
         return;

@@ -15,11 +15,13 @@
 
 namespace mcnr {
 
-// What the kernel reads of one predictor pixel, one cache line: the five fields' 15 floats
-// (the shadow spatially filtered) and the pixel's depth.
+// What the kernel reads of one predictor pixel, half a cache line: the five fields' 15 values
+// as half floats (the shadow spatially filtered; denoise/half.h) and the pixel's depth as a
+// bfloat16 (for the depth test, whose tolerance is 2% of the depth). A tap gives kTapFloats
+// floats, the depth's slot as zero.
 inline constexpr int kTapFloats = 16, kTapDepth = 15;
-struct alignas(64) TapValues {
-    std::array<float, kTapFloats> v{};
+struct alignas(32) TapValues {
+    std::array<uint16_t, kTapFloats> v{};
 };
 
 // Why a predictor sample was not made or not averaged.
@@ -87,7 +89,10 @@ struct PreparedFrame {
 // Ids that no point can match: a pixel with a non-finite field, and the apron.
 inline constexpr uint32_t kUnusableId = 0x0ffffffeu, kApronId = 0x0fffffffu;
 
-// Prepared and ready to be denoised: prepareWaiting, then makeCurrent.
+// Prepared and ready to be denoised: prepareWaiting, then makeCurrent. The fields but the
+// shadow come back from the taps, rounded to half floats (a pixel whose field a half cannot
+// hold, or not finite, keeps its own): the denoiser reads colour at half precision, whichever
+// way a frame reaches it, so that its pixels do not depend on the window's frame range.
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 // Prepared as a frame that waits in the window: what only its own denoising reads and what the
 // taps hold already is not held twice. The fields but the shadow are in the taps, and so is

@@ -4,6 +4,7 @@
 // depth tests per tap, accumulate.
 #pragma once
 
+#include <bit>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <span>
@@ -52,6 +53,11 @@ struct PairPredictor {
     PairPredictor(const PreparedFrame& current, const PreparedFrame& predictor,
                   float spotTurnDegrees = 0.0f);
 };
+
+// A tap's depth: its bfloat16 (half::bfloatFromFloat) as a float.
+inline float tapDepth(const TapValues& t) {
+    return std::bit_cast<float>(uint32_t(t.v[kTapDepth]) << 16);
+}
 
 struct Prediction {
     PredictStatus status = PredictStatus::Offscreen;

@@ -68,6 +68,43 @@ template <class T>
     return r;
 }
 
+// Each lane's tap depth: the bfloat16 in the upper half of a tap's last 32-bit word.
+[[gnu::always_inline]] inline Floats gatherDepths(const TapValues* taps, Ints q) {
+#if MCNR_TILE_ISA >= 3
+    const auto* words = reinterpret_cast<const uint32_t*>(reinterpret_cast<const char*>(taps) +
+                                                          sizeof(TapValues) - 4);
+    const Ints word = gather(words, q * int32_t(sizeof(TapValues) / 4));
+    return half::detail::asFloat(word & int32_t(0xffff0000));
+#else
+    Floats r;
+    for (int l = 0; l < kLanes; ++l) r[l] = tapDepth(taps[q[l]]);
+    return r;
+#endif
+}
+
+// acc += w * a tap's values (Taps16::addScaled), by F16C's conversion where the build has it.
+[[gnu::always_inline]] inline void accumulateTap(Taps16& acc, float w, const TapValues& t) {
+#if MCNR_TILE_ISA == 4
+    static_assert(Taps16::kChunks == 1);
+    __m256i halves;
+    std::memcpy(&halves, t.v.data(), sizeof halves);
+    acc.acc[0] += w * Floats(_mm512_maskz_cvtph_ps(0x7fff, halves));  // the depth's slot: 0
+#elif MCNR_TILE_ISA == 3
+    static_assert(Taps16::kChunks == 1);
+    __m128i lo, hi;
+    std::memcpy(&lo, t.v.data(), sizeof lo);
+    std::memcpy(&hi, t.v.data() + 8, sizeof hi);
+    const __m256 a = _mm256_cvtph_ps(lo);
+    const __m256 b = _mm256_blend_ps(_mm256_cvtph_ps(hi), _mm256_setzero_ps(), 0x80);
+    Floats v;
+    std::memcpy(&v, &a, sizeof a);
+    std::memcpy(reinterpret_cast<char*>(&v) + sizeof a, &b, sizeof b);
+    acc.acc[0] += w * v;
+#else
+    acc.addScaled(w, t);
+#endif
+}
+
 // eq. 3, J, the singular-value test and the choice of kernel for one group of lanes, as
 // place() does for one pixel.
 [[gnu::always_inline]] inline void placeGroup(const TileLanes& tile, const PairPredictor& pair,
@@ -171,7 +208,6 @@ struct PlainLanes {
     const Floats depth = simd::load(placed.depth + o), slopeX = simd::load(placed.slopeX + o),
                  slopeY = simd::load(placed.slopeY + o), tol = simd::load(placed.tolerance + o);
     const uint32_t* keys = pair.keys.data();
-    const float* depths = pred.taps.data()->v.data() + kTapDepth;
     Mask bad{}, hidden{};
     Ints moves = Ints{} + int32_t(kMoveBits);
     for (int t = 0; t < 16; ++t) {
@@ -182,7 +218,7 @@ struct PlainLanes {
         const Mask counts = plain & (simd::abs(wt) >= 1e-4f) & (tapId != int32_t(kApronId));
         bad |= counts & ((tapId != id) | ((key & purity) != purity));
         const Floats expected = depth + slopeX * dx[i] + slopeY * dy[j];
-        hidden |= counts & ~(simd::abs(gather(depths, q * kTapFloats) - expected) <= tol);
+        hidden |= counts & ~(simd::abs(gatherDepths(pred.taps.data(), q) - expected) <= tol);
         moves &= simd::select(counts, key, Ints{} + int32_t(kMoveBits));
         simd::store(out.weight[t] + o, simd::select(counts, wt, Floats{}));
     }
@@ -209,7 +245,7 @@ struct PlainLanes {
     float weight = 0.0f;
     for (int t = 0; t < 16; ++t) {
         const float w = plain.weight[t][i];
-        acc.addScaled(w, pred.taps[base + size_t(t >> 2) * stride + size_t(t & 3)].v.data());
+        accumulateTap(acc, w, pred.taps[base + size_t(t >> 2) * stride + size_t(t & 3)]);
         weight += w;
     }
     if (!(weight > 1e-3f)) {
@@ -303,7 +339,7 @@ void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
     const TileLanes lanes = lanesOf(tile, count);
     const int groups = (count + kLanes - 1) / kLanes;
     // Pair k + 1 is placed, and its footprint of the tile asked for, before pair k's kernels
-    // run: the taps, a cache line each, are the kernels' wait, and this gives them a pair's
+    // run: the taps, two to a cache line, are the kernels' wait, and this gives them a pair's
     // work to arrive.
     PlacedLanes placements[2];
     auto placeAndPrefetch = [&](const PairPredictor& pair, PlacedLanes& placed)
@@ -323,8 +359,11 @@ void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
         if (fx0 <= fx1 && (fx1 - fx0) * (fy1 - fy0) <= 32 * 32)
             for (int y = std::max(fy0 - 2, 0); y <= std::min(fy1 + 2, pred.frame.height - 1); ++y) {
                 const int from = std::max(fx0 - 2, 0), to = std::min(fx1 + 2, pred.frame.width - 1);
-                for (int x = from; x <= to; ++x)
-                    __builtin_prefetch(&pred.taps[pred.tapIndex(x, y)]);
+                const char* first =
+                    reinterpret_cast<const char*>(&pred.taps[pred.tapIndex(from, y)]);
+                const char* last = reinterpret_cast<const char*>(&pred.taps[pred.tapIndex(to, y)]);
+                for (const char* line = first; line < last; line += 64) __builtin_prefetch(line);
+                __builtin_prefetch(last);
                 // The keys: a row's may span a line more than 16 taps do.
                 for (int x = from; x < to + 16; x += 16)
                     __builtin_prefetch(&pair.keys[pred.tapIndex(std::min(x, to), y)]);

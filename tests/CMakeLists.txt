@@ -14,6 +14,7 @@ add_executable(mcnr_tests
     test_exr.cpp
     test_frame_writer.cpp
     test_gltf.cpp
+    test_half.cpp
     test_kernel.cpp
     test_metrics.cpp
     test_progress.cpp
@@ -29,6 +30,8 @@ add_executable(mcnr_tests
     test_sphere_light.cpp
     test_wood.cpp)
 target_link_libraries(mcnr_tests PRIVATE mcnr_tools Catch2::Catch2)
+# test_half.cpp works in denoise/simd.h's lanes, as denoise/CMakeLists.txt says: no -Wpsabi.
+set_source_files_properties(test_half.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 target_compile_definitions(mcnr_tests PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               MCNR_EXE="$<TARGET_FILE:mcnr>")
 add_dependencies(mcnr_tests mcnr)

@@ -11,6 +11,7 @@
 #include "denoise/denoiser.h"
 #include "denoise/frame.h"
 #include "denoise/motion.h"
+#include "denoise/predict.h"
 
 namespace mcnr::test {
 
@@ -90,6 +91,12 @@ inline std::vector<DenoisedFrame> denoiseAll(std::vector<Frame> frames,
         for (DenoisedFrame& r : d.push(std::move(f))) out.push_back(std::move(r));
     for (DenoisedFrame& r : d.finish()) out.push_back(std::move(r));
     return out;
+}
+
+// The frame as the denoiser reads it (prepareFrame): its fields but the shadow at half
+// precision. A field the denoiser does not average comes out so.
+inline Frame asDenoiserReads(Frame f) {
+    return prepareFrame(std::move(f), DenoiseOptions{}.shadow).frame;
 }
 
 inline double variance(const std::vector<double>& v) {

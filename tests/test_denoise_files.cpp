@@ -184,9 +184,13 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
         for (const Image3& field : r.noisy.fields) REQUIRE(field.size() == rendered.pixelCount());
         const size_t bytes = rendered.pixelCount() * sizeof(glm::vec3);
         CHECK(std::memcmp(r.noisy.beauty.data(), rendered.beauty.data(), bytes) == 0);
+        // The fields as the denoiser read them: at half precision, but the shadow.
+        const Frame read = prepareFrame(rendered, options.shadow).frame;
         for (int k = 0; k < kFieldCount; ++k)
-            CHECK(std::memcmp(r.noisy.fields[size_t(k)].data(), rendered.fields[size_t(k)].data(),
+            CHECK(std::memcmp(r.noisy.fields[size_t(k)].data(), read.fields[size_t(k)].data(),
                               bytes) == 0);
+        CHECK(std::memcmp(r.noisy.field(Field::Shadow).data(), rendered.field(Field::Shadow).data(),
+                          bytes) == 0);
     }
 }
 
@@ -210,6 +214,8 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
         rendered.field(Field::Albedo)[100] = glm::vec3(std::nanf(""), 0.5f, 0.25f);
         rendered.field(Field::Spot)[101] = glm::vec3(INFINITY, 0.0f, 1.0f);
         rendered.field(Field::Shadow)[102] = glm::vec3(std::nanf(""));
+        // ... or a value beyond the half floats' range.
+        rendered.field(Field::Emission)[103] = glm::vec3(1e6f, 0.0f, 2.0f);
         const PreparedFrame whole = prepareFrame(rendered, options.shadow);
         PreparedFrame held = prepareWaiting(rendered, options.shadow);
         INFO(spp << " spp: " << heldBytes(whole) << " bytes prepared, " << heldBytes(held)
@@ -231,6 +237,20 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
         CHECK(sameBytes(held.taps, whole.taps));
         CHECK(held.tapIds == whole.tapIds);
         CHECK(expandIdSets(held.nearOccluders) == expandIdSets(whole.nearOccluders));
+        // Those pixels keep their fields as rendered; the others are at half precision.
+        CHECK(held.frame.field(Field::Emission)[103] == glm::vec3(1e6f, 0.0f, 2.0f));
+        CHECK(std::isnan(held.frame.field(Field::Albedo)[100].x));
+        CHECK(held.frame.field(Field::Albedo)[100].y == 0.5f);
+        CHECK(held.tapIds[held.tapIndex(103 % 48, 103 / 48)] == kUnusableId);
+        int rounded = 0;
+        for (size_t p = 0; p < rendered.pixelCount(); ++p) {
+            const glm::vec3 a = rendered.field(Field::Albedo)[p],
+                            b = held.frame.field(Field::Albedo)[p];
+            if (p == 100) continue;
+            rounded += a != b;
+            for (int c = 0; c < 3; ++c) CHECK(std::fabs(b[c] - a[c]) <= std::fabs(a[c]) * 0x1p-11f);
+        }
+        CHECK(rounded > 0);
         makeCurrent(held);  // a frame that is current already is left as it is
         CHECK(sameBytes(held.frame.fields[int(Field::Spot)], whole.frame.fields[int(Field::Spot)]));
     }

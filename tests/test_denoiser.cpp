@@ -311,7 +311,7 @@ TEST_CASE("a highlight under a moving eye passes through unfiltered", "[denoiser
         cam.eye = glm::vec3(0.05f * i, 0.0f, 5.0f);
         frames.push_back(test::syntheticFrame(i, 32, 24, cam, {o}, {0.05f, 4}));
     }
-    const Frame input = frames[2];
+    const Frame input = test::asDenoiserReads(frames[2]);
     DenoiseOptions temporalOnly;  // the spatial stage would filter the highlight
     temporalOnly.spatial.iterations = 0;
     temporalOnly.spotTurnDegrees = 0.0f;  // the paper's rule alone
@@ -390,7 +390,8 @@ TEST_CASE("edge sizes: one pixel, one frame, a window of one", "[denoiser]") {
         test::syntheticFrame(0, 1, 1, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })});
     const auto one = denoiseAll({tiny}, DenoiseOptions{});
     REQUIRE(one.size() == 1);
-    CHECK(one[0].frame.field(Field::Albedo)[0] == tiny.field(Field::Albedo)[0]);
+    CHECK(one[0].frame.field(Field::Albedo)[0] ==
+          test::asDenoiserReads(tiny).field(Field::Albedo)[0]);
     DenoiseOptions single;
     single.window = 1;
     std::vector<Frame> frames;
@@ -399,7 +400,8 @@ TEST_CASE("edge sizes: one pixel, one frame, a window of one", "[denoiser]") {
             i, 5, 4, {}, {wall([](glm::vec2) { return glm::vec3(0.5f); })}, {0.1f, 1}));
     const auto out = denoiseAll(frames, single);
     REQUIRE(out.size() == 3);
-    CHECK(out[1].frame.field(Field::Albedo) == frames[1].field(Field::Albedo));
+    CHECK(out[1].frame.field(Field::Albedo) ==
+          test::asDenoiserReads(frames[1]).field(Field::Albedo));
 }
 
 TEST_CASE("bad options and out-of-order frames are refused", "[denoiser]") {

@@ -1,0 +1,108 @@
+// Half floats (IEEE binary16) and bfloat16 for the window's taps: the conversions written once
+// over a 32-bit word type, a scalar (uint32_t) or simd::Ints lanes, so that every build (and
+// clang, which has no _Float16 on x86) rounds the same. Exact where a value is representable;
+// float to half rounds to the nearest even, as F16C's vcvtps2ph does, and needs no subnormal
+// float arithmetic (a thread with denormals-are-zero converts the same).
+#pragma once
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+
+#include "denoise/simd.h"
+
+namespace mcnr::half {
+
+inline constexpr uint16_t kInfinity = 0x7c00;
+
+namespace detail {
+inline float asFloat(uint32_t x) {
+    return std::bit_cast<float>(x);
+}
+inline uint32_t asBits(float x) {
+    return std::bit_cast<uint32_t>(x);
+}
+// (A cast between vector types of one size keeps the bits.)
+[[gnu::always_inline]] inline simd::Floats asFloat(simd::Ints x) {
+    return (simd::Floats)x;
+}
+[[gnu::always_inline]] inline simd::Ints asBits(simd::Floats x) {
+    return (simd::Ints)x;
+}
+inline float toFloat(uint32_t x) {
+    return float(x);
+}
+[[gnu::always_inline]] inline simd::Floats toFloat(simd::Ints x) {
+    return __builtin_convertvector(x, simd::Floats);
+}
+// A constant as a word or in every lane (its bits, for the unsigned ones).
+template <class Word>
+[[gnu::always_inline]] inline Word constant(uint32_t bits) {
+    return Word{} + std::bit_cast<int32_t>(bits);
+}
+template <>
+inline uint32_t constant<uint32_t>(uint32_t bits) {
+    return bits;
+}
+}  // namespace detail
+
+// Float bits to half bits (in the low 16 bits of each word). A finite float beyond the half
+// range gives +-kInfinity, so the caller can tell; NaN gives a NaN.
+template <class Word>
+[[gnu::always_inline]] inline Word fromFloatBits(Word x) {
+    using detail::asBits;
+    using detail::asFloat;
+    using detail::constant;
+    const Word sign = (x >> 16) & 0x8000;
+    x &= 0x7fffffff;
+    // Normal halves: rebias the exponent (-112) and round the 13 bits dropped to the nearest
+    // even.
+    const Word normal = (x + constant<Word>(0xc8000fffu) + ((x >> 13) & 1)) >> 13;
+    // Below the normal range: adding 0.5 puts the half's subnormal bits at the bottom of the
+    // float's mantissa, rounded by the float addition itself (to the nearest even).
+    const Word subnormal = asBits(asFloat(x) + 0.5f) - 0x3f000000;
+    Word h = x < 0x38800000 ? subnormal : normal;
+    const Word overflow = x > 0x7f800000 ? constant<Word>(0x7e00) : constant<Word>(kInfinity);
+    h = x >= 0x47800000 ? overflow : h;
+    return (h & 0xffff) | sign;
+}
+
+// Half bits (the low 16 bits of each word, the others zero) to float bits, exactly, for finite
+// halves: the subnormals through an exact integer-to-float conversion.
+template <class Word>
+[[gnu::always_inline]] inline Word toFloatBits(Word h) {
+    using detail::asBits;
+    using detail::toFloat;
+    const Word magnitude = h & 0x7fff, sign = (h & 0x8000) << 16;
+    const Word normal = (magnitude << 13) + (112 << 23);
+    const Word subnormal = asBits(toFloat(magnitude) * 0x1p-24f);
+    return (magnitude < 0x0400 ? subnormal : normal) | sign;
+}
+
+inline uint16_t fromFloat(float x) {
+    return uint16_t(fromFloatBits(std::bit_cast<uint32_t>(x)));
+}
+inline float toFloat(uint16_t h) {
+    return std::bit_cast<float>(toFloatBits(uint32_t(h)));
+}
+inline bool finite(uint16_t h) {
+    return (h & kInfinity) != kInfinity;
+}
+
+// simd::kLanes halves from p, as floats (finite halves).
+[[gnu::always_inline]] inline simd::Floats loadHalves(const uint16_t* p) {
+    using Halves = uint16_t __attribute__((vector_size(2 * simd::kLanes)));
+    Halves v;
+    std::memcpy(&v, p, sizeof v);
+    return detail::asFloat(toFloatBits(__builtin_convertvector(v, simd::Ints)));
+}
+
+// bfloat16: a float's upper 16 bits, rounded to the nearest even (finite inputs); back to a
+// float it is those bits above 16 zeros (tapDepth). Its full exponent range keeps any depth;
+// its 8 significant bits (within 2^-8 of the depth) use a fifth of the depth test's 2% at worst.
+inline uint16_t bfloatFromFloat(float x) {
+    const uint32_t b = std::bit_cast<uint32_t>(x);
+    return uint16_t((b + 0x7fffu + ((b >> 16) & 1u)) >> 16);
+}
+
+}  // namespace mcnr::half
