@@ -6,6 +6,7 @@
 #pragma once
 
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -88,6 +89,11 @@ inline float toFloat(uint16_t h) {
 inline bool finite(uint16_t h) {
     return (h & kInfinity) != kInfinity;
 }
+
+// n floats to halves and back, as fromFloat and toFloat do, by F16C where the processor has
+// it (its rounding is the same; a NaN's payload may differ).
+void fromFloats(const float* in, uint16_t* out, size_t n);
+void toFloats(const uint16_t* in, float* out, size_t n);
 
 // simd::kLanes halves from p, as floats (finite halves).
 [[gnu::always_inline]] inline simd::Floats loadHalves(const uint16_t* p) {

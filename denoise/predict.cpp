@@ -63,19 +63,21 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
     return out;
 }
 
-// One row of neighbourhoodVariances. Built for AVX-512, AVX2 with FMA and plain x86-64, chosen
-// once by the processor: a tap's 16 values are one, two or four registers (the depth's slot
-// read as a half too: its spread is not used).
+// One row of neighbourhoodVariances, from `rows`: the padded tap rows y - 1 to y + 1 as floats
+// (the depth's slot too: its spread is not used). Built for AVX-512, AVX2 with FMA and plain
+// x86-64, chosen once by the processor: a tap's 16 values are one, two or four registers.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
-neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y) {
+neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y, const float* rows) {
     const Frame& f = held.frame;
     constexpr int kChunks = kTapFloats / simd::kLanes;
+    // Tap q's floats in `rows`, the first of which is tap tapIndex(-kApron, y - 1).
+    const size_t first = held.tapIndex(-PreparedFrame::kApron, y - 1);
+    auto values = [&](size_t q) { return rows + (q - first) * kTapFloats; };
     for (int x = 0; x < f.width; ++x) {
         const size_t q = held.tapIndex(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
         // A tap's 16 floats as vectors (shifted by the centre's: keeps precision).
         simd::Floats c[kChunks], sum[kChunks] = {}, sum2[kChunks] = {};
-        for (int h = 0; h < kChunks; ++h)
-            c[h] = half::loadHalves(held.taps[q].v.data() + h * simd::kLanes);
+        for (int h = 0; h < kChunks; ++h) c[h] = simd::load(values(q) + h * simd::kLanes);
         float own[kFieldCount] = {};
         int n = 0;
         for (int j = -1; j <= 1; ++j)
@@ -83,8 +85,7 @@ neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y) {
                 const size_t r = size_t(ptrdiff_t(q) + j * held.stride + i);
                 if (held.tapIds[r] != held.tapIds[q]) continue;  // the apron never matches
                 for (int h = 0; h < kChunks; ++h) {
-                    const simd::Floats d =
-                        half::loadHalves(held.taps[r].v.data() + h * simd::kLanes) - c[h];
+                    const simd::Floats d = simd::load(values(r) + h * simd::kLanes) - c[h];
                     sum[h] += d;
                     sum2[h] += d * d;
                 }
@@ -129,7 +130,18 @@ void neighbourhoodVariances(PreparedFrame& held) {
         held.variance[size_t(k)].resize(f.pixelCount());
         if (!f.fieldVariance[size_t(k)].empty()) kept |= 1u << k;
     }
-    tbb::parallel_for(0, f.height, [&](int y) { neighbourhoodVariancesRow(held, kept, y); });
+    // The tap rows as floats once per row, by F16C where the processor has it, rather than
+    // nine times per tap in the clones (which cannot name F16C's instructions).
+    tbb::parallel_for(0, f.height, [&](int y) {
+        thread_local std::vector<float> rows;
+        const size_t taps = 3 * size_t(held.stride);
+        rows.resize(taps * kTapFloats);
+        // The taps' values one after another, without padding between the taps.
+        static_assert(sizeof(TapValues) == kTapFloats * sizeof(uint16_t));
+        const TapValues* from = &held.taps[held.tapIndex(-PreparedFrame::kApron, y - 1)];
+        half::toFloats(from->v.data(), rows.data(), taps * kTapFloats);
+        neighbourhoodVariancesRow(held, kept, y, rows.data());
+    });
 }
 
 // The fields every pure background pixel holds, if they all hold the same.
@@ -263,17 +275,16 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
     tbb::parallel_for(0, h, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x), q = held.tapIndex(x, y);
-            bool usable = true;
-            TapValues& t = held.taps[q];
+            float values[kTapFloats] = {};
             for (int k = 0; k < kFieldCount; ++k) {
                 const glm::vec3 v =
                     k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
-                for (int c = 0; c < 3; ++c) {
-                    const uint16_t h = half::fromFloat(v[c]);
-                    usable &= half::finite(h);  // NaN, or beyond the half range
-                    t.v[size_t(3 * k + c)] = h;
-                }
+                for (int c = 0; c < 3; ++c) values[3 * k + c] = v[c];
             }
+            TapValues& t = held.taps[q];
+            half::fromFloats(values, t.v.data(), kTapFloats);
+            bool usable = true;  // not NaN, nor beyond the half floats' range
+            for (int i = 0; i < 3 * kFieldCount; ++i) usable &= half::finite(t.v[size_t(i)]);
             // A tap of zero weight may still multiply its values: keep them finite. Only an
             // object's taps are depth-tested; the background's depth is never read.
             if (!usable) t.v.fill(0);
@@ -304,10 +315,11 @@ void makeCurrent(PreparedFrame& held) {
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x);
-            const TapValues& t = held.taps[held.tapIndex(x, y)];
+            float values[kTapFloats];
+            half::toFloats(held.taps[held.tapIndex(x, y)].v.data(), values, kTapFloats);
             for (int k = 0; k < kFieldCount; ++k) {
                 Image3& plane = k == int(Field::Shadow) ? held.filteredShadow : f.fields[size_t(k)];
-                for (int c = 0; c < 3; ++c) plane[p][c] = half::toFloat(t.v[size_t(3 * k + c)]);
+                plane[p] = glm::vec3(values[3 * k], values[3 * k + 1], values[3 * k + 2]);
             }
         }
     });
