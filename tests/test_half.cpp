@@ -159,3 +159,24 @@ TEST_CASE("a tap's bfloat16 depth is within 2^-8 of the depth, ties to even", "[
     t.v[kTapDepth] = half::bfloatFromFloat(1.0f + 3.0f * std::ldexp(1.0f, -8));  // to even above
     CHECK(detail::tapDepth(t) == 1.0f + std::ldexp(1.0f, -6));
 }
+
+TEST_CASE("runs of halves convert as one half at a time does, the tail too", "[half]") {
+    std::mt19937 rng(18);
+    std::uniform_real_distribution<float> mantissa(1.0f, 2.0f);
+    std::uniform_int_distribution<int> exponent(-30, 17);
+    for (size_t n : {size_t(0), size_t(1), size_t(7), size_t(8), size_t(16), size_t(1000003)}) {
+        std::vector<float> in(n), back(n);
+        for (size_t i = 0; i < n; ++i)
+            in[i] = std::ldexp(mantissa(rng), exponent(rng)) * (i % 3 == 0 ? -1.0f : 1.0f);
+        if (n > 1) in[1] = 1e6f;  // beyond the range: infinity
+        std::vector<uint16_t> out(n);
+        half::fromFloats(in.data(), out.data(), n);
+        half::toFloats(out.data(), back.data(), n);
+        int bad = 0;
+        for (size_t i = 0; i < n; ++i) {
+            bad += out[i] != half::fromFloat(in[i]);
+            if (half::finite(out[i])) bad += back[i] != half::toFloat(out[i]);
+        }
+        CHECK(bad == 0);
+    }
+}
