@@ -169,7 +169,7 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
         out.frame.mirrored = expandIdSets(cur.mirrored);
     });
 
-    // Tiles of 8x8: each pair's footprint of a tile (about 13x13 taps of 64 bytes) stays in L1
+    // Tiles of 8x8: each pair's footprint of a tile (about 13x13 taps of 32 bytes) stays in L1
     // while the tile's pixels are predicted from it.
     constexpr int kTile = 8;
     const int tilesX = (w + kTile - 1) / kTile, tilesY = (h + kTile - 1) / kTile;
