@@ -1,8 +1,9 @@
-// Half floats (IEEE binary16) and bfloat16 for the window's taps: the conversions written once
-// over a 32-bit word type, a scalar (uint32_t) or simd::Ints lanes, so that every build (and
-// clang, which has no _Float16 on x86) rounds the same. Exact where a value is representable;
-// float to half rounds to the nearest even, as F16C's vcvtps2ph does, and needs no subnormal
-// float arithmetic (a thread with denormals-are-zero converts the same).
+// Half floats (IEEE binary16) and bfloat16 for the window's taps, converted in integer and float
+// arithmetic so that every build (and clang, which has no _Float16 on x86) gives F16C's bits:
+// half to float written once over a 32-bit word type, a scalar (uint32_t) or simd::Ints lanes;
+// float to half, rounded to the nearest even as vcvtps2ph does, for a scalar (runs of values
+// take F16C where the processor has it). Neither needs subnormal float arithmetic, so a thread
+// with denormals-are-zero converts the same.
 #pragma once
 
 #include <bit>
@@ -17,9 +18,6 @@ namespace mcnr::half {
 inline constexpr uint16_t kInfinity = 0x7c00;
 
 namespace detail {
-inline float asFloat(uint32_t x) {
-    return std::bit_cast<float>(x);
-}
 inline uint32_t asBits(float x) {
     return std::bit_cast<uint32_t>(x);
 }
@@ -36,36 +34,27 @@ inline float toFloat(uint32_t x) {
 [[gnu::always_inline]] inline simd::Floats toFloat(simd::Ints x) {
     return __builtin_convertvector(x, simd::Floats);
 }
-// A constant as a word or in every lane (its bits, for the unsigned ones).
-template <class Word>
-[[gnu::always_inline]] inline Word constant(uint32_t bits) {
-    return Word{} + std::bit_cast<int32_t>(bits);
-}
-template <>
-inline uint32_t constant<uint32_t>(uint32_t bits) {
-    return bits;
-}
 }  // namespace detail
 
-// Float bits to half bits (in the low 16 bits of each word). A finite float beyond the half
-// range gives +-kInfinity, so the caller can tell; NaN gives a NaN.
-template <class Word>
-[[gnu::always_inline]] inline Word fromFloatBits(Word x) {
-    using detail::asBits;
-    using detail::asFloat;
-    using detail::constant;
-    const Word sign = (x >> 16) & 0x8000;
+// Float to half bits. A finite float beyond the half range gives +-kInfinity, so the caller can
+// tell; NaN gives a NaN.
+inline uint16_t fromFloat(float f) {
+    uint32_t x = std::bit_cast<uint32_t>(f);
+    const uint32_t sign = (x >> 16) & 0x8000;
     x &= 0x7fffffff;
-    // Normal halves: rebias the exponent (-112) and round the 13 bits dropped to the nearest
-    // even.
-    const Word normal = (x + constant<Word>(0xc8000fffu) + ((x >> 13) & 1)) >> 13;
-    // Below the normal range: adding 0.5 puts the half's subnormal bits at the bottom of the
-    // float's mantissa, rounded by the float addition itself (to the nearest even).
-    const Word subnormal = asBits(asFloat(x) + 0.5f) - 0x3f000000;
-    Word h = x < 0x38800000 ? subnormal : normal;
-    const Word overflow = x > 0x7f800000 ? constant<Word>(0x7e00) : constant<Word>(kInfinity);
-    h = x >= 0x47800000 ? overflow : h;
-    return (h & 0xffff) | sign;
+    uint32_t h;
+    if (x >= 0x47800000) {
+        h = x > 0x7f800000 ? 0x7e00 : kInfinity;
+    } else if (x < 0x38800000) {
+        // Below the normal range: adding 0.5 puts the half's subnormal bits at the bottom of the
+        // float's mantissa, rounded by the float addition itself (to the nearest even).
+        h = std::bit_cast<uint32_t>(std::bit_cast<float>(x) + 0.5f) - 0x3f000000;
+    } else {
+        // Normal halves: rebias the exponent (-112) and round the 13 bits dropped to the
+        // nearest even.
+        h = (x + 0xc8000fffu + ((x >> 13) & 1)) >> 13;
+    }
+    return uint16_t(h | sign);
 }
 
 // Half bits (the low 16 bits of each word, the others zero) to float bits, exactly, for finite
@@ -80,9 +69,6 @@ template <class Word>
     return (magnitude < 0x0400 ? subnormal : normal) | sign;
 }
 
-inline uint16_t fromFloat(float x) {
-    return uint16_t(fromFloatBits(std::bit_cast<uint32_t>(x)));
-}
 inline float toFloat(uint16_t h) {
     return std::bit_cast<float>(toFloatBits(uint32_t(h)));
 }

@@ -91,7 +91,7 @@ TEST_CASE("float to half rounds to the nearest half, ties to the even one", "[ha
     CHECK(half::fromFloat(1e-40f) == 0x0000);  // a float subnormal
 }
 
-TEST_CASE("the half lanes convert as the scalars do", "[half]") {
+TEST_CASE("the half lanes convert to float as the scalars do", "[half]") {
     const std::vector<uint16_t> halves = orderedHalves();
     int bad = 0;
     for (size_t i = 0; i + simd::kLanes <= halves.size(); i += simd::kLanes) {
@@ -100,19 +100,6 @@ TEST_CASE("the half lanes convert as the scalars do", "[half]") {
             if (std::bit_cast<uint32_t>(v[l]) !=
                 std::bit_cast<uint32_t>(half::toFloat(halves[i + size_t(l)])))
                 ++bad;
-    }
-    std::mt19937 rng(15);
-    std::uniform_real_distribution<float> mantissa(1.0f, 2.0f);
-    std::uniform_int_distribution<int> exponent(-30, 17);
-    for (int n = 0; n < 20000; ++n) {
-        simd::Ints words;
-        for (int l = 0; l < simd::kLanes; ++l) {
-            const float x = std::ldexp(mantissa(rng), exponent(rng)) * (l & 1 ? -1.0f : 1.0f);
-            words[l] = std::bit_cast<int32_t>(x);
-        }
-        const simd::Ints got = half::fromFloatBits(words);
-        for (int l = 0; l < simd::kLanes; ++l)
-            if (uint32_t(got[l]) != half::fromFloat(std::bit_cast<float>(words[l]))) ++bad;
     }
     CHECK(bad == 0);
 }
