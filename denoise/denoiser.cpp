@@ -2,7 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_group.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -116,17 +116,28 @@ void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
             PreparedFrame& held = window_[current];
             makeCurrent(held);
             DenoisedFrame d = denoiseTemporally(current);  // its pairs' keys freed on return
-            releaseTemporalInputs(held);  // before the spatial stage, the denoiser's peak
+            // Before the spatial stage, the denoiser's peak: what only the temporal stage
+            // read, and the frames no later window holds (1080p: 0.1 GiB a predictor frame).
+            releaseTemporalInputs(held);
+            dropFramesBefore(std::min(nextToEmit_, firstNeededAfter(nextToEmit_)));
             filterSpatially(held.frame, d, options_.window, options_.spatial);
-            recomposeBeauty(held.frame, d);
+            tbb::parallel_invoke([&] { recomposeBeauty(held.frame, d); },
+                                 [&] { passThrough(held, d); });
             d.noisy = takeRenderedPlanes(held);  // more than half its bytes
             out.push_back(std::move(d));
         }
-        ++nextToEmit_;
         // Keep only what the next frame's window needs: O(n) frames however long the sequence.
-        while (!window_.empty() && window_.front().frame.index < nextToEmit_ - half)
-            window_.pop_front();
+        dropFramesBefore(firstNeededAfter(nextToEmit_));
+        ++nextToEmit_;
     }
+}
+
+int Denoiser::firstNeededAfter(int emitted) const {
+    return emitted + 1 - options_.window / 2;
+}
+
+void Denoiser::dropFramesBefore(int index) {
+    while (!window_.empty() && window_.front().frame.index < index) window_.pop_front();
 }
 
 DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
@@ -151,22 +162,15 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
     // The output, allocated on all threads; what passes through as rendered is copied beside
     // the pixel loop, which writes every pixel of the fields and the acceptance channels.
     DenoisedFrame out;
-    tbb::parallel_for(0, kFieldCount + 1, [&](int k) {
-        if (k == kFieldCount) {
-            out.frame.beauty.resize(n);
-            return;
-        }
+    out.frame.index = f.index;
+    out.frame.width = w;
+    out.frame.height = h;
+    tbb::parallel_for(0, kFieldCount, [&](int k) {
         out.frame.fields[size_t(k)].resize(n);
         FieldAcceptance& acc = out.acceptance[size_t(k)];
         for (auto* channel : {&acc.accepted, &acc.idMismatch, &acc.offscreen, &acc.singular,
                               &acc.occluded, &acc.unpredictable})
             channel->resize(n);
-    });
-    tbb::task_group passThrough;
-    passThrough.run([&] {
-        copyAllButShading(f, out.frame);
-        out.frame.occluders = expandIdSets(cur.occluders);
-        out.frame.mirrored = expandIdSets(cur.mirrored);
     });
 
     // Tiles of 8x8: each pair's footprint of a tile (about 13x13 taps of 32 bytes) stays in L1
@@ -181,11 +185,20 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
                                    std::min(x0 + kTile, w), std::min(y0 + kTile, h), out);
             }
         });
-    passThrough.wait();
     return out;
 }
 
+void Denoiser::passThrough(const PreparedFrame& held, DenoisedFrame& d) {
+    std::vector<IdSet> occluders, mirrored;  // the window holds them interned
+    tbb::parallel_invoke([&] { copyAllButShading(held.frame, d.frame); },
+                         [&] { occluders = expandIdSets(held.occluders); },
+                         [&] { mirrored = expandIdSets(held.mirrored); });
+    d.frame.occluders = std::move(occluders);
+    d.frame.mirrored = std::move(mirrored);
+}
+
 void recomposeBeauty(const Frame& noisy, DenoisedFrame& out) {
+    out.frame.beauty.resize(noisy.pixelCount());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, noisy.pixelCount(), 4096),
                       [&](const tbb::blocked_range<size_t>& r) {
                           std::array<glm::vec3, kFieldCount> before, after;

@@ -365,7 +365,7 @@ namespace {
 // The whole stage on one frame (or on the rows of one band, as a frame of its own).
 void filterWhole(const Frame& noisy, DenoisedFrame& out, int window,
                  const SpatialFilterOptions& o) {
-    const std::array<Image3, kFieldCount> noise = pixelNoises(noisy, o.varianceRadius);
+    std::array<Image3, kFieldCount> noise = pixelNoises(noisy, o.varianceRadius);
     // The largest step's outer taps reach 2 step pixels out.
     const Guide guide = makeGuide(noisy, 2 << (o.iterations - 1));
     std::array<FieldState, kFieldCount> states;
@@ -373,9 +373,10 @@ void filterWhole(const Frame& noisy, DenoisedFrame& out, int window,
     for (int k = 0; k < kFieldCount; ++k) {
         const std::vector<uint8_t>& accepted = out.acceptance[size_t(k)].accepted;
         out.effectiveCount[size_t(k)].assign(accepted.begin(), accepted.end());
-        if (!(o.fields & (1u << unsigned(k)))) continue;
-        states[size_t(k)] = prepareField(noisy, guide, noise[size_t(k)], accepted, window,
-                                         out.frame.fields[size_t(k)]);
+        if (o.fields & (1u << unsigned(k)))
+            states[size_t(k)] = prepareField(noisy, guide, noise[size_t(k)], accepted, window,
+                                             out.frame.fields[size_t(k)]);
+        Image3().swap(noise[size_t(k)]);  // in the planes now: free it for the next field's
         if (states[size_t(k)].any) active.push_back(&states[size_t(k)]);
     }
     if (active.empty()) return;
