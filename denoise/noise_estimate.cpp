@@ -100,6 +100,7 @@ constexpr uint32_t kOutside = 0xffffffffu;  // the padding: no pixel of the fram
 // kLanes pixels, so that every neighbour of every lane is a plain load.
 struct Planes {
     int radius = 0, stride = 0;
+    int firstRow = 0;  // the frame's row that the planes' first unpadded row holds
     std::vector<uint32_t> id;
     std::array<std::vector<float>, 3 * kFieldCount> channel;
     std::array<std::vector<float>, kFieldCount> own;  // empty where the frame has none
@@ -111,18 +112,19 @@ struct Planes {
     int blocks = 0;  // per padded row
     std::array<std::vector<uint8_t>, kFieldCount> nonZero;
     size_t at(int x, int y) const {
-        return size_t(y + radius) * size_t(stride) + size_t(x + radius);
+        return size_t(y - firstRow + radius) * size_t(stride) + size_t(x + radius);
     }
     // The block of column x (-8 <= x), counted from the padding's first.
     static int blockOf(int x) { return (x + kBlockPad * kLanes) / kLanes; }
     size_t blockAt(int x, int y) const {
-        return size_t(y + radius) * size_t(blocks) + size_t(blockOf(x));
+        return size_t(y - firstRow + radius) * size_t(blocks) + size_t(blockOf(x));
     }
     // Every value of field k within `radius` of the block starting at x0 in row y is zero.
     bool zeroAround(int k, int x0, int y) const {
         const int from = blockOf(x0 - radius), to = blockOf(x0 + kLanes - 1 + radius);
         for (int j = y - radius; j <= y + radius; ++j) {
-            const uint8_t* row = &nonZero[size_t(k)][size_t(j + radius) * size_t(blocks)];
+            const uint8_t* row =
+                &nonZero[size_t(k)][size_t(j - firstRow + radius) * size_t(blocks)];
             for (int b = from; b <= to; ++b)
                 if (row[b]) return false;
         }
@@ -130,35 +132,39 @@ struct Planes {
     }
 };
 
-Planes planesOf(const Frame& f, int radius) {
+// The planes of rows [firstRow, lastRow), padded by the frame's own rows within `radius` of
+// them (and the padding beyond the frame's edges).
+Planes planesOf(const Frame& f, int radius, int firstRow, int lastRow) {
     Planes pl;
     pl.radius = radius;
+    pl.firstRow = firstRow;
     pl.stride = (f.width + kLanes - 1) / kLanes * kLanes + 2 * radius;
-    const size_t size = size_t(pl.stride) * size_t(f.height + 2 * radius);
+    const int rows = lastRow - firstRow + 2 * radius;
+    const size_t size = size_t(pl.stride) * size_t(rows);
     pl.id.assign(size, kOutside);
     for (auto& c : pl.channel) c.assign(size, 0.0f);
     for (int k = 0; k < kFieldCount; ++k)
         if (f.fieldVariance[size_t(k)].size() == f.pixelCount())
             pl.own[size_t(k)].assign(size, 0.0f);
     pl.blocks = Planes::blockOf(f.width + kLanes + 8) + 1;  // every block zeroAround reads
-    for (auto& flags : pl.nonZero)
-        flags.assign(size_t(pl.blocks) * size_t(f.height + 2 * radius), 0);
-    tbb::parallel_for(0, f.height, [&](int y) {
-        for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pl.at(x, y);
-            pl.id[q] = f.id[p];
-            for (int k = 0; k < kFieldCount; ++k) {
-                const glm::vec3 v = f.fields[size_t(k)][p];
-                for (int c = 0; c < 3; ++c) pl.channel[size_t(3 * k + c)][q] = v[c];
-                bool nonZero = v != glm::vec3(0.0f);  // NaN is not zero
-                if (!pl.own[size_t(k)].empty()) {
-                    pl.own[size_t(k)][q] = f.fieldVariance[size_t(k)][p];
-                    nonZero |= f.fieldVariance[size_t(k)][p] != 0.0f;
+    for (auto& flags : pl.nonZero) flags.assign(size_t(pl.blocks) * size_t(rows), 0);
+    tbb::parallel_for(
+        std::max(0, firstRow - radius), std::min(f.height, lastRow + radius), [&](int y) {
+            for (int x = 0; x < f.width; ++x) {
+                const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pl.at(x, y);
+                pl.id[q] = f.id[p];
+                for (int k = 0; k < kFieldCount; ++k) {
+                    const glm::vec3 v = f.fields[size_t(k)][p];
+                    for (int c = 0; c < 3; ++c) pl.channel[size_t(3 * k + c)][q] = v[c];
+                    bool nonZero = v != glm::vec3(0.0f);  // NaN is not zero
+                    if (!pl.own[size_t(k)].empty()) {
+                        pl.own[size_t(k)][q] = f.fieldVariance[size_t(k)][p];
+                        nonZero |= f.fieldVariance[size_t(k)][p] != 0.0f;
+                    }
+                    if (nonZero) pl.nonZero[size_t(k)][pl.blockAt(x, y)] = 1;
                 }
-                if (nonZero) pl.nonZero[size_t(k)][pl.blockAt(x, y)] = 1;
             }
-        }
-    });
+        });
     return pl;
 }
 
@@ -172,6 +178,7 @@ struct Sums {
 // AVX2 with FMA and plain x86-64; a processor always runs the same clone.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void noiseBlock(
     const Frame& f, const Planes& pl, int x0, int y, std::array<Image3, kFieldCount>& out) {
+    const size_t outRow = size_t(y - pl.firstRow) * size_t(f.width);
     const int r = pl.radius, side = 2 * r + 1, taps = side * side;
     const size_t p0 = pl.at(x0, y);
     const simd::Ints centreId = simd::loadInts(&pl.id[p0]);
@@ -194,8 +201,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     for (int k = 0; k < kFieldCount; ++k) {
         Image3& o = out[size_t(k)];
         if (pl.zeroAround(k, x0, y)) {  // every sum below would be zero
-            for (int l = 0; l < lanes; ++l)
-                o[size_t(y) * size_t(f.width) + size_t(x0 + l)] = glm::vec3(0.0f);
+            for (int l = 0; l < lanes; ++l) o[outRow + size_t(x0 + l)] = glm::vec3(0.0f);
             continue;
         }
         Floats local[3];
@@ -237,8 +243,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
                 result[c] = simd::select(shared, split * local[c], mine * (1.0f / 3.0f));
         }
         for (int l = 0; l < lanes; ++l)
-            o[size_t(y) * size_t(f.width) + size_t(x0 + l)] =
-                glm::vec3(result[0][l], result[1][l], result[2][l]);
+            o[outRow + size_t(x0 + l)] = glm::vec3(result[0][l], result[1][l], result[2][l]);
     }
 }
 
@@ -248,11 +253,17 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // same neighbours and the same sums, to within rounding (FMA, and the renderer's variances
 // summed in float rather than double), tested against pixelNoise().
 std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius) {
+    return pixelNoises(f, radius, 0, f.height);
+}
+
+std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius, int firstRow, int lastRow) {
     if (radius < 0 || radius > 8) throw std::invalid_argument("noise radius: expected 0 to 8");
+    if (firstRow < 0 || lastRow > f.height || firstRow > lastRow)
+        throw std::invalid_argument("pixelNoises: rows out of the frame");
     std::array<Image3, kFieldCount> out;
-    for (Image3& v : out) v.resize(f.pixelCount());
-    const Planes planes = planesOf(f, radius);
-    tbb::parallel_for(0, f.height, [&](int y) {
+    for (Image3& v : out) v.resize(size_t(lastRow - firstRow) * size_t(f.width));
+    const Planes planes = planesOf(f, radius, firstRow, lastRow);
+    tbb::parallel_for(firstRow, lastRow, [&](int y) {
         for (int x0 = 0; x0 < f.width; x0 += kLanes) noiseBlock(f, planes, x0, y, out);
     });
     return out;

@@ -34,5 +34,9 @@ glm::vec3 pixelNoise(const Frame& frame, int k, int x, int y, int radius);
 // pixelNoise() of every pixel of every field, 16 pixels at a time, to within rounding:
 // pixelNoise() is the plain definition it is tested against.
 std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius);
+// The same for rows [firstRow, lastRow) only, row firstRow first: the same values, with planes
+// for those rows rather than the frame (at 1920x1080 the whole frame's took 0.25 GiB).
+std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius, int firstRow,
+                                            int lastRow);
 
 }  // namespace mcnr

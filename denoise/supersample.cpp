@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "denoise/noise_estimate.h"
 
@@ -32,38 +33,37 @@ float effectiveCount(const DenoisedFrame& d, int field, size_t p, int window) {
     return effective.empty() ? accepted : std::max(accepted, std::min(effective[p], float(window)));
 }
 
-// Per pixel and field, the variance of one base sample's contribution to the beauty.
+// Per field, the variance of one base sample's contribution to pixel (x, y)'s beauty.
 struct SampleVariance {
     std::array<float, kFieldCount> field{};
 };
 
-std::vector<SampleVariance> sampleVariances(const DenoisedFrame& d, const Frame& noisy, int baseSpp,
-                                            int radius) {
+// `noise` holds pixelNoises() of rows firstRow on.
+struct BandNoise {
+    int firstRow = 0;
+    std::array<Image3, kFieldCount> noise;
+};
+
+SampleVariance sampleVariance(const DenoisedFrame& d, const Frame& noisy, const BandNoise& band,
+                              int baseSpp, int radius, int x, int y) {
     const Frame& den = d.frame;
-    const std::array<Image3, kFieldCount> noise = pixelNoises(noisy, radius);
-    std::vector<SampleVariance> out(den.pixelCount());
-    tbb::parallel_for(tbb::blocked_range<int>(0, den.height),
-                      [&](const tbb::blocked_range<int>& rows) {
-                          for (int y = rows.begin(); y < rows.end(); ++y)
-                              for (int x = 0; x < den.width; ++x) {
-                                  const size_t p = size_t(y) * size_t(den.width) + size_t(x);
-                                  // d beauty / d field, per channel, at the denoised values.
-                                  const glm::vec3 albedo = den.field(Field::Albedo)[p];
-                                  const glm::vec3 weight[kFieldCount] = {
-                                      den.ambient + den.field(Field::Shadow)[p], glm::vec3(1.0f),
-                                      albedo, glm::vec3(1.0f), glm::vec3(1.0f)};
-                                  for (int k = 0; k < kFieldCount; ++k) {
-                                      const Image3& field = noisy.fields[size_t(k)];
-                                      // A noisy pixel is the mean of baseSpp samples; on an id
-                                      // boundary its samples also differ by the object they saw.
-                                      const glm::vec3 v =
-                                          (noise[size_t(k)][p] * float(baseSpp) +
-                                           betweenIdVariance(noisy, field, x, y, radius, baseSpp)) *
-                                          weight[k] * weight[k];
-                                      out[p].field[size_t(k)] = v.x + v.y + v.z;
-                                  }
-                              }
-                      });
+    const size_t p = size_t(y) * size_t(den.width) + size_t(x);
+    const size_t inBand = size_t(y - band.firstRow) * size_t(den.width) + size_t(x);
+    // d beauty / d field, per channel, at the denoised values.
+    const glm::vec3 albedo = den.field(Field::Albedo)[p];
+    const glm::vec3 weight[kFieldCount] = {den.ambient + den.field(Field::Shadow)[p],
+                                           glm::vec3(1.0f), albedo, glm::vec3(1.0f),
+                                           glm::vec3(1.0f)};
+    SampleVariance out;
+    for (int k = 0; k < kFieldCount; ++k) {
+        const Image3& field = noisy.fields[size_t(k)];
+        // A noisy pixel is the mean of baseSpp samples; on an id boundary its samples also
+        // differ by the object they saw.
+        const glm::vec3 v = (band.noise[size_t(k)][inBand] * float(baseSpp) +
+                             betweenIdVariance(noisy, field, x, y, radius, baseSpp)) *
+                            weight[k] * weight[k];
+        out.field[size_t(k)] = v.x + v.y + v.z;
+    }
     return out;
 }
 
@@ -71,14 +71,16 @@ std::vector<SampleVariance> sampleVariances(const DenoisedFrame& d, const Frame&
 // fields not averaged over the whole window: sum_k V_k / (c_k + e), c_k the field's worth in
 // samples. Convex and decreasing in e.
 struct PixelResidual {
-    std::array<double, kFieldCount> variance{};  // V_k, 0 for fields fully averaged
-    std::array<double, kFieldCount> worth{};     // c_k
-    double allFields = 0.0;  // sum of V_k over every field, those fully averaged included
+    // Floats, which the values are (44 bytes rather than 88): each term is made in double.
+    std::array<float, kFieldCount> variance{};  // V_k, 0 for fields fully averaged
+    std::array<float, kFieldCount> count{};     // the field's effective count: c_k / spp
+    float spp = 0.0f;                           // the base samples per pixel
     double operator()(uint32_t e) const {
         double sum = 0.0;
         for (int k = 0; k < kFieldCount; ++k)
-            if (variance[size_t(k)] > 0.0)
-                sum += variance[size_t(k)] / (worth[size_t(k)] + double(e));
+            if (variance[size_t(k)] > 0.0f)
+                sum += double(variance[size_t(k)]) /
+                       (double(count[size_t(k)]) * double(spp) + double(e));
         return sum;
     }
     // The fewest extra samples (at most cap) whose next sample would lower the residual by no
@@ -96,78 +98,116 @@ struct PixelResidual {
     }
 };
 
-std::vector<PixelResidual> pixelResiduals(const DenoisedFrame& d, const Frame& noisy, int window,
-                                          int baseSpp, int radius) {
-    const std::vector<SampleVariance> variance = sampleVariances(d, noisy, baseSpp, radius);
-    std::vector<PixelResidual> out(variance.size());
-    tbb::parallel_for(size_t(0), out.size(), [&](size_t p) {
-        for (int k = 0; k < kFieldCount; ++k) {
-            out[p].allFields += double(variance[p].field[size_t(k)]);
-            if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
-            out[p].variance[size_t(k)] = double(variance[p].field[size_t(k)]);
-            out[p].worth[size_t(k)] = double(effectiveCount(d, k, p, window)) * baseSpp;
-        }
-    });
-    return out;
+// The pixels with a residual to lower (a field not averaged over the whole window), in order,
+// with their residuals, in blocks of kBlock pixels. The rest have none whatever their samples,
+// so they are neither held nor searched. The blocks are kept so that every sum adds the same
+// terms in the same order as over all pixels (a skipped pixel adds an exact 0), and so that
+// no plane is as large as the frame (on paper-wood at 1920x1080 more than half the pixels have
+// a residual: a vector of them grew to 0.2 GiB).
+struct Residuals {
+    static constexpr size_t kBlock = 4096;
+    struct Block {
+        std::vector<uint32_t> pixels;
+        std::vector<PixelResidual> residual;  // of pixels[i]
+    };
+    size_t frameSize = 0;
+    std::vector<Block> blocks;
+    double allFields = 0.0;  // every field's V_k summed over every pixel, in pixel order
+};
+
+// The pixel's residual, and the sum of V_k over every field (those fully averaged included).
+std::pair<PixelResidual, double> residualOf(const SampleVariance& v, const DenoisedFrame& d,
+                                            size_t p, int window, int baseSpp) {
+    PixelResidual out;
+    out.spp = float(baseSpp);
+    double allFields = 0.0;
+    for (int k = 0; k < kFieldCount; ++k) {
+        allFields += double(v.field[size_t(k)]);
+        if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
+        out.variance[size_t(k)] = v.field[size_t(k)];
+        out.count[size_t(k)] = effectiveCount(d, k, p, window);
+    }
+    return {out, allFields};
+}
+
+bool hasResidual(const PixelResidual& r) {
+    return std::any_of(r.variance.begin(), r.variance.end(), [](float x) { return x > 0.0f; });
+}
+
+// A band of rows at a time, so that the noise estimate's planes are a band's (at 1920x1080
+// the whole frame's were 0.25 GiB).
+Residuals residualsOf(const DenoisedFrame& d, const Frame& noisy, int window, int baseSpp,
+                      int radius) {
+    constexpr int kBandRows = 128;
+    const Frame& den = d.frame;
+    const size_t width = size_t(den.width);
+    Residuals r;
+    r.frameSize = den.pixelCount();
+    r.blocks.resize((r.frameSize + Residuals::kBlock - 1) / Residuals::kBlock);
+    std::vector<std::pair<PixelResidual, double>> band(size_t(kBandRows) * width);
+    for (int first = 0; first < den.height; first += kBandRows) {
+        const int last = std::min(den.height, first + kBandRows);
+        const size_t begin = size_t(first) * width, end = size_t(last) * width;
+        const BandNoise noise{first, pixelNoises(noisy, radius, first, last)};
+        tbb::parallel_for(begin, end, [&](size_t p) {
+            const SampleVariance v =
+                sampleVariance(d, noisy, noise, baseSpp, radius, int(p % width), int(p / width));
+            band[p - begin] = residualOf(v, d, p, window, baseSpp);
+        });
+        for (size_t p = begin; p < end; ++p) r.allFields += band[p - begin].second;
+        // The blocks this band reaches, each by one thread, in pixel order.
+        tbb::parallel_for(begin / Residuals::kBlock, (end - 1) / Residuals::kBlock + 1,
+                          [&](size_t b) {
+                              Residuals::Block& block = r.blocks[b];
+                              const size_t from = std::max(begin, b * Residuals::kBlock);
+                              const size_t to = std::min(end, (b + 1) * Residuals::kBlock);
+                              for (size_t p = from; p < to; ++p) {
+                                  if (!hasResidual(band[p - begin].first)) continue;
+                                  block.pixels.push_back(uint32_t(p));
+                                  block.residual.push_back(band[p - begin].first);
+                              }
+                          });
+    }
+    return r;
 }
 
 // The frame's mean residual variance had every field been averaged over n frames: the noise
 // level the equalising model brings each pixel down to.
-double equalisedTarget(const std::vector<PixelResidual>& r, int window, int baseSpp) {
-    double total = 0.0;
-    for (const PixelResidual& p : r) total += p.allFields;
-    return total / double(std::max<size_t>(r.size(), 1)) / double(window * baseSpp);
+double equalisedTarget(const Residuals& r, int window, int baseSpp) {
+    return r.allFields / double(std::max<size_t>(r.frameSize, 1)) / double(window * baseSpp);
 }
 
 // Each pixel's residual brought down to the target (samples where the noise is, capped).
-std::vector<uint32_t> equalised(const std::vector<PixelResidual>& r, double target, uint32_t cap) {
-    std::vector<uint32_t> extra(r.size(), 0u);
-    tbb::parallel_for(size_t(0), r.size(), [&](size_t p) {
-        if (r[p](0) <= target) return;
-        if (r[p](cap) > target) {
-            extra[p] = cap;
-            return;
+std::vector<uint32_t> equalised(const Residuals& r, double target, uint32_t cap) {
+    std::vector<uint32_t> extra(r.frameSize, 0u);
+    tbb::parallel_for(size_t(0), r.blocks.size(), [&](size_t b) {
+        const Residuals::Block& block = r.blocks[b];
+        for (size_t i = 0; i < block.pixels.size(); ++i) {
+            const PixelResidual& residual = block.residual[i];
+            if (residual(0) <= target) continue;
+            uint32_t& e = extra[block.pixels[i]];
+            if (residual(cap) > target) {
+                e = cap;
+                continue;
+            }
+            uint32_t lo = 0, hi = cap;  // residual(lo) > target >= residual(hi)
+            while (hi - lo > 1) {
+                const uint32_t mid = lo + (hi - lo) / 2;
+                (residual(mid) > target ? lo : hi) = mid;
+            }
+            e = hi;
         }
-        uint32_t lo = 0, hi = cap;  // residual(lo) > target >= residual(hi)
-        while (hi - lo > 1) {
-            const uint32_t mid = lo + (hi - lo) / 2;
-            (r[p](mid) > target ? lo : hi) = mid;
-        }
-        extra[p] = hi;
     });
     return extra;
 }
 
-// The pixels with a residual to lower (a field not averaged over the whole window), in order, in
-// blocks of kBlock pixels. The rest have none whatever their samples (about 95% of paper-wood's
-// pixels), so the searches below skip them; the blocks are kept so that every sum adds the same
-// terms in the same order as over all pixels (a skipped pixel adds an exact 0).
-struct ActivePixels {
-    static constexpr size_t kBlock = 4096;
-    std::vector<uint32_t> pixels;
-    std::vector<size_t> blockBegin;  // per block, its first entry in pixels; then pixels.size()
-
-    explicit ActivePixels(const std::vector<PixelResidual>& r) {
-        for (size_t p = 0; p < r.size(); ++p) {
-            if (p % kBlock == 0) blockBegin.push_back(pixels.size());
-            const auto& v = r[p].variance;
-            if (std::any_of(v.begin(), v.end(), [](double x) { return x > 0.0; }))
-                pixels.push_back(uint32_t(p));
-        }
-        blockBegin.push_back(pixels.size());
-    }
-    size_t blocks() const { return blockBegin.size() - 1; }
-};
-
 // The sum of the residuals for given extra samples, in a fixed order whatever the threads.
-double totalResidual(const std::vector<PixelResidual>& r, const ActivePixels& active,
-                     const std::vector<uint32_t>& extra) {
-    std::vector<double> partial(active.blocks(), 0.0);
+double totalResidual(const Residuals& r, const std::vector<uint32_t>& extra) {
+    std::vector<double> partial(r.blocks.size(), 0.0);
     tbb::parallel_for(size_t(0), partial.size(), [&](size_t b) {
-        for (size_t i = active.blockBegin[b]; i < active.blockBegin[b + 1]; ++i) {
-            const uint32_t p = active.pixels[i];
-            partial[b] += r[p](extra[p]);
-        }
+        const Residuals::Block& block = r.blocks[b];
+        for (size_t i = 0; i < block.pixels.size(); ++i)
+            partial[b] += block.residual[i](extra[block.pixels[i]]);
     });
     double sum = 0.0;
     for (double s : partial) sum += s;
@@ -178,19 +218,20 @@ double totalResidual(const std::vector<PixelResidual>& r, const ActivePixels& ac
 // sample goes where it lowers the error most, so every pixel takes samples until the next
 // one's gain falls below one threshold, found by bisection (the classic allocation in
 // proportion to the noise's standard deviation, not its variance).
-std::vector<uint32_t> fewestRays(const std::vector<PixelResidual>& r, const ActivePixels& active,
-                                 double budget, uint32_t cap) {
-    std::vector<uint32_t> extra(r.size(), 0u);
+std::vector<uint32_t> fewestRays(const Residuals& r, double budget, uint32_t cap) {
+    std::vector<uint32_t> extra(r.frameSize, 0u);
     auto allocate = [&](double gain) {
-        tbb::parallel_for(size_t(0), active.pixels.size(), [&](size_t i) {
-            const uint32_t p = active.pixels[i];
-            extra[p] = r[p].samplesForGain(gain, cap);
+        tbb::parallel_for(size_t(0), r.blocks.size(), [&](size_t b) {
+            const Residuals::Block& block = r.blocks[b];
+            for (size_t i = 0; i < block.pixels.size(); ++i)
+                extra[block.pixels[i]] = block.residual[i].samplesForGain(gain, cap);
         });
-        return totalResidual(r, active, extra);
+        return totalResidual(r, extra);
     };
     double lo = 0.0, hi = 0.0;  // the gain threshold: allocate(hi) > budget >= allocate(lo)
-    for (uint32_t p : active.pixels) hi = std::max(hi, r[p](0) - r[p](1));
-    if (hi <= 0.0 || allocate(hi) <= budget) return std::vector<uint32_t>(r.size(), 0u);
+    for (const Residuals::Block& block : r.blocks)
+        for (const PixelResidual& p : block.residual) hi = std::max(hi, p(0) - p(1));
+    if (hi <= 0.0 || allocate(hi) <= budget) return std::vector<uint32_t>(r.frameSize, 0u);
     for (int i = 0; i < 60 && hi - lo > 1e-9 * hi; ++i) {
         const double mid = 0.5 * (lo + hi);
         (allocate(mid) > budget ? hi : lo) = mid;
@@ -204,14 +245,13 @@ std::vector<uint32_t> noiseModel(const DenoisedFrame& d, const Frame& noisy, int
     if (noisy.width != d.frame.width || noisy.height != d.frame.height)
         throw std::invalid_argument(
             "extraSamplesFor: the noisy frame does not match the denoised one");
-    const std::vector<PixelResidual> r = pixelResiduals(d, noisy, window, baseSpp, options.radius);
     const uint32_t cap = uint32_t(std::max(options.maxPasses * baseSpp, 0));
-    if (cap == 0) return std::vector<uint32_t>(r.size(), 0u);
+    if (cap == 0) return std::vector<uint32_t>(d.frame.pixelCount(), 0u);
+    const Residuals r = residualsOf(d, noisy, window, baseSpp, options.radius);
     std::vector<uint32_t> extra =
         equalised(r, options.errorScale * equalisedTarget(r, window, baseSpp), cap);
     if (options.model == SupersampleModel::NoiseEqualised) return extra;
-    const ActivePixels active(r);
-    return fewestRays(r, active, totalResidual(r, active, extra), cap);
+    return fewestRays(r, totalResidual(r, extra), cap);
 }
 }  // namespace
 

@@ -637,10 +637,18 @@ Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples
     const RenderSettings& rs = scene_.settings;
     const Context ctx = setFrame(frame);
 
-    Frame out(frame, rs.width, rs.height);
+    // Only what a merge reads: at 1920x1080 a whole frame is 0.26 GiB, these 0.15.
+    Frame out;
+    out.index = frame;
+    out.width = rs.width;
+    out.height = rs.height;
+    const size_t pixels = out.pixelCount();
+    out.beauty.assign(pixels, glm::vec3(0.0f));
+    for (Image3& f : out.fields) f.assign(pixels, glm::vec3(0.0f));
+    out.alpha.assign(pixels, 0.0f);
+    out.sampleCount.assign(pixels, 0u);
     out.transforms = transforms(frame);
     out.ambient = rs.ambient;
-    out.sampleCount.assign(out.pixelCount(), 0u);
     std::atomic<uint64_t> intersectRays{0}, occlusionRays{0};
     std::vector<NanReport> nanRows(size_t(rs.height));  // per row: the first is the same
                                                         // whatever the partition
@@ -657,9 +665,6 @@ Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples
                                       addSample(ctx, x, y, s, acc, rayStats, nanRows[size_t(y)]);
                                   acc.writeMean(out, pixel);
                                   out.sampleCount[pixel] = uint32_t(acc.valid);
-                                  out.occluders[pixel] = acc.occluders;
-                                  out.mirrored[pixel] = acc.mirrored;
-                                  out.lightMask[pixel] = acc.lightMask;
                               }
                           intersectRays += rayStats.intersectRays;
                           occlusionRays += rayStats.occlusionRays;

@@ -63,8 +63,8 @@ class Renderer {
 
     // More camera samples for chosen pixels of a frame: extraSamples[p] samples with indices
     // firstSample, firstSample + 1, ... (pass the base spp so they are independent of the
-    // base render's). Returns the mean of those samples per field where any were taken, and
-    // their number in sampleCount; id, Z and N are not filled.
+    // base render's). Returns, where any were taken, their mean beauty, fields and alpha, and
+    // their number in sampleCount; the frame's other planes are empty.
     Frame supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
                       FrameStats* stats = nullptr);
 

@@ -306,6 +306,34 @@ TEST_CASE("the noise estimates of a whole frame are pixelNoise's", "[noise]") {
     }
 }
 
+TEST_CASE("the noise estimates of a band of rows are the whole frame's, bit for bit", "[noise]") {
+    // Bands at the top and bottom edges, inside, of one row and of every row, at 1 and 4 spp:
+    // the rows a band's neighbourhoods reach come from the frame, not the padding.
+    for (int spp : {1, 4}) {
+        Scene scene = test::smallPaperScene("paper-wood.json", 37, 23);
+        scene.settings.samplesPerPixel = spp;
+        const Frame f = Renderer(scene).renderFrame(3);
+        for (int radius : {1, 3}) {
+            const std::array<Image3, kFieldCount> all = pixelNoises(f, radius);
+            for (const glm::ivec2 rows : {glm::ivec2(0, 23), glm::ivec2(0, 5), glm::ivec2(7, 8),
+                                          glm::ivec2(9, 20), glm::ivec2(18, 23)}) {
+                INFO("radius " << radius << ", rows " << rows.x << " to " << rows.y);
+                const std::array<Image3, kFieldCount> band = pixelNoises(f, radius, rows.x, rows.y);
+                const size_t from = size_t(rows.x * f.width),
+                             count = size_t((rows.y - rows.x) * f.width);
+                for (int k = 0; k < kFieldCount; ++k) {
+                    REQUIRE(band[k].size() == count);
+                    CHECK(std::equal(band[k].begin(), band[k].end(),
+                                     all[k].begin() + ptrdiff_t(from)));
+                }
+            }
+        }
+        CHECK_THROWS_AS(pixelNoises(f, 1, 5, 24), std::invalid_argument);
+        CHECK_THROWS_AS(pixelNoises(f, 1, 6, 5), std::invalid_argument);
+        CHECK(pixelNoises(f, 1, 4, 4)[0].empty());
+    }
+}
+
 TEST_CASE("the noise estimate is zero exactly where a field's neighbourhood is zero", "[noise]") {
     // One non-zero pixel (and one renderer's variance) in zero fields: the estimate skips the
     // sums of a block whose neighbourhood is zero, and must not skip one that reaches it.
