@@ -25,6 +25,14 @@ Frame::Frame(int index_, int width_, int height_) : index(index_), width(width_)
     lightMask.assign(n, 0u);
 }
 
+void ExtraSamples::resize(size_t entries) {
+    pixel.resize(entries);
+    count.resize(entries);
+    beauty.resize(entries);
+    for (Image3& f : fields) f.resize(entries);
+    alpha.resize(entries);
+}
+
 void copyAllButShading(const Frame& from, Frame& to) {
     to.index = from.index;
     to.width = from.width;

@@ -117,6 +117,24 @@ struct Frame {
     const Image3& field(Field f) const { return fields[int(f)]; }
 };
 
+// More camera samples taken at chosen pixels of a frame (Renderer::supersample): their means
+// at those pixels only, in ascending pixel order, so that supersampling a few percent of a
+// frame holds a few percent of one (at 1920x1080 a whole frame's planes were 0.26 GiB).
+struct ExtraSamples {
+    int index = 0;  // the frame
+    int width = 0, height = 0;
+    std::vector<uint32_t> pixel;  // the pixels, ascending
+    std::vector<uint32_t> count;  // the finite samples each took (0: none were finite)
+    Image3 beauty;
+    std::array<Image3, kFieldCount> fields;
+    std::vector<float> alpha;  // the fraction of the samples that hit an object
+
+    size_t size() const { return pixel.size(); }
+    Image3& field(Field f) { return fields[int(f)]; }
+    const Image3& field(Field f) const { return fields[int(f)]; }
+    void resize(size_t entries);  // every plane
+};
+
 // Eq. 2: the beauty that fields compose, given the ambient light.
 inline glm::vec3 compose(const std::array<glm::vec3, kFieldCount>& f, const glm::vec3& ambient) {
     return f[int(Field::Albedo)] * (ambient + f[int(Field::Shadow)]) + f[int(Field::Emission)] +

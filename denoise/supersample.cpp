@@ -262,9 +262,13 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& d, const Frame& noisy
 }
 
 namespace {
-void checkMergeSizes(const Frame& denoised, const Frame& noisy, const Frame& extra) {
-    if (extra.width != denoised.width || extra.height != denoised.height ||
-        extra.sampleCount.size() != extra.pixelCount())
+void checkMergeSizes(const Frame& denoised, const Frame& noisy, const ExtraSamples& extra) {
+    const size_t n = extra.size();
+    bool planes = extra.count.size() == n && extra.beauty.size() == n && extra.alpha.size() == n;
+    for (const Image3& f : extra.fields) planes = planes && f.size() == n;
+    if (extra.width != denoised.width || extra.height != denoised.height || !planes ||
+        !std::is_sorted(extra.pixel.begin(), extra.pixel.end()) ||
+        (n > 0 && extra.pixel.back() >= denoised.pixelCount()))
         throw std::invalid_argument("mergeSupersampled: the extra samples do not match the frame");
     if (noisy.width != denoised.width || noisy.height != denoised.height)
         throw std::invalid_argument("mergeSupersampled: the noisy frame does not match the frame");
@@ -272,43 +276,42 @@ void checkMergeSizes(const Frame& denoised, const Frame& noisy, const Frame& ext
 
 // `out` holds the denoised frame's images and becomes the final frame; `d` gives the acceptance
 // and effective counts. Each pixel reads its own denoised values before it writes them.
-void mergeInto(Frame& out, const DenoisedFrame& d, const Frame& noisy, const Frame& extra,
+void mergeInto(Frame& out, const DenoisedFrame& d, const Frame& noisy, const ExtraSamples& extra,
                int window, int baseSpp) {
-    out.sampleCount = extra.sampleCount;
+    out.sampleCount.assign(out.pixelCount(), 0u);
     const float base = float(baseSpp);
-    tbb::parallel_for(0, out.height, [&](int y) {
-        for (size_t p = size_t(y) * size_t(out.width), end = p + size_t(out.width); p < end; ++p) {
-            const float e = float(extra.sampleCount[p]);
-            if (e == 0.0f) continue;
-            // The rendered samples and the extra ones combined by count, fields and beauty.
-            std::array<glm::vec3, kFieldCount> rendered;
-            for (int k = 0; k < kFieldCount; ++k) {
-                rendered[k] = (base * noisy.fields[k][p] + e * extra.fields[k][p]) / (base + e);
-                if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
-                const float worth = effectiveCount(d, k, p, window) * base;
-                out.fields[k][p] =
-                    (worth * out.fields[k][p] + e * extra.fields[k][p]) / (worth + e);
-            }
-            // Recomposed as the denoiser does, about the samples' own beauty: at a silhouette
-            // the product of the mean albedo and the mean shadow is not the mean product.
-            const glm::vec3 beauty = (base * noisy.beauty[p] + e * extra.beauty[p]) / (base + e);
-            out.beauty[p] = beauty + compose(out, p) - compose(rendered, noisy.ambient);
-            out.alpha[p] = (base * out.alpha[p] + e * extra.alpha[p]) / (base + e);
+    tbb::parallel_for(size_t(0), extra.size(), [&](size_t i) {
+        const size_t p = extra.pixel[i];
+        out.sampleCount[p] = extra.count[i];
+        const float e = float(extra.count[i]);
+        if (e == 0.0f) return;
+        // The rendered samples and the extra ones combined by count, fields and beauty.
+        std::array<glm::vec3, kFieldCount> rendered;
+        for (int k = 0; k < kFieldCount; ++k) {
+            rendered[k] = (base * noisy.fields[k][p] + e * extra.fields[k][i]) / (base + e);
+            if (d.acceptance[size_t(k)].accepted[p] >= window) continue;
+            const float worth = effectiveCount(d, k, p, window) * base;
+            out.fields[k][p] = (worth * out.fields[k][p] + e * extra.fields[k][i]) / (worth + e);
         }
+        // Recomposed as the denoiser does, about the samples' own beauty: at a silhouette the
+        // product of the mean albedo and the mean shadow is not the mean product.
+        const glm::vec3 beauty = (base * noisy.beauty[p] + e * extra.beauty[i]) / (base + e);
+        out.beauty[p] = beauty + compose(out, p) - compose(rendered, noisy.ambient);
+        out.alpha[p] = (base * out.alpha[p] + e * extra.alpha[i]) / (base + e);
     });
 }
 }  // namespace
 
-Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const Frame& extra, int window,
-                        int baseSpp) {
+Frame mergeSupersampled(const DenoisedFrame& d, const Frame& noisy, const ExtraSamples& extra,
+                        int window, int baseSpp) {
     checkMergeSizes(d.frame, noisy, extra);
     Frame out = d.frame;
     mergeInto(out, d, noisy, extra, window, baseSpp);
     return out;
 }
 
-Frame mergeSupersampledInPlace(DenoisedFrame& d, const Frame& noisy, const Frame& extra, int window,
-                               int baseSpp) {
+Frame mergeSupersampledInPlace(DenoisedFrame& d, const Frame& noisy, const ExtraSamples& extra,
+                               int window, int baseSpp) {
     checkMergeSizes(d.frame, noisy, extra);
     Frame out = std::move(d.frame);
     d.frame = Frame();

@@ -52,12 +52,12 @@ std::vector<uint32_t> extraSamplesFor(const DenoisedFrame& denoised, const Frame
 // and extra samples' beauty combined by count (`noisy` is the frame as rendered), so that it
 // keeps their correlation of albedo and shadow; the alpha is the hit fraction over the base and
 // the extra samples, and sampleCount holds the extra samples taken.
-Frame mergeSupersampled(const DenoisedFrame& denoised, const Frame& noisy, const Frame& extra,
-                        int window, int baseSpp);
+Frame mergeSupersampled(const DenoisedFrame& denoised, const Frame& noisy,
+                        const ExtraSamples& extra, int window, int baseSpp);
 // The same, made in place from the denoised frame's images, which are moved out of `denoised`
 // (its frame left empty but for its index; its acceptance and effective counts stay): no copy
 // of a frame when the denoised one is not wanted beside the final.
-Frame mergeSupersampledInPlace(DenoisedFrame& denoised, const Frame& noisy, const Frame& extra,
-                               int window, int baseSpp);
+Frame mergeSupersampledInPlace(DenoisedFrame& denoised, const Frame& noisy,
+                               const ExtraSamples& extra, int window, int baseSpp);
 
 }  // namespace mcnr

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 
 #include "renderer/lights.h"
 #include "renderer/microfacet.h"
@@ -65,7 +67,10 @@ void reportNonFinite(const char* pass, int frame, const FrameStats& stats) {
 }  // namespace
 
 struct Renderer::PixelSamples {
-    void writeMean(Frame& out, size_t pixel) const;
+    // The mean of the finite samples into entry i of a Frame or of ExtraSamples; a pixel with
+    // none is black.
+    template <class Out>
+    void writeMean(Out& out, size_t i) const;
     // Coverage and, when kept, the fields' variances of the mean.
     void writeSpread(Frame& out, size_t pixel) const;
     FieldSample sum;
@@ -416,8 +421,8 @@ Renderer::FieldSample Renderer::shade(const Context& ctx, const Ray& ray, const 
     return f;
 }
 
-void Renderer::PixelSamples::writeMean(Frame& out, size_t pixel) const {
-    // The mean of the finite samples; a pixel with none is black.
+template <class Out>
+void Renderer::PixelSamples::writeMean(Out& out, size_t pixel) const {
     const float inv = 1.0f / float(std::max(valid, 1));
     out.beauty[pixel] = beauty * inv;
     out.field(Field::Albedo)[pixel] = sum.albedo * inv;
@@ -631,44 +636,46 @@ Renderer::Context Renderer::setFrame(int frame) {
             Sampler::FrameKey(scene_.settings.seed, uint32_t(frame))};
 }
 
-Frame Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,
-                            uint32_t firstSample, FrameStats* stats) {
+ExtraSamples Renderer::supersample(int frame, const std::vector<uint32_t>& extraSamples,
+                                   uint32_t firstSample, FrameStats* stats) {
     const auto start = std::chrono::steady_clock::now();
     const RenderSettings& rs = scene_.settings;
     const Context ctx = setFrame(frame);
+    if (extraSamples.size() != size_t(rs.width) * size_t(rs.height))
+        throw std::invalid_argument("supersample: expected a sample count per pixel");
 
-    // Only what a merge reads: at 1920x1080 a whole frame is 0.26 GiB, these 0.15.
-    Frame out;
+    ExtraSamples out;
     out.index = frame;
     out.width = rs.width;
     out.height = rs.height;
-    const size_t pixels = out.pixelCount();
-    out.beauty.assign(pixels, glm::vec3(0.0f));
-    for (Image3& f : out.fields) f.assign(pixels, glm::vec3(0.0f));
-    out.alpha.assign(pixels, 0.0f);
-    out.sampleCount.assign(pixels, 0u);
-    out.transforms = transforms(frame);
-    out.ambient = rs.ambient;
+    for (size_t p = 0; p < extraSamples.size(); ++p)
+        if (extraSamples[p] > 0) out.pixel.push_back(uint32_t(p));
+    out.resize(out.pixel.size());
+    // Row y's pixels are entries [rowBegin[y], rowBegin[y + 1]).
+    std::vector<size_t> rowBegin(size_t(rs.height) + 1);
+    for (int y = 0; y <= rs.height; ++y)
+        rowBegin[size_t(y)] = size_t(
+            std::lower_bound(out.pixel.begin(), out.pixel.end(), uint32_t(y) * uint32_t(rs.width)) -
+            out.pixel.begin());
     std::atomic<uint64_t> intersectRays{0}, occlusionRays{0};
     std::vector<NanReport> nanRows(size_t(rs.height));  // per row: the first is the same
                                                         // whatever the partition
-    tbb::parallel_for(tbb::blocked_range<int>(0, rs.height),
-                      [&](const tbb::blocked_range<int>& rows) {
-                          RayStats rayStats;
-                          for (int y = rows.begin(); y != rows.end(); ++y)
-                              for (int x = 0; x < rs.width; ++x) {
-                                  const size_t pixel = size_t(y) * size_t(rs.width) + size_t(x);
-                                  const uint32_t n = extraSamples[pixel];
-                                  if (n == 0) continue;
-                                  PixelSamples acc;
-                                  for (uint32_t s = firstSample; s < firstSample + n; ++s)
-                                      addSample(ctx, x, y, s, acc, rayStats, nanRows[size_t(y)]);
-                                  acc.writeMean(out, pixel);
-                                  out.sampleCount[pixel] = uint32_t(acc.valid);
-                              }
-                          intersectRays += rayStats.intersectRays;
-                          occlusionRays += rayStats.occlusionRays;
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, rs.height), [&](const tbb::blocked_range<int>& rows) {
+            RayStats rayStats;
+            for (int y = rows.begin(); y != rows.end(); ++y)
+                for (size_t i = rowBegin[size_t(y)]; i < rowBegin[size_t(y) + 1]; ++i) {
+                    const uint32_t pixel = out.pixel[i], n = extraSamples[pixel];
+                    const int x = int(pixel % uint32_t(rs.width));
+                    PixelSamples acc;
+                    for (uint32_t s = firstSample; s < firstSample + n; ++s)
+                        addSample(ctx, x, y, s, acc, rayStats, nanRows[size_t(y)]);
+                    acc.writeMean(out, i);
+                    out.count[i] = uint32_t(acc.valid);
+                }
+            intersectRays += rayStats.intersectRays;
+            occlusionRays += rayStats.occlusionRays;
+        });
     const FrameStats s = frameStats(intersectRays, occlusionRays, nanRows, start);
     reportNonFinite(" (supersampling)", frame, s);
     if (stats) *stats = s;

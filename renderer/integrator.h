@@ -63,10 +63,9 @@ class Renderer {
 
     // More camera samples for chosen pixels of a frame: extraSamples[p] samples with indices
     // firstSample, firstSample + 1, ... (pass the base spp so they are independent of the
-    // base render's). Returns, where any were taken, their mean beauty, fields and alpha, and
-    // their number in sampleCount; the frame's other planes are empty.
-    Frame supersample(int frame, const std::vector<uint32_t>& extraSamples, uint32_t firstSample,
-                      FrameStats* stats = nullptr);
+    // base render's). Returns their means at the pixels that took any.
+    ExtraSamples supersample(int frame, const std::vector<uint32_t>& extraSamples,
+                             uint32_t firstSample, FrameStats* stats = nullptr);
 
     // Camera sample `sample` of pixel (x, y) of a frame alone, as the renders take it (the
     // same sampler state): to look at one sample a render reported as non-finite.

@@ -63,7 +63,13 @@ TEST_CASE("a pixel whose finite samples sum past float range is not written as i
     // The supersampling pass drops and counts them too.
     std::vector<uint32_t> extra(f.pixelCount(), 2);
     FrameStats more;
-    const Frame s = renderer.supersample(0, extra, 4, &more);
-    CHECK(allFinite(s));
+    const ExtraSamples s = renderer.supersample(0, extra, 4, &more);
+    CHECK(s.size() == f.pixelCount());
+    bool finiteMeans = true;
+    for (size_t i = 0; i < s.size(); ++i) {
+        finiteMeans = finiteMeans && finite(s.beauty[i]);
+        for (const Image3& field : s.fields) finiteMeans = finiteMeans && finite(field[i]);
+    }
+    CHECK(finiteMeans);
     CHECK(more.overflowSamples > 0);
 }

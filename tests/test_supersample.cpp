@@ -97,7 +97,15 @@ TEST_CASE("supersampling raises the SNR where the highlights are not predictable
     };
     auto supersampleWith = [&](const SupersampleOptions& options) {
         const std::vector<uint32_t> extra = extraSamplesFor(d, noisy[4], window, 1, options);
-        const Frame samples = renderer.supersample(12, extra, 1);
+        const ExtraSamples samples = renderer.supersample(12, extra, 1);
+        // The samples are held at the pixels that took any, and only there.
+        REQUIRE(samples.size() ==
+                size_t(extra.size() - std::count(extra.begin(), extra.end(), 0u)));
+        for (size_t i = 0; i < samples.size(); ++i) {
+            REQUIRE(extra[samples.pixel[i]] > 0);
+            REQUIRE(samples.count[i] == extra[samples.pixel[i]]);  // every sample finite here
+            if (i > 0) REQUIRE(samples.pixel[i - 1] < samples.pixel[i]);
+        }
         const Frame final = mergeSupersampled(d, noisy[4], samples, window, 1);
         {  // Made in place from a copy of the denoised frame: the same bits, and no frame left.
             DenoisedFrame copy = d;
@@ -199,11 +207,25 @@ TEST_CASE("a supersampled silhouette pixel keeps its samples' albedo-shadow corr
     // shadow is below the mean of their products. The beauty must be the samples' mean.
     const glm::vec3 ambient(0.05f);
     const Frame noisy = onePixel(glm::vec3(0.8f), glm::vec3(0.9f), ambient);
-    Frame extra = onePixel(glm::vec3(0.3f), glm::vec3(0.05f), ambient);
-    extra.sampleCount = {1u};
+    const Frame sample = onePixel(glm::vec3(0.3f), glm::vec3(0.05f), ambient);
+    ExtraSamples extra;
+    extra.width = extra.height = 1;
+    extra.resize(1);
+    extra.pixel[0] = 0;
+    extra.count[0] = 1;
+    extra.beauty[0] = sample.beauty[0];
+    for (int k = 0; k < kFieldCount; ++k) extra.fields[k][0] = sample.fields[k][0];
     const DenoisedFrame d = notAveraged(noisy);
     const Frame final = mergeSupersampled(d, noisy, extra, 9, 1);
     const glm::vec3 expected = 0.5f * (noisy.beauty[0] + extra.beauty[0]);
+    CHECK(final.sampleCount == std::vector<uint32_t>{1u});
+    // Samples that do not fit the frame are refused, not read out of bounds.
+    ExtraSamples outside = extra;
+    outside.pixel[0] = 1;
+    CHECK_THROWS_AS(mergeSupersampled(d, noisy, outside, 9, 1), std::invalid_argument);
+    ExtraSamples torn = extra;
+    torn.alpha.clear();
+    CHECK_THROWS_AS(mergeSupersampled(d, noisy, torn, 9, 1), std::invalid_argument);
     CHECK(final.field(Field::Albedo)[0].x == Approx(0.55f));
     CHECK(final.field(Field::Shadow)[0].x == Approx(0.475f));
     CHECK(final.beauty[0].x == Approx(expected.x).epsilon(1e-5));

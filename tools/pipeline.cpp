@@ -22,7 +22,7 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
             std::vector<uint32_t> extra =
                 extraSamplesFor(d, d.noisy, options.window, spp, supersample);
             FrameStats stats;
-            const Frame samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
+            const ExtraSamples samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
             const int i = d.frame.index;
             Frame final = !hooks.needsDenoised || hooks.needsDenoised(i)
                               ? mergeSupersampled(d, d.noisy, samples, options.window, spp)
