@@ -165,20 +165,22 @@ void release(std::vector<T>& plane) {
 }
 
 // What prepareWaiting frees of a frame (see PreparedFrame::Stowed).
-void stow(Frame& f, PreparedFrame& held) {
-    PreparedFrame::Stowed s;
+// `s` holds the beauty and the shadow as halves already.
+void stow(Frame& f, PreparedFrame& held, PreparedFrame::Stowed s) {
+    using Stowed = PreparedFrame::Stowed;
     for (int y = 0; y < f.height; ++y)
         for (int x = 0; x < f.width; ++x) {
             if (held.tapIds[held.tapIndex(x, y)] != kUnusableId) continue;
             const size_t p = size_t(y) * size_t(f.width) + size_t(x);
-            std::array<glm::vec3, kFieldCount + 1> values;
+            std::array<glm::vec3, kFieldCount + 2> values;
             for (int k = 0; k < kFieldCount; ++k) values[size_t(k)] = f.fields[size_t(k)][p];
-            values[kFieldCount] = held.filteredShadow[p];
+            values[Stowed::kFiltered] = held.filteredShadow[p];
+            values[Stowed::kUnusableBeauty] = f.beauty[p];
             s.unusablePixels.push_back(uint32_t(p));
             s.unusableValues.push_back(values);
         }
-    for (int k = 0; k < kFieldCount; ++k)
-        if (k != int(Field::Shadow)) release(f.fields[size_t(k)]);
+    for (Image3& field : f.fields) release(field);
+    release(f.beauty);
     release(held.filteredShadow);
     held.stowed = std::move(s);
 }
@@ -258,7 +260,8 @@ size_t heldBytes(const PreparedFrame& held) {
                    bytesOf(held.tapIds) + held.nearOccluders.bytes() + held.mirrored.bytes() +
                    held.occluders.bytes();
     if (held.stowed)
-        bytes += bytesOf(held.stowed->unusablePixels) + bytesOf(held.stowed->unusableValues);
+        bytes += bytesOf(held.stowed->beautyAndShadow) + bytesOf(held.stowed->unusablePixels) +
+                 bytesOf(held.stowed->unusableValues);
     for (int k = 0; k < kFieldCount; ++k)
         bytes += bytesOf(f.fields[size_t(k)]) + bytesOf(f.fieldVariance[size_t(k)]) +
                  bytesOf(held.variance[size_t(k)]);
@@ -272,6 +275,8 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
     held.stride = w + 2 * a;
     held.taps.assign(size_t(held.stride) * size_t(h + 2 * a), TapValues{});
     held.tapIds.assign(held.taps.size(), kApronId);
+    PreparedFrame::Stowed stowed;
+    stowed.beautyAndShadow.resize(frame.pixelCount());
     tbb::parallel_for(0, h, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x), q = held.tapIndex(x, y);
@@ -283,8 +288,14 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
             }
             TapValues& t = held.taps[q];
             half::fromFloats(values, t.v.data(), kTapFloats);
+            // The beauty and the shadow as rendered, which only the frame's own denoising reads.
+            const glm::vec3 beauty = frame.beauty[p], shadow = frame.field(Field::Shadow)[p];
+            const float rendered[6] = {beauty.x, beauty.y, beauty.z, shadow.x, shadow.y, shadow.z};
+            std::array<uint16_t, 6>& kept = stowed.beautyAndShadow[p];
+            half::fromFloats(rendered, kept.data(), 6);
             bool usable = true;  // not NaN, nor beyond the half floats' range
             for (int i = 0; i < 3 * kFieldCount; ++i) usable &= half::finite(t.v[size_t(i)]);
+            for (uint16_t v : kept) usable &= half::finite(v);
             // A tap of zero weight may still multiply its values: keep them finite. Only an
             // object's taps are depth-tested; the background's depth is never read.
             if (!usable) t.v.fill(0);
@@ -299,7 +310,7 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
     release(frame.mirrored);
     release(frame.occluders);
     held.constantBackground = constantBackgroundOf(frame);
-    stow(frame, held);
+    stow(frame, held, std::move(stowed));
     held.frame = std::move(frame);
     return held;
 }
@@ -308,9 +319,10 @@ void makeCurrent(PreparedFrame& held) {
     if (!held.stowed) return;
     Frame& f = held.frame;
     PreparedFrame::Stowed& s = *held.stowed;
+    using Stowed = PreparedFrame::Stowed;
     const size_t n = f.pixelCount();
-    for (int k = 0; k < kFieldCount; ++k)
-        if (k != int(Field::Shadow)) f.fields[size_t(k)].resize(n);
+    for (Image3& field : f.fields) field.resize(n);
+    f.beauty.resize(n);
     held.filteredShadow.resize(n);
     tbb::parallel_for(0, f.height, [&](int y) {
         for (int x = 0; x < f.width; ++x) {
@@ -321,13 +333,21 @@ void makeCurrent(PreparedFrame& held) {
                 Image3& plane = k == int(Field::Shadow) ? held.filteredShadow : f.fields[size_t(k)];
                 plane[p] = glm::vec3(values[3 * k], values[3 * k + 1], values[3 * k + 2]);
             }
+            float rendered[6];
+            half::toFloats(s.beautyAndShadow[p].data(), rendered, 6);
+            f.beauty[p] = glm::vec3(rendered[Stowed::kBeauty], rendered[Stowed::kBeauty + 1],
+                                    rendered[Stowed::kBeauty + 2]);
+            f.field(Field::Shadow)[p] =
+                glm::vec3(rendered[Stowed::kShadow], rendered[Stowed::kShadow + 1],
+                          rendered[Stowed::kShadow + 2]);
         }
     });
     for (size_t i = 0; i < s.unusablePixels.size(); ++i) {
         const size_t p = s.unusablePixels[i];
         for (int k = 0; k < kFieldCount; ++k)
-            if (k != int(Field::Shadow)) f.fields[size_t(k)][p] = s.unusableValues[i][size_t(k)];
-        held.filteredShadow[p] = s.unusableValues[i][kFieldCount];
+            f.fields[size_t(k)][p] = s.unusableValues[i][size_t(k)];
+        held.filteredShadow[p] = s.unusableValues[i][Stowed::kFiltered];
+        f.beauty[p] = s.unusableValues[i][Stowed::kUnusableBeauty];
     }
     held.stowed.reset();
     neighbourhoodVariances(held);

@@ -75,10 +75,15 @@ struct PreparedFrame {
     // A frame that waits in the window for its turn to be denoised (see prepareWaiting) keeps
     // here what it will need then and its taps cannot give back.
     struct Stowed {
-        // The pixels whose taps are unusable (zeroed): their fields as rendered, and the
-        // filtered shadow, which the taps cannot give back.
+        // Per pixel, the beauty and the shadow as rendered, as half floats (from kBeauty and
+        // kShadow): the denoiser reads colour at half precision.
+        static constexpr int kBeauty = 0, kShadow = 3;
+        std::vector<std::array<uint16_t, 6>> beautyAndShadow;
+        // The pixels whose taps are unusable (zeroed): their fields, filtered shadow and
+        // beauty as rendered (at kFiltered and kUnusableBeauty), which no half may hold.
+        static constexpr size_t kFiltered = kFieldCount, kUnusableBeauty = kFieldCount + 1;
         std::vector<uint32_t> unusablePixels;
-        std::vector<std::array<glm::vec3, kFieldCount + 1>> unusableValues;
+        std::vector<std::array<glm::vec3, kFieldCount + 2>> unusableValues;
     };
     std::optional<Stowed> stowed;
 
@@ -89,14 +94,16 @@ struct PreparedFrame {
 // Ids that no point can match: a pixel with a non-finite field, and the apron.
 inline constexpr uint32_t kUnusableId = 0x0ffffffeu, kApronId = 0x0fffffffu;
 
-// Prepared and ready to be denoised: prepareWaiting, then makeCurrent. The fields but the
-// shadow come back from the taps, rounded to half floats (a pixel whose field a half cannot
-// hold, or not finite, keeps its own): the denoiser reads colour at half precision, whichever
-// way a frame reaches it, so that its pixels do not depend on the window's frame range.
+// Prepared and ready to be denoised: prepareWaiting, then makeCurrent. The fields, the beauty
+// and the shadow as rendered come back rounded to half floats (a pixel whose colour a half
+// cannot hold, or not finite, keeps its own): the denoiser reads colour at half precision,
+// whichever way a frame reaches it, so that its pixels do not depend on the window's frame
+// range.
 PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 // Prepared as a frame that waits in the window: what only its own denoising reads and what the
 // taps hold already is not held twice. The fields but the shadow are in the taps, and so is
-// the filtered shadow; the variances are made again from the taps. Predictions from it are the same
+// the filtered shadow; the beauty and the shadow as rendered are kept as half floats; the
+// variances are made again from the taps. Predictions from it are the same
 // as from prepareFrame's.
 PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow);
 // Gives a waiting frame back what its denoising reads, bit for bit as prepareFrame made it

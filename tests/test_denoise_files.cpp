@@ -183,14 +183,20 @@ TEST_CASE("the window holds the frames already denoised in their predictor form"
         REQUIRE(r.noisy.beauty.size() == rendered.pixelCount());
         for (const Image3& field : r.noisy.fields) REQUIRE(field.size() == rendered.pixelCount());
         const size_t bytes = rendered.pixelCount() * sizeof(glm::vec3);
-        CHECK(std::memcmp(r.noisy.beauty.data(), rendered.beauty.data(), bytes) == 0);
-        // The fields as the denoiser read them: at half precision, but the shadow.
+        // The beauty and the fields as the denoiser read them: at half precision.
         const Frame read = prepareFrame(rendered, options.shadow).frame;
+        CHECK(std::memcmp(r.noisy.beauty.data(), read.beauty.data(), bytes) == 0);
         for (int k = 0; k < kFieldCount; ++k)
             CHECK(std::memcmp(r.noisy.fields[size_t(k)].data(), read.fields[size_t(k)].data(),
                               bytes) == 0);
-        CHECK(std::memcmp(r.noisy.field(Field::Shadow).data(), rendered.field(Field::Shadow).data(),
-                          bytes) == 0);
+        // Which is the rendered values to within a half's rounding.
+        for (size_t p = 0; p < rendered.pixelCount(); ++p)
+            for (int c = 0; c < 3; ++c) {
+                const float b = rendered.beauty[p][c], s = rendered.field(Field::Shadow)[p][c];
+                REQUIRE(std::abs(read.beauty[p][c] - b) <= std::abs(b) * 0x1p-11f + 0x1p-25f);
+                REQUIRE(std::abs(read.field(Field::Shadow)[p][c] - s) <=
+                        std::abs(s) * 0x1p-11f + 0x1p-25f);
+            }
     }
 }
 
@@ -216,12 +222,17 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
         rendered.field(Field::Shadow)[102] = glm::vec3(std::nanf(""));
         // ... or a value beyond the half floats' range.
         rendered.field(Field::Emission)[103] = glm::vec3(1e6f, 0.0f, 2.0f);
+        // A beauty beyond that range makes its pixel unusable too, and is kept as rendered.
+        rendered.beauty[104] = glm::vec3(0.5f, 7e4f, 1.0f);
+        const glm::vec3 shadow104 = rendered.field(Field::Shadow)[104];
         const PreparedFrame whole = prepareFrame(rendered, options.shadow);
         PreparedFrame held = prepareWaiting(rendered, options.shadow);
         INFO(spp << " spp: " << heldBytes(whole) << " bytes prepared, " << heldBytes(held)
                  << " waiting");
         CHECK(heldBytes(held) < heldBytes(whole) * 7 / 10);
         CHECK(held.frame.fields[int(Field::Albedo)].empty());
+        CHECK(held.frame.fields[int(Field::Shadow)].empty());
+        CHECK(held.frame.beauty.empty());
         CHECK(held.frame.occluders.empty());
         makeCurrent(held);
         CHECK(!held.stowed);
@@ -242,6 +253,11 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
         CHECK(std::isnan(held.frame.field(Field::Albedo)[100].x));
         CHECK(held.frame.field(Field::Albedo)[100].y == 0.5f);
         CHECK(held.tapIds[held.tapIndex(103 % 48, 103 / 48)] == kUnusableId);
+        CHECK(held.tapIds[held.tapIndex(104 % 48, 104 / 48)] == kUnusableId);
+        CHECK(held.frame.beauty[104] == glm::vec3(0.5f, 7e4f, 1.0f));
+        CHECK(held.frame.field(Field::Shadow)[104] == shadow104);
+        CHECK(sameBytes(held.frame.beauty, whole.frame.beauty));
+        CHECK(held.frame.beauty[105] != rendered.beauty[105]);  // the others at half precision
         int rounded = 0;
         for (size_t p = 0; p < rendered.pixelCount(); ++p) {
             const glm::vec3 a = rendered.field(Field::Albedo)[p],

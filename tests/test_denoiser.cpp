@@ -360,8 +360,9 @@ TEST_CASE("a moving occluder makes the shadow unpredictable, a rigid one does no
         INFO("moving " << moving);
         CHECK(out[1].acceptance[int(Field::Shadow)].accepted[p] == (moving ? 1 : 3));
         CHECK(out[1].acceptance[int(Field::Albedo)].accepted[p] == 3);
-        if (moving)
-            CHECK(out[1].frame.field(Field::Shadow)[p] == frames[1].field(Field::Shadow)[p]);
+        if (moving)  // its own value, as the denoiser reads it
+            CHECK(out[1].frame.field(Field::Shadow)[p] ==
+                  test::asDenoiserReads(frames[1]).field(Field::Shadow)[p]);
     }
 }
 
