@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -49,8 +48,27 @@ struct Grid {
     size_t at(int x, int y) const { return size_t(y + apron) * size_t(stride) + size_t(x + apron); }
 };
 
+// Rows [first, last) of a frame, as the stage reads them: views of the frame's planes,
+// indexed from row `first` (a band of rows reads the frame, not a copy of its rows).
+struct FrameRows {
+    int width = 0, height = 0;
+    std::span<const uint32_t> id;
+    std::span<const float> z, coverage;  // coverage: empty when the frame has none
+    std::span<const glm::vec3> normal;
+    size_t pixelCount() const { return size_t(width) * size_t(height); }
+};
+
+FrameRows rowsOf(const Frame& f, int first, int last) {
+    const size_t from = size_t(first) * size_t(f.width),
+                 count = size_t(last - first) * size_t(f.width);
+    auto rows = [&](const auto& plane) {
+        return plane.empty() ? std::span(plane.data(), 0) : std::span(plane).subspan(from, count);
+    };
+    return {f.width, last - first, rows(f.id), rows(f.z), rows(f.coverage), rows(f.normal)};
+}
+
 // |dz| per pixel step along x (dx = 1) or y, from the neighbours with the same id.
-float depthSlope(const Frame& f, int x, int y, int dx, int dy) {
+float depthSlope(const FrameRows& f, int x, int y, int dx, int dy) {
     const size_t p = size_t(y) * size_t(f.width) + size_t(x);
     auto sameSurface = [&](int i, int j, float& z) {
         if (i < 0 || j < 0 || i >= f.width || j >= f.height) return false;
@@ -81,7 +99,7 @@ struct Guide {
     std::vector<uint8_t> mixed;  // unpadded: the pixel's samples saw another object too
 };
 
-Guide makeGuide(const Frame& f, int apron) {
+Guide makeGuide(const FrameRows& f, int apron) {
     Guide g{Grid(f.width, f.height, apron), {}, {}, {}, {}, {}, {}, {}, {}};
     const size_t size = g.grid.size();
     g.id.assign(size, kNoTap);
@@ -119,7 +137,7 @@ struct FieldState {
     std::vector<float> filtered, usable, temporalVariance;
 };
 
-FieldState prepareField(const Frame& f, const Guide& g, const Image3& noiseOfOnePixel,
+FieldState prepareField(const FrameRows& f, const Guide& g, const Image3& noiseOfOnePixel,
                         const std::vector<uint8_t>& accepted, int window, const Image3& field) {
     const Grid& grid = g.grid;
     FieldState s;
@@ -266,7 +284,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 
 // The blend of the filtered value (s.a after the passes) into the temporal mean `field`, and
 // the effective count of the result.
-void blendField(const Frame& f, const Grid& grid, const FieldState& s,
+void blendField(const FrameRows& f, const Grid& grid, const FieldState& s,
                 const std::vector<uint8_t>& accepted, int window, const SpatialFilterOptions& o,
                 Image3& field, std::vector<float>& effectiveCount) {
     const int w = f.width, h = f.height;
@@ -362,10 +380,12 @@ void SpatialFilterOptions::validate() const {
 }
 
 namespace {
-// The whole stage on one frame (or on the rows of one band, as a frame of its own).
-void filterWhole(const Frame& noisy, DenoisedFrame& out, int window,
-                 const SpatialFilterOptions& o) {
-    std::array<Image3, kFieldCount> noise = pixelNoises(noisy, o.varianceRadius);
+// The whole stage on rows [first, last) of a frame (all of them, or one band's), whose
+// temporal means `out` holds.
+void filterRows(const Frame& frame, int first, int last, DenoisedFrame& out, int window,
+                const SpatialFilterOptions& o) {
+    const FrameRows noisy = rowsOf(frame, first, last);
+    std::array<Image3, kFieldCount> noise = pixelNoises(frame, o.varianceRadius, first, last);
     // The largest step's outer taps reach 2 step pixels out.
     const Guide guide = makeGuide(noisy, 2 << (o.iterations - 1));
     std::array<FieldState, kFieldCount> states;
@@ -403,53 +423,58 @@ void filterWhole(const Frame& noisy, DenoisedFrame& out, int window,
                        window, o, out.frame.fields[size_t(k)], out.effectiveCount[size_t(k)]);
 }
 
-// Rows [first, last) of what the stage reads of a frame and of its temporal means, as a frame
-// of their own.
-void copyRows(const Frame& noisy, const DenoisedFrame& out, int first, int last, Frame& band,
-              DenoisedFrame& bandOut) {
-    const size_t w = size_t(noisy.width), from = size_t(first) * w, to = size_t(last) * w;
+// Rows [first, last) of the temporal means, as a frame of their own: a band's results are
+// written back only once the next band has read the rows they overlap.
+void copyRows(const DenoisedFrame& out, int first, int last, DenoisedFrame& bandOut) {
+    const size_t w = size_t(out.frame.width), from = size_t(first) * w, to = size_t(last) * w;
     auto rows = [&](const auto& plane) {
         using Plane = std::decay_t<decltype(plane)>;
-        return plane.empty()
-                   ? Plane()
-                   : Plane(plane.begin() + ptrdiff_t(from), plane.begin() + ptrdiff_t(to));
+        return Plane(plane.begin() + ptrdiff_t(from), plane.begin() + ptrdiff_t(to));
     };
-    band.width = noisy.width;
-    band.height = last - first;
-    bandOut.frame.width = band.width;
-    bandOut.frame.height = band.height;
+    bandOut.frame.width = out.frame.width;
+    bandOut.frame.height = last - first;
     // Plane by plane on every thread: a serial copy left the other cores idle.
-    std::vector<std::function<void()>> copies = {
-        [&] { band.id = rows(noisy.id); }, [&] { band.z = rows(noisy.z); },
-        [&] { band.normal = rows(noisy.normal); }, [&] { band.coverage = rows(noisy.coverage); }};
-    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
-        copies.push_back([&, k] { band.fields[k] = rows(noisy.fields[k]); });
-        copies.push_back([&, k] { band.fieldVariance[k] = rows(noisy.fieldVariance[k]); });
-        copies.push_back([&, k] { bandOut.frame.fields[k] = rows(out.frame.fields[k]); });
-        copies.push_back(
-            [&, k] { bandOut.acceptance[k].accepted = rows(out.acceptance[k].accepted); });
-    }
-    tbb::parallel_for(size_t(0), copies.size(), [&](size_t i) { copies[i](); });
-}
-
-// A band's filtered rows, [first, last) of the frame, from the band frame that starts at
-// `bandFirst`.
-struct BandResult {
-    int first = 0, last = 0, bandFirst = 0;
-    DenoisedFrame out;
-};
-void writeBack(const BandResult& r, DenoisedFrame& out) {
-    const size_t w = size_t(out.frame.width), offset = size_t(r.first - r.bandFirst) * w;
-    const size_t count = size_t(r.last - r.first) * w, to = size_t(r.first) * w;
     tbb::parallel_for(0, 2 * kFieldCount, [&](int i) {
         const size_t k = size_t(i / 2);
         if (i % 2 == 0)
-            std::copy_n(r.out.frame.fields[k].begin() + ptrdiff_t(offset), count,
+            bandOut.frame.fields[k] = rows(out.frame.fields[k]);
+        else
+            bandOut.acceptance[k].accepted = rows(out.acceptance[k].accepted);
+    });
+}
+
+// Copies rows [first, last) of a band's results (the band's first row is `bandFirst`) into
+// the frame's.
+void writeBack(const DenoisedFrame& band, int bandFirst, int first, int last, DenoisedFrame& out) {
+    const size_t w = size_t(out.frame.width), offset = size_t(first - bandFirst) * w;
+    const size_t count = size_t(last - first) * w, to = size_t(first) * w;
+    tbb::parallel_for(0, 2 * kFieldCount, [&](int i) {
+        const size_t k = size_t(i / 2);
+        if (i % 2 == 0)
+            std::copy_n(band.frame.fields[k].begin() + ptrdiff_t(offset), count,
                         out.frame.fields[k].begin() + ptrdiff_t(to));
         else
-            std::copy_n(r.out.effectiveCount[k].begin() + ptrdiff_t(offset), count,
+            std::copy_n(band.effectiveCount[k].begin() + ptrdiff_t(offset), count,
                         out.effectiveCount[k].begin() + ptrdiff_t(to));
     });
+}
+
+// Rows [first, last) of a frame's results, held until they can be written back.
+struct HeldRows {
+    int first = 0, last = 0;
+    DenoisedFrame rows;  // the fields and effective counts of those rows
+};
+HeldRows holdRows(const DenoisedFrame& band, int bandFirst, int first, int last) {
+    HeldRows held{first, last, {}};
+    const size_t w = size_t(band.frame.width), from = size_t(first - bandFirst) * w;
+    const size_t to = from + size_t(last - first) * w;
+    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
+        const Image3& f = band.frame.fields[k];
+        const std::vector<float>& e = band.effectiveCount[k];
+        held.rows.frame.fields[k].assign(f.begin() + ptrdiff_t(from), f.begin() + ptrdiff_t(to));
+        held.rows.effectiveCount[k].assign(e.begin() + ptrdiff_t(from), e.begin() + ptrdiff_t(to));
+    }
+    return held;
 }
 }  // namespace
 
@@ -465,26 +490,27 @@ void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
     if (o.iterations == 0 || window < 2) return;
     const int reach = spatialReachRows(o), h = noisy.height;
     bandRows = std::max(bandRows, reach);
-    if (h <= bandRows + 2 * reach) return filterWhole(noisy, out, window, o);
+    if (h <= bandRows + 2 * reach) return filterRows(noisy, 0, h, out, window, o);
     for (int k = 0; k < kFieldCount; ++k) {
         const std::vector<uint8_t>& accepted = out.acceptance[size_t(k)].accepted;
         out.effectiveCount[size_t(k)].assign(accepted.begin(), accepted.end());
     }
-    // A band's results are written back only once the next band has read its rows (which
-    // reach into this band: bandRows >= reach), as they were before any band was filtered.
-    std::optional<BandResult> pending;
+    // The next band reads this band's last `reach` rows of temporal means (bandRows >= reach):
+    // their results are written back once it has, the rest at once. So every band reads the
+    // temporal means as they were before any band was filtered.
+    std::optional<HeldRows> held;
     for (int first = 0; first < h; first += bandRows) {
-        BandResult r;
-        r.first = first;
-        r.last = std::min(h, first + bandRows);
-        r.bandFirst = std::max(0, first - reach);
-        Frame band;
-        copyRows(noisy, out, r.bandFirst, std::min(h, r.last + reach), band, r.out);
-        filterWhole(band, r.out, window, o);
-        if (pending) writeBack(*pending, out);
-        pending = std::move(r);
+        const int last = std::min(h, first + bandRows), bandFirst = std::max(0, first - reach),
+                  bandLast = std::min(h, last + reach);
+        DenoisedFrame band;
+        copyRows(out, bandFirst, bandLast, band);
+        filterRows(noisy, bandFirst, bandLast, band, window, o);
+        if (held) writeBack(held->rows, held->first, held->first, held->last, out);
+        const int waiting = last < h ? last - reach : last;
+        writeBack(band, bandFirst, first, waiting, out);
+        held.reset();
+        if (waiting < last) held = holdRows(band, bandFirst, waiting, last);
     }
-    writeBack(*pending, out);
 }
 
 void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
