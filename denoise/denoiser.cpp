@@ -168,9 +168,11 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
     tbb::parallel_for(0, kFieldCount, [&](int k) {
         out.frame.fields[size_t(k)].resize(n);
         FieldAcceptance& acc = out.acceptance[size_t(k)];
-        for (auto* channel : {&acc.accepted, &acc.idMismatch, &acc.offscreen, &acc.singular,
-                              &acc.occluded, &acc.unpredictable})
-            channel->resize(n);
+        acc.accepted.resize(n);
+        if (options_.dropReasons)
+            for (auto* channel : {&acc.idMismatch, &acc.offscreen, &acc.singular, &acc.occluded,
+                                  &acc.unpredictable})
+                channel->resize(n);
     });
 
     // Tiles of 8x8: each pair's footprint of a tile (about 13x13 taps of 32 bytes) stays in L1

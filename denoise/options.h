@@ -39,6 +39,11 @@ struct DenoiseOptions {
     // the mirror ball's highlights (final 20.60 dB).
     float spotTurnDegrees = 2.0f;
 
+    // Keep the drop-reason planes of FieldAcceptance (why each prediction was not averaged),
+    // which the denoised bookkeeping file and the reference metrics read; when false only
+    // `accepted` is made (at 1920x1080 the reasons are 52 MB a frame). The pixels are the same.
+    bool dropReasons = true;
+
     void validate() const;  // throws std::invalid_argument naming the option
 };
 

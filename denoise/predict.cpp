@@ -839,6 +839,7 @@ void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& ou
         out.frame.fields[k][t.p] = result;
         FieldAcceptance& acc = out.acceptance[size_t(k)];
         acc.accepted[t.p] = uint8_t(t.count[k]);
+        if (acc.idMismatch.empty()) continue;  // DenoiseOptions::dropReasons off
         acc.idMismatch[t.p] = uint8_t(t.idMismatch);
         acc.offscreen[t.p] = uint8_t(t.offscreen);
         acc.singular[t.p] = uint8_t(t.singular);

@@ -10,8 +10,10 @@
 #include "denoise/motion.h"
 #include "denoise/predict_detail.h"
 #include "renderer/integrator.h"
+#include "synthetic.h"
 #include "test_helpers.h"
 #include "tools/frame_io.h"
+#include "tools/metrics.h"
 
 using namespace mcnr;
 
@@ -343,4 +345,38 @@ TEST_CASE("the tile kernel's lanes predict as the one-pixel kernel does",
             CHECK(worst < 1e-5);
         }
     }
+}
+
+TEST_CASE("without its drop reasons a frame denoises to the same pixels and counts",
+          "[denoiser][memory]") {
+    Scene scene = test::smallPaperScene("paper-wood.json", 40, 30);
+    Renderer renderer(scene);
+    std::vector<Frame> frames;
+    for (int f = 0; f < 5; ++f) frames.push_back(renderer.renderFrame(f));
+    DenoiseOptions lean;
+    lean.window = 5;
+    lean.dropReasons = false;
+    DenoiseOptions full = lean;
+    full.dropReasons = true;
+    const auto a = test::denoiseAll(frames, full), b = test::denoiseAll(frames, lean);
+    REQUIRE(a.size() == b.size());
+    int dropped = 0;
+    for (size_t i = 0; i < a.size(); ++i)
+        for (int k = 0; k < kFieldCount; ++k) {
+            CHECK(sameBytes(a[i].frame.fields[k], b[i].frame.fields[k]));
+            CHECK(a[i].acceptance[k].accepted == b[i].acceptance[k].accepted);
+            CHECK(a[i].effectiveCount[k] == b[i].effectiveCount[k]);
+            CHECK(b[i].acceptance[k].idMismatch.empty());
+            CHECK(b[i].acceptance[k].unpredictable.empty());
+            for (uint8_t v : a[i].acceptance[k].offscreen) dropped += v;
+        }
+    CHECK(dropped > 0);  // the full frames do record reasons
+    // What reads the reasons says so rather than reading past them.
+    CHECK_THROWS_AS(predictableMask(b[2]), std::invalid_argument);
+    const auto dir = std::filesystem::temp_directory_path() / "mcnr_test_lean";
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / "frame_0002.exr").string();
+    CHECK_THROWS_AS(writeDenoisedExr(path, b[2], {}), std::invalid_argument);
+    CHECK(!std::filesystem::exists(path));
+    std::filesystem::remove_all(dir);
 }

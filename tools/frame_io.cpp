@@ -651,6 +651,8 @@ void writeDenoisedExr(const std::string& path, const DenoisedFrame& d, const Exr
     std::vector<ExtraChannel> extra;
     for (int k = 0; k < kFieldCount; ++k) {
         const FieldAcceptance& a = d.acceptance[size_t(k)];
+        if (a.idMismatch.size() != a.accepted.size())
+            throw std::invalid_argument(path + ": the frame was denoised without its drop reasons");
         for (const std::vector<uint8_t>* v :
              {&a.accepted, &a.idMismatch, &a.offscreen, &a.singular, &a.occluded, &a.unpredictable})
             extra.push_back({names[extra.size()], wordsOf(*v)});

@@ -65,11 +65,16 @@ ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vec
 std::vector<uint8_t> predictableMask(const DenoisedFrame& d) {
     const size_t n = d.frame.pixelCount();
     std::vector<uint8_t> mask(n, 1);
-    for (const FieldAcceptance& a : d.acceptance)
+    for (const FieldAcceptance& a : d.acceptance) {
+        if (a.idMismatch.size() != n)
+            throw std::invalid_argument(
+                "predictableMask: the frame was denoised without its "
+                "drop reasons");
         for (size_t i = 0; i < n; ++i)
             if (a.idMismatch[i] || a.offscreen[i] || a.singular[i] || a.occluded[i] ||
                 a.unpredictable[i])
                 mask[i] = 0;
+    }
     return mask;
 }
 

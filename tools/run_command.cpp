@@ -275,9 +275,13 @@ int run(const RunCommand& cmd) {
             writeBeautyPng(png, final);
         });
     };
+    // Why each prediction was dropped is read only by the denoised bookkeeping files and the
+    // reference metrics (the denoised frames of reference frames are written too).
+    DenoiseOptions denoise = cmd.denoise;
+    denoise.dropReasons = cmd.writes("denoised") || !referenceFrames.empty();
     PipelineStats stats;
     for (const FrameRange& r : toRender) {
-        stats.add(runPipeline(renderer, r, cmd.denoise, hooks, cmd.supersample));
+        stats.add(runPipeline(renderer, r, denoise, hooks, cmd.supersample));
         pushed += r.count();
     }
     writer.finish();
