@@ -55,6 +55,7 @@ Denoiser::Denoiser(const DenoiseOptions& options) : options_(options) {
 
 void Denoiser::reset() {
     window_.clear();
+    spareTaps_ = {};
     predictOnly_.clear();
     nextToEmit_ = 0;
     started_ = false;
@@ -85,7 +86,8 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame, bool denoise) {
 
     // Held compactly until its turn to be denoised comes (n/2 frames on).
     if (!denoise) predictOnly_.insert(frame.index);
-    window_.push_back(prepareWaiting(std::move(frame), options_.shadow));
+    window_.push_back(prepareWaiting(std::move(frame), options_.shadow, std::move(spareTaps_)));
+    spareTaps_ = {};
 
     std::vector<DenoisedFrame> out;
     emitReady(out, false);
@@ -137,7 +139,10 @@ int Denoiser::firstNeededAfter(int emitted) const {
 }
 
 void Denoiser::dropFramesBefore(int index) {
-    while (!window_.empty() && window_.front().frame.index < index) window_.pop_front();
+    while (!window_.empty() && window_.front().frame.index < index) {
+        if (spareTaps_.empty()) spareTaps_ = std::move(window_.front().taps);
+        window_.pop_front();
+    }
 }
 
 DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {

@@ -78,7 +78,8 @@ class Denoiser {
 
     DenoiseOptions options_;
     std::deque<PreparedFrame> window_;
-    std::set<int> predictOnly_;  // frames pushed with denoise false, not yet passed
+    std::set<int> predictOnly_;         // frames pushed with denoise false, not yet passed
+    std::vector<TapValues> spareTaps_;  // of the last frame dropped, for the next one pushed
     int nextToEmit_ = 0;
     bool started_ = false;  // a frame has come since the last reset
     int lastIndex_ = 0, width_ = 0, height_ = 0;

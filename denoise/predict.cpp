@@ -269,7 +269,13 @@ size_t heldBytes(const PreparedFrame& held) {
 }
 
 PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow) {
+    return prepareWaiting(std::move(frame), shadow, {});
+}
+
+PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
+                             std::vector<TapValues> recycled) {
     PreparedFrame held;
+    held.taps = std::move(recycled);
     filterShadow(frame, shadow, held.filteredShadow);
     const int w = frame.width, h = frame.height, a = PreparedFrame::kApron;
     held.stride = w + 2 * a;

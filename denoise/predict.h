@@ -106,6 +106,11 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow);
 // variances are made again from the taps. Predictions from it are the same
 // as from prepareFrame's.
 PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow);
+// The same, its taps in `recycled`'s buffer (a frame that left the window): the largest block
+// a frame holds then stays where it was, rather than leaving a hole for shorter-lived planes to
+// split and the next frame's taps to miss (docs/memory.md).
+PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
+                             std::vector<TapValues> recycled);
 // Gives a waiting frame back what its denoising reads, bit for bit as prepareFrame made it
 // (a frame that is not waiting is left as it is).
 void makeCurrent(PreparedFrame& held);

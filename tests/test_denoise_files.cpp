@@ -248,6 +248,13 @@ TEST_CASE("a waiting frame, made current, holds every plane as prepareFrame make
         CHECK(expandIdSets(held.mirrored) == rendered.mirrored);
         CHECK(expandIdSets(whole.mirrored) == rendered.mirrored);
         CHECK(sameBytes(held.taps, whole.taps));
+        // Into a frame's recycled taps, larger or smaller: the same taps.
+        for (size_t size : {size_t(7), whole.taps.size() + 100}) {
+            std::vector<TapValues> recycled(size);
+            for (TapValues& t : recycled) t.v.fill(0x3c00);  // 1.0: must not survive
+            CHECK(sameBytes(prepareWaiting(rendered, options.shadow, std::move(recycled)).taps,
+                            whole.taps));
+        }
         CHECK(held.tapIds == whole.tapIds);
         CHECK(expandIdSets(held.nearOccluders) == expandIdSets(whole.nearOccluders));
         // Those pixels keep their fields as rendered; the others are at half precision.
