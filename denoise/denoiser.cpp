@@ -164,8 +164,8 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
         stillBackground =
             stillBackground && pair.predictor->constantBackground == cur.constantBackground;
 
-    // The output, allocated on all threads; what passes through as rendered is copied beside
-    // the pixel loop, which writes every pixel of the fields and the acceptance channels.
+    // The output, allocated on all threads; the pixel loop writes every pixel of the fields and
+    // the acceptance channels. What passes through as rendered comes after the spatial stage.
     DenoisedFrame out;
     out.frame.index = f.index;
     out.frame.width = w;
