@@ -107,6 +107,19 @@ size_t Denoiser::bytesHeld() const {
     return bytes;
 }
 
+namespace {
+// What the denoised frame carries as rendered (ids, depth, normals, sets, ...), copied once the
+// spatial stage is done, so that the stage does not hold two copies of it.
+void passThrough(const PreparedFrame& held, DenoisedFrame& d) {
+    std::vector<IdSet> occluders, mirrored;  // the window holds them interned
+    tbb::parallel_invoke([&] { copyAllButShading(held.frame, d.frame); },
+                         [&] { occluders = expandIdSets(held.occluders); },
+                         [&] { mirrored = expandIdSets(held.mirrored); });
+    d.frame.occluders = std::move(occluders);
+    d.frame.mirrored = std::move(mirrored);
+}
+}  // namespace
+
 void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
     const int half = options_.window / 2;
     while (!window_.empty() && nextToEmit_ <= window_.back().frame.index &&
@@ -193,15 +206,6 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
             }
         });
     return out;
-}
-
-void Denoiser::passThrough(const PreparedFrame& held, DenoisedFrame& d) {
-    std::vector<IdSet> occluders, mirrored;  // the window holds them interned
-    tbb::parallel_invoke([&] { copyAllButShading(held.frame, d.frame); },
-                         [&] { occluders = expandIdSets(held.occluders); },
-                         [&] { mirrored = expandIdSets(held.mirrored); });
-    d.frame.occluders = std::move(occluders);
-    d.frame.mirrored = std::move(mirrored);
 }
 
 void recomposeBeauty(const Frame& noisy, DenoisedFrame& out) {

@@ -69,9 +69,6 @@ class Denoiser {
     // The temporal mean of window_[current] (made current), before the spatial stage.
     DenoisedFrame denoiseTemporally(size_t current) const;
     void emitReady(std::vector<DenoisedFrame>& out, bool ending);
-    // What the denoised frame carries as rendered (ids, depth, normals, sets, ...), copied
-    // once the spatial stage is done, so that the stage does not hold two copies of it.
-    static void passThrough(const PreparedFrame& held, DenoisedFrame& d);
     // The first frame that the window after frame `emitted` reads.
     int firstNeededAfter(int emitted) const;
     void dropFramesBefore(int index);
