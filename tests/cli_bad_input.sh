@@ -261,13 +261,19 @@ for scene in tiny tiny2; do
     grep -Eq "^$scene,[0-9]+,[0-9.]+,-?[0-9.]+,-?[0-9.]+," "$tmp/benches/summary_equal_time.csv" \
         || { echo "FAIL bench scenes: no equal-time value for $scene"; cat "$tmp/benches/summary_equal_time.csv"; fail=1; }
 done
-# A write that fails on the writer thread ends the run: exit status 2, one line naming the file,
-# no hang (a folder where frame 2's noisy EXR goes makes its rename fail).
-mkdir -p "$tmp/badwrite/noisy/frame_0002.exr/occupied"
-timeout 300 "$mcnr" run "$tmp/tiny.json" --frames 0-4 --window 3 --no-reference -o "$tmp/badwrite" --quiet 2>"$tmp/badwrite.err" >/dev/null
-status=$?
-[[ $status -eq 2 ]] || { echo "FAIL write error: exit status $status, expected 2"; cat "$tmp/badwrite.err"; fail=1; }
-[[ $(wc -l <"$tmp/badwrite.err") -eq 1 ]] && grep -q "frame_0002.exr" "$tmp/badwrite.err" \
-    || { echo "FAIL write error: expected one line naming frame_0002.exr"; cat "$tmp/badwrite.err"; fail=1; }
-ls "$tmp/badwrite/noisy" | grep -q '\.tmp\.' && { echo "FAIL write error: a temporary file was left"; fail=1; }
+# A write that fails ends the run, written inline (the default) or on the writer thread: exit
+# status 2, one line naming the file, no hang (a folder where frame 2's noisy EXR goes makes its
+# rename fail).
+for queue in 0 1; do
+    rm -rf "$tmp/badwrite"
+    mkdir -p "$tmp/badwrite/noisy/frame_0002.exr/occupied"
+    timeout 300 "$mcnr" run "$tmp/tiny.json" --frames 0-4 --window 3 --no-reference --write-queue $queue \
+        -o "$tmp/badwrite" --quiet 2>"$tmp/badwrite.err" >/dev/null
+    status=$?
+    [[ $status -eq 2 ]] || { echo "FAIL write error (queue $queue): exit status $status, expected 2"; cat "$tmp/badwrite.err"; fail=1; }
+    [[ $(wc -l <"$tmp/badwrite.err") -eq 1 ]] && grep -q "frame_0002.exr" "$tmp/badwrite.err" \
+        || { echo "FAIL write error (queue $queue): expected one line naming frame_0002.exr"; cat "$tmp/badwrite.err"; fail=1; }
+    ls "$tmp/badwrite/noisy" | grep -q '\.tmp\.' && { echo "FAIL write error (queue $queue): a temporary file was left"; fail=1; }
+    [[ -e $tmp/badwrite/noisy/frame_0003.exr ]] && { echo "FAIL write error (queue $queue): frames written after the failure"; fail=1; }
+done
 exit $fail

@@ -46,6 +46,13 @@ done
     || { echo "FAIL run --write final: the reference frame's noisy and denoised files or the metrics are missing"; fail=1; }
 [[ ! -e $tmp/run/noisy/frame_0000.exr && ! -e $tmp/run/denoised/frame_0002.exr ]] \
     || { echo "FAIL run --write final wrote noisy or denoised frames"; fail=1; }
+# Written on a writer thread (--write-queue), the same files as written inline.
+"$mcnr" run "$scene" --frames 0-2 --window 3 --reference-frames 1 --write final --write-queue 2 \
+    -o "$tmp/run_queued" --quiet || { echo "FAIL run --write-queue 2"; fail=1; }
+for file in final/frame_0000.exr final/frame_0002.mcnr.exr noisy/frame_0001.exr denoised/frame_0001.mcnr.exr; do
+    idiff -fail 0 -warn 0 "$tmp/run/$file" "$tmp/run_queued/$file" >/dev/null \
+        || { echo "FAIL run --write-queue 2 differs from writing inline: $file"; fail=1; }
+done
 "$mcnr" run "$scene" --frames 0-2 --write final,bogus -o "$tmp/bad" --quiet 2>"$tmp/err"
 [[ $? -eq 2 && ! -e $tmp/bad ]] || { echo "FAIL run --write bogus: $(cat "$tmp/err")"; fail=1; }
 "$mcnr" run "$scene" --frames 0-2 --write denoised -o "$tmp/bad" --quiet 2>"$tmp/err"

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <future>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "tools/frame_writer.h"
 #include "tools/render_options.h"
@@ -49,5 +51,24 @@ TEST_CASE("a failed write comes back as one input error and stops the writer", "
     CHECK_THROWS_AS(writer.finish(), InputError);
     CHECK_THROWS_WITH(writer.finish(), Catch::Contains("frame_0002.exr: No space left"));
     CHECK_THROWS_AS(writer.add([&] { laterJobRan = true; }), InputError);
+    CHECK_FALSE(laterJobRan);
+}
+
+TEST_CASE("an inline writer runs each job inside add, and stops at the first failure", "[writer]") {
+    const std::thread::id caller = std::this_thread::get_id();
+    std::vector<int> done;
+    FrameWriter writer(0);
+    for (int k = 0; k < 5; ++k)
+        writer.add([&done, k, caller] {
+            CHECK(std::this_thread::get_id() == caller);
+            done.push_back(k);
+        });
+    REQUIRE(done == std::vector<int>{0, 1, 2, 3, 4});  // each written before add returned
+    CHECK(writer.waitSeconds() == 0.0);
+    CHECK_THROWS_WITH(writer.add([] { throw std::runtime_error("final/frame_0005.exr: full"); }),
+                      Catch::Contains("frame_0005.exr: full"));
+    bool laterJobRan = false;
+    CHECK_THROWS_AS(writer.add([&] { laterJobRan = true; }), InputError);
+    CHECK_THROWS_AS(writer.finish(), InputError);
     CHECK_FALSE(laterJobRan);
 }

@@ -3,6 +3,8 @@
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
 #include <immintrin.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -147,10 +149,12 @@ void toHalves(std::span<const uint32_t> words, uint16_t* out) {
 void interleave(const std::vector<OutChannel>& channels, const std::vector<size_t>& offsets,
                 size_t pixelBytes, size_t first, size_t count, std::byte* out) {
     constexpr size_t kRun = 256;
-    uint32_t words[kRun];
-    uint16_t halves[kRun];
-    for (size_t start = 0; start < count; start += kRun) {
-        const size_t run = std::min(kRun, count - start);
+    // In parallel: `mcnr run` writes each frame as it is made, and this copy is the part of a
+    // write that OpenEXR's threads do not share.
+    tbb::parallel_for(size_t(0), (count + kRun - 1) / kRun, [&](size_t r) {
+        const size_t start = r * kRun, run = std::min(kRun, count - start);
+        uint32_t words[kRun];
+        uint16_t halves[kRun];
         for (size_t c = 0; c < channels.size(); ++c) {
             channels[c].fill(first + start, std::span(words, run));
             std::byte* dst = out + start * pixelBytes + offsets[c];
@@ -161,7 +165,7 @@ void interleave(const std::vector<OutChannel>& channels, const std::vector<size_
                 for (size_t i = 0; i < run; ++i, dst += pixelBytes) std::memcpy(dst, &words[i], 4);
             }
         }
-    }
+    });
 }
 
 // Writes `channels` as the EXR `path` with `spec`'s size and attributes, a band of rows at a time.
@@ -755,14 +759,17 @@ Frame reuseOrRender(Renderer& renderer, int frame, const std::string& dir, bool&
 void writeBeautyPng(const std::string& path, const Frame& f) {
     const size_t n = f.pixelCount();
     std::vector<uint8_t> rgb(n * 3);
-    for (size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) {
-            // Clamp, then the sRGB transfer curve.
-            float v = std::isfinite(f.beauty[i][c]) ? std::clamp(f.beauty[i][c], 0.0f, 1.0f) : 0.0f;
-            v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-            rgb[i * 3 + size_t(c)] = uint8_t(std::lround(v * 255.0f));
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const auto& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+            for (int c = 0; c < 3; ++c) {
+                // Clamp, then the sRGB transfer curve.
+                const float b = f.beauty[i][c];
+                float v = std::isfinite(b) ? std::clamp(b, 0.0f, 1.0f) : 0.0f;
+                v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+                rgb[i * 3 + size_t(c)] = uint8_t(std::lround(v * 255.0f));
+            }
         }
-    }
+    });
     writePng(path, f.width, f.height, 3, rgb);
 }
 

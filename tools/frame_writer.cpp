@@ -10,12 +10,33 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
+
+struct Outcome {
+    double seconds = 0;
+    std::exception_ptr error;
+};
+
+// The job's frames are freed (the job destroyed) before the producer is told it is done.
+Outcome run(std::function<void()> job) {
+    const auto start = Clock::now();
+    Outcome done;
+    try {
+        job();
+    } catch (...) {
+        done.error = std::current_exception();
+    }
+    job = nullptr;
+    done.seconds = secondsSince(start);
+    return done;
+}
 }  // namespace
 
-FrameWriter::FrameWriter(size_t capacity)
-    : capacity_(capacity ? capacity : 1), thread_([this] { loop(); }) {}
+FrameWriter::FrameWriter(size_t capacity) : capacity_(capacity) {
+    if (capacity_ > 0) thread_ = std::thread([this] { loop(); });
+}
 
 FrameWriter::~FrameWriter() {
+    if (!thread_.joinable()) return;
     {
         std::unique_lock lock(mutex_);
         stopping_ = true;
@@ -34,18 +55,11 @@ void FrameWriter::loop() {
         busy_ = true;
         lock.unlock();
         changed_.notify_all();  // the queue has room again
-        const auto start = Clock::now();
-        std::exception_ptr error;
-        try {
-            job();
-        } catch (...) {
-            error = std::current_exception();
-        }
-        job = nullptr;  // the frames it holds are freed before the producer is told
+        const Outcome done = run(std::move(job));
         lock.lock();
-        writeSeconds_ += secondsSince(start);
+        writeSeconds_ += done.seconds;
         busy_ = false;
-        if (error && !error_) error_ = error;
+        if (done.error && !error_) error_ = done.error;
         if (error_) queue_.clear();  // nothing more after a failed write
         changed_.notify_all();
     }
@@ -63,6 +77,7 @@ void FrameWriter::rethrow() {
 }
 
 void FrameWriter::add(std::function<void()> job) {
+    if (capacity_ == 0) return runInline(std::move(job));
     const auto start = Clock::now();
     std::unique_lock lock(mutex_);
     changed_.wait(lock, [&] { return error_ || queue_.size() < capacity_; });
@@ -70,6 +85,17 @@ void FrameWriter::add(std::function<void()> job) {
     rethrow();
     queue_.push_back(std::move(job));
     changed_.notify_all();
+}
+
+void FrameWriter::runInline(std::function<void()> job) {
+    std::unique_lock lock(mutex_);
+    rethrow();
+    lock.unlock();
+    const Outcome done = run(std::move(job));
+    lock.lock();
+    writeSeconds_ += done.seconds;
+    error_ = done.error;
+    rethrow();
 }
 
 void FrameWriter::finish() {

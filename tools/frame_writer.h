@@ -1,8 +1,12 @@
-// Writes files on a thread of its own, overlapped with rendering and denoising: jobs (closures
-// that write one or more files, atomically) queue up to a bound, so the frames waiting to be
-// written stay a fixed few whatever the sequence length. The first job that throws stops the
-// writer: the jobs after it are dropped, and the error comes back to the producer from the next
-// add() or from finish(), as an InputError naming the file (one line, exit status 2).
+// Writes files either on the caller's thread as each job is added (capacity 0, what `mcnr run`
+// does by default) or on a thread of its own, overlapped with rendering and denoising: jobs
+// (closures that write one or more files, atomically) queue up to a bound, so the frames waiting
+// to be written stay a fixed few whatever the sequence length. Each queued job holds a frame
+// (0.3 GB at 1080p), and where the stages already keep every core busy the overlap gains no
+// time (docs/memory.md, session 20), so writing inline is the default and the queue an option.
+// The first job that throws stops the writer: the jobs after it are dropped, and the error
+// comes back to the producer from that add() (inline) or from the next add() or finish(), as
+// an InputError naming the file (one line, exit status 2).
 #pragma once
 
 #include <condition_variable>
@@ -17,8 +21,9 @@ namespace mcnr {
 
 class FrameWriter {
   public:
-    explicit FrameWriter(size_t capacity = 2);  // jobs queued, besides the one being written
-    ~FrameWriter();                             // waits for the queued jobs; never throws
+    // Jobs queued besides the one being written; 0: each job runs inside add().
+    explicit FrameWriter(size_t capacity);
+    ~FrameWriter();  // waits for the queued jobs; never throws
     FrameWriter(const FrameWriter&) = delete;
     FrameWriter& operator=(const FrameWriter&) = delete;
 
@@ -27,11 +32,12 @@ class FrameWriter {
     // Waits until every queued job is written; throws the first job's error.
     void finish();
 
-    double writeSeconds() const;  // spent in jobs, on the writer thread
+    double writeSeconds() const;  // spent in jobs, on the writer thread or inline
     double waitSeconds() const;   // the producer spent waiting in add() and finish()
 
   private:
     void loop();
+    void runInline(std::function<void()> job);
     void rethrow();  // with the lock held
 
     const size_t capacity_;
@@ -41,7 +47,7 @@ class FrameWriter {
     bool busy_ = false, stopping_ = false;
     std::exception_ptr error_;
     double writeSeconds_ = 0, waitSeconds_ = 0;
-    std::thread thread_;  // last: started once the members above exist
+    std::thread thread_;  // last: started once the members above exist; none inline
 };
 
 }  // namespace mcnr

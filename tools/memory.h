@@ -50,7 +50,9 @@ inline int denoiseFramesHeld(int window) {
 // being denoised, supersampled and written, and four images per reference frame. Measured at
 // 1920x1080, n = 9, 12 frames, every folder written: 3.59 GiB resident, 12.9 frames of
 // frameBytes (4.37 GiB, 15.7 frames, before the EXRs were written in bands); the estimate is 17
-// (4.7 GiB): the writer's queue, full when writing is the slowest stage, holds up to three jobs.
+// (4.7 GiB): the writer's queue, full when writing is the slowest stage, held up to three jobs.
+// Since frames are written as they are made (session 20) the run peaks at about 8 frames (2.19
+// GiB), so the estimate leaves room for --write-queue.
 inline int runFramesHeld(int window, int referenceFrames) {
     return (8 * window + 4) / 5 + 2 + 4 * referenceFrames;
 }

@@ -63,7 +63,8 @@ ErrorSums errorSums(const Image3& image, const Image3& reference, const std::vec
 }
 
 std::vector<uint8_t> predictableMask(const DenoisedFrame& d) {
-    const size_t n = d.frame.pixelCount();
+    // From the acceptance alone: a frame finalised in place keeps no images (pipeline.h).
+    const size_t n = d.acceptance[0].accepted.size();
     std::vector<uint8_t> mask(n, 1);
     for (const FieldAcceptance& a : d.acceptance) {
         if (a.idMismatch.size() != n)

@@ -18,15 +18,15 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
     PipelineStats s;
     auto finishFrames = [&](std::vector<DenoisedFrame> ready) {
         for (DenoisedFrame& d : ready) {
+            // Before the final frame is made from its images.
+            if (hooks.denoised) hooks.denoised(d);
             const auto t = std::chrono::steady_clock::now();
             std::vector<uint32_t> extra =
                 extraSamplesFor(d, d.noisy, options.window, spp, supersample);
             FrameStats stats;
-            const ExtraSamples samples = renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
-            const int i = d.frame.index;
-            Frame final = !hooks.needsDenoised || hooks.needsDenoised(i)
-                              ? mergeSupersampled(d, d.noisy, samples, options.window, spp)
-                              : mergeSupersampledInPlace(d, d.noisy, samples, options.window, spp);
+            const ExtraSamples samples =
+                renderer.supersample(d.frame.index, extra, uint32_t(spp), &stats);
+            Frame final = mergeSupersampledInPlace(d, d.noisy, samples, options.window, spp);
             d.noisy = Frame();  // the hooks have no use for it
             const double seconds = secondsSince(t);
             s.supersampleSeconds += seconds;

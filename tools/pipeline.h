@@ -19,7 +19,9 @@ namespace mcnr {
 // One finished frame, as handed to PipelineHooks::finished, which may move its images out (to a
 // writer thread, say): the pipeline has no further use for them.
 struct PipelineFrame {
-    DenoisedFrame denoised;              // before supersampling
+    // The denoised frame's acceptance: the final frame was made from its images in place, so
+    // its frame is empty but for its index (PipelineHooks::denoised sees them whole).
+    DenoisedFrame denoised;
     Frame final;                         // denoised + supersampled
     std::vector<uint32_t> extraSamples;  // camera samples added per pixel
     uint64_t extraRays = 0;
@@ -39,10 +41,9 @@ struct PipelineHooks {
     // only in the range for their neighbours' windows (a chunk's halo, finished frames), and are
     // neither denoised nor supersampled.
     std::function<bool(int)> wanted;
-    // Whether `finished` reads the denoised frame's images beside the final (all when empty).
-    // When not, the final is made from them in place and PipelineFrame::denoised.frame is empty
-    // but for its index (its acceptance stays): no copy of the frame.
-    std::function<bool(int)> needsDenoised;
+    // Each denoised frame that is wanted, before it is supersampled and the final frame made
+    // from its images in place (no copy of the frame): what needs them reads them here.
+    std::function<void(const DenoisedFrame&)> denoised;
 };
 
 struct PipelineStats {

@@ -1,5 +1,7 @@
 #include "run_command.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -37,10 +39,19 @@ struct RunCommand {
     ColourDepth colour = ColourDepth::Half;  // of denoised/ and final/
     // The frames written besides the reference frames' (which the metrics read, so all three).
     std::vector<std::string> write = {"final", "denoised", "noisy"};
+    int writeQueue = 0;  // frame jobs queued for a writer thread; 0: written as they are made
     bool writes(const char* folder) const {
         return std::find(write.begin(), write.end(), folder) != write.end();
     }
 };
+
+// What a write job reads: a copy of its own when it is queued (the pipeline goes on with the
+// original), else the original, as an inline job runs before FrameWriter::add returns.
+template <class T>
+std::shared_ptr<const T> forJob(const T& images, bool queued) {
+    if (queued) return std::make_shared<const T>(images);
+    return std::shared_ptr<const T>(&images, [](const T*) {});
+}
 
 double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -219,9 +230,12 @@ int run(const RunCommand& cmd) {
 
     ProgressBar bar("run", framesToPush, cmd.options.quiet);
     bar.announce(describeJob(scene, frames, cmd.outDir));
-    // Frames are written on a thread of their own while the next ones render. One job queued
-    // besides the one being written bounds the frames held for writing to about three.
-    FrameWriter writer(1);
+    // Each frame's files are written as soon as they are made, OpenEXR's threads compressing
+    // them in parallel: the stages keep every core busy, so a writer thread overlapped with
+    // them gained no time and held up to three frames more (docs/memory.md, session 20).
+    // --write-queue N writes on a thread of its own instead, N jobs queued besides the one
+    // being written (for a slow file system, or cores the stages leave idle).
+    FrameWriter writer(size_t(cmd.writeQueue));
     PipelineHooks hooks;
     hooks.progress = [&](int done, double fraction) { bar.frameProgress(pushed + done, fraction); };
     hooks.stored = [&](int f) -> std::optional<Frame> {
@@ -240,25 +254,29 @@ int run(const RunCommand& cmd) {
         ExrHeader header =
             exrHeaderFor(renderer, keys.at(frame.index).noisy, ColourDepth::Float, stats.seconds);
         header.attributes = costAttributes(stats.rays(), stats.seconds);
-        // A copy: the frame itself goes on into the denoiser's window.
-        writer.add([frame, header, exr = framePath(noisyDir, frame.index, "exr"),
+        // The frame itself goes on into the denoiser's window.
+        writer.add([f = forJob(frame, cmd.writeQueue > 0), header,
+                    exr = framePath(noisyDir, frame.index, "exr"),
                     png = framePath(noisyDir, frame.index, "png")] {
-            writeFrameExr(exr, frame, header);
-            writeBeautyPng(png, frame);
+            tbb::parallel_invoke([&] { writeFrameExr(exr, *f, header); },
+                                 [&] { writeBeautyPng(png, *f); });
         });
     };
     hooks.wanted = [&](int f) { return std::binary_search(todo.begin(), todo.end(), f); };
-    hooks.needsDenoised = [&](int f) { return cmd.writes("denoised") || isReference(f); };
+    hooks.denoised = [&](const DenoisedFrame& denoised) {
+        const int i = denoised.frame.index;
+        if (!cmd.writes("denoised") && !isReference(i)) return;
+        // The final frame is made from it in place once this returns.
+        ExrHeader header = exrHeaderFor(renderer, keys.at(i).denoised, cmd.colour);
+        writer.add([d = forJob(denoised, cmd.writeQueue > 0), header,
+                    exr = framePath(denoisedDir, i, "exr"),
+                    png = framePath(denoisedDir, i, "png")] {
+            tbb::parallel_invoke([&] { writeDenoisedExr(exr, *d, header); },
+                                 [&] { writeBeautyPng(png, d->frame); });
+        });
+    };
     hooks.finished = [&](PipelineFrame& p) {
         const int i = p.denoised.frame.index;
-        if (hooks.needsDenoised(i)) {
-            ExrHeader header = exrHeaderFor(renderer, keys.at(i).denoised, cmd.colour);
-            writer.add([d = std::move(p.denoised), header, exr = framePath(denoisedDir, i, "exr"),
-                        png = framePath(denoisedDir, i, "png")] {
-                writeDenoisedExr(exr, d, header);
-                writeBeautyPng(png, d.frame);
-            });
-        }
         // Its time: the render and the supersampling (the denoiser's share is not timed). The
         // base render's cost too, for when noisy/ is not written.
         const FrameStats base = baseCost(i);
@@ -271,8 +289,8 @@ int run(const RunCommand& cmd) {
         header.attributes["base_rays"] = std::to_string(base.rays());
         writer.add([final = std::move(p.final), header, exr = framePath(finalDir, i, "exr"),
                     png = framePath(finalDir, i, "png")] {
-            writeFrameExr(exr, final, header);
-            writeBeautyPng(png, final);
+            tbb::parallel_invoke([&] { writeFrameExr(exr, final, header); },
+                                 [&] { writeBeautyPng(png, final); });
         });
     };
     // Why each prediction was dropped is read only by the denoised bookkeeping files and the
@@ -290,8 +308,12 @@ int run(const RunCommand& cmd) {
     const References refs = renderReferences(cmd, scene, dir, referenceFrames);
     const BruteForce brute = renderBruteForce(cmd, scene, dir, referenceFrames);
     char renderNote[96], reused[64], bruteReused[64], done[64], writing[96];
-    std::snprintf(writing, sizeof writing,
-                  "on a thread of its own; the stages waited %.1f s for it", writer.waitSeconds());
+    if (cmd.writeQueue > 0)
+        std::snprintf(writing, sizeof writing,
+                      "on a thread of its own; the stages waited %.1f s for it",
+                      writer.waitSeconds());
+    else
+        std::snprintf(writing, sizeof writing, "as each frame was made");
     std::snprintf(renderNote, sizeof renderNote, "%.2f Mrays/s", bar.mraysPerSecond());
     std::snprintf(reused, sizeof reused, "%d of %d reused", refs.reused,
                   int(referenceFrames.size()));
@@ -359,6 +381,12 @@ void addRunCommand(CLI::App& app, int& exitCode) {
         ->type_name("FOLDERS")
         ->delimiter(',')
         ->check(CLI::IsMember({"final", "denoised", "noisy"}).description(""));
+    sub->add_option("--write-queue", cmd->writeQueue,
+                    "Write on a thread of its own, overlapped with the stages, with N frame jobs "
+                    "queued (each holds a frame: 0.3 GB at 1080p); 0 writes each frame as it is "
+                    "made (default 0)")
+        ->check(CLI::Range(0, 16).description(""))
+        ->type_name("N");
     const std::map<std::string, SupersampleModel> models = {
         {"noise", SupersampleModel::NoiseMatched},
         {"equalise", SupersampleModel::NoiseEqualised},
