@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -220,21 +222,38 @@ double totalResidual(const Residuals& r, const std::vector<uint32_t>& extra) {
 // proportion to the noise's standard deviation, not its variance).
 std::vector<uint32_t> fewestRays(const Residuals& r, double budget, uint32_t cap) {
     std::vector<uint32_t> extra(r.frameSize, 0u);
+    std::vector<uint64_t> blockSamples(r.blocks.size());
+    uint64_t samples = 0;  // of the last allocation
     auto allocate = [&](double gain) {
         tbb::parallel_for(size_t(0), r.blocks.size(), [&](size_t b) {
             const Residuals::Block& block = r.blocks[b];
-            for (size_t i = 0; i < block.pixels.size(); ++i)
-                extra[block.pixels[i]] = block.residual[i].samplesForGain(gain, cap);
+            blockSamples[b] = 0;
+            for (size_t i = 0; i < block.pixels.size(); ++i) {
+                const uint32_t e = block.residual[i].samplesForGain(gain, cap);
+                extra[block.pixels[i]] = e;
+                blockSamples[b] += e;
+            }
         });
+        samples = std::accumulate(blockSamples.begin(), blockSamples.end(), uint64_t(0));
         return totalResidual(r, extra);
     };
     double lo = 0.0, hi = 0.0;  // the gain threshold: allocate(hi) > budget >= allocate(lo)
     for (const Residuals::Block& block : r.blocks)
         for (const PixelResidual& p : block.residual) hi = std::max(hi, p(0) - p(1));
     if (hi <= 0.0 || allocate(hi) <= budget) return std::vector<uint32_t>(r.frameSize, 0u);
+    // Samples fall as the threshold rises, pixel by pixel. Once lo's allocation has at most one
+    // sample more than hi's, every threshold between gives one of the two, so bisecting further
+    // cannot change lo's: stopping there returns what the full bisection would (on paper-wood
+    // at 1080p that was half of its 60 steps).
+    std::optional<uint64_t> samplesLo;
+    uint64_t samplesHi = samples;
     for (int i = 0; i < 60 && hi - lo > 1e-9 * hi; ++i) {
+        if (samplesLo && *samplesLo <= samplesHi + 1) break;
         const double mid = 0.5 * (lo + hi);
-        (allocate(mid) > budget ? hi : lo) = mid;
+        if (allocate(mid) > budget)
+            hi = mid, samplesHi = samples;
+        else
+            lo = mid, samplesLo = samples;
     }
     allocate(lo);
     return extra;
