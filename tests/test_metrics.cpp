@@ -78,6 +78,8 @@ TEST_CASE("report.html says 'no pixels' for an empty region and labels every pan
     }
     ReportFrame f;
     f.frame = 3;
+    f.width = 4;
+    f.height = 3;
     f.noisy = f.final = &noisy;
     f.reference = &reference;
     RegionFigures all, empty;
@@ -98,6 +100,7 @@ TEST_CASE("report.html says 'no pixels' for an empty region and labels every pan
                     "<span>supersampled</span>") != std::string::npos);
     CHECK(html.find("<td class=\"name\">render</td><td>1.5</td>") != std::string::npos);
     CHECK(std::filesystem::exists(dir / "side_by_side_0003.png"));
+    CHECK(html.find("width=\"28\" height=\"3\"") != std::string::npos);  // 5 panels, 4 gaps
     std::filesystem::remove_all(dir);
 }
 

@@ -36,7 +36,10 @@ std::string sideBySideName(int frame) {
     return name;
 }
 
-void writeSideBySide(const std::string& path, const ReportFrame& r) {
+}  // namespace
+
+void writeSideBySide(const std::string& dir, const ReportFrame& r) {
+    const std::string path = (std::filesystem::path(dir) / sideBySideName(r.frame)).string();
     const int w = r.reference->width, h = r.reference->height, gap = 2, panels = 5;
     const int stripW = panels * w + (panels - 1) * gap;
     std::vector<uint8_t> px(size_t(stripW) * h * 3, 40);
@@ -68,6 +71,8 @@ void writeSideBySide(const std::string& path, const ReportFrame& r) {
         }
     writePng(path, stripW, h, 3, px);
 }
+
+namespace {
 
 const RegionFigures* regionOf(const ReportFrame& r, Region region) {
     for (const RegionFigures& g : r.regions)
@@ -322,7 +327,7 @@ std::string metricsCsv(const std::vector<ReportFrame>& frames) {
 
 void writeReport(const std::string& dir, const Report& report) {
     for (const ReportFrame& r : report.frames)
-        writeSideBySide((std::filesystem::path(dir) / sideBySideName(r.frame)).string(), r);
+        if (r.noisy && r.final && r.reference) writeSideBySide(dir, r);
     std::ostringstream html;
     html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
@@ -352,8 +357,8 @@ void writeReport(const std::string& dir, const Report& report) {
         for (const ReportFrame& r : report.frames) {
             std::ostringstream img;
             img << "<img src=\"" << sideBySideName(r.frame) << "\" alt=\"frame " << r.frame
-                << ": noisy, final, reference, error, supersampled\" width=\""
-                << 5 * r.reference->width + 8 << "\" height=\"" << r.reference->height << "\">";
+                << ": noisy, final, reference, error, supersampled\" width=\"" << 5 * r.width + 8
+                << "\" height=\"" << r.height << "\">";
             stripFigure(html, {"noisy", "final", "reference", "error", "supersampled"}, img.str(),
                         "frame " + std::to_string(r.frame));
         }

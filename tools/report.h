@@ -23,6 +23,10 @@ struct RegionFigures {
 
 struct ReportFrame {
     int frame = 0;
+    int width = 0, height = 0;  // of its images, for the side by side's <img>
+    // The images of its side by side, while they are held: writeRunSummary writes each frame's
+    // strip (writeSideBySide) as soon as it has read the frame's files and then drops them, so
+    // that the reference frames are not all held at once (5 images each, 1.4 GiB at 1080p).
     const Frame* noisy = nullptr;
     const Frame* final = nullptr;
     const Frame* reference = nullptr;
@@ -53,7 +57,9 @@ struct Report {
 // a reference without variance) is an empty field.
 std::string metricsCsv(const std::vector<ReportFrame>& frames);
 
-// Writes DIR/side_by_side_NNNN.png for each frame and DIR/report.html.
+// DIR/side_by_side_NNNN.png: noisy, final, reference, error and supersampled pixels.
+void writeSideBySide(const std::string& dir, const ReportFrame& r);
+// Writes DIR/report.html, and DIR/side_by_side_NNNN.png for each frame whose images it holds.
 void writeReport(const std::string& dir, const Report& report);
 
 // DIR/noisy_vs_final.mp4 (H.264, BT.709, moov atom first so it plays while loading):

@@ -95,6 +95,8 @@ std::vector<RegionFigures> regionFigures(const FrameRecord& r) {
 ReportFrame reportFrame(int f, const FrameRecord& r) {
     ReportFrame rf;
     rf.frame = f;
+    rf.width = r.reference.width;
+    rf.height = r.reference.height;
     rf.noisy = &r.noisy;
     rf.final = &r.final;
     rf.reference = &r.reference;
@@ -179,11 +181,13 @@ RunSummary writeRunSummary(const std::string& dir, FrameRange range,
                            const std::vector<int>& referenceFrames, double framesPerSecond,
                            Report head) {
     RunSummary summary;
-    std::vector<FrameRecord> records;
-    records.reserve(referenceFrames.size());  // the report points into them
+    // One reference frame's images at a time: its figures and its side by side, then the next.
     for (int f : referenceFrames) {
-        records.push_back(readRecord(dir, f));
-        head.frames.push_back(reportFrame(f, records.back()));
+        const FrameRecord record = readRecord(dir, f);
+        ReportFrame rf = reportFrame(f, record);
+        writeSideBySide(dir, rf);
+        rf.noisy = rf.final = rf.reference = nullptr;
+        head.frames.push_back(std::move(rf));
     }
     summary.csv = metricsCsv(head.frames);
     writeTextFile((std::filesystem::path(dir) / "metrics.csv").string(), summary.csv);
