@@ -49,8 +49,8 @@ BenchResult benchScene(const BenchCommand& cmd, const Scene& scene, const std::s
             [name = std::filesystem::path(scene.path).stem().string()](const std::string& line) {
                 std::fprintf(stderr, "bench %s: %s\n", name.c_str(), line.c_str());
             };
-    // runBench holds the pipeline's frames and a reference per measured frame.
-    checkSceneFits(scene, runFramesHeld(cmd.denoise.window, int(config.frames.size())));
+    // runBench holds the pipeline's frames, and a noisy copy and a reference per measured frame.
+    checkSceneFits(scene, runFramesHeld(cmd.denoise.window, 0) + 2 * int(config.frames.size()));
     createOutputFolder(dir);
 
     std::string frames;

@@ -46,15 +46,14 @@ uint64_t exrWriteBytes(uint64_t width);
 inline int denoiseFramesHeld(int window) {
     return 2 * window + 3;
 }
-// `mcnr run`: the window (its waiting and denoised frames compact, docs/memory.md), the frame
-// being denoised, supersampled and written, and four images per reference frame. Measured at
-// 1920x1080, n = 9, 12 frames, every folder written: 3.59 GiB resident, 12.9 frames of
-// frameBytes (4.37 GiB, 15.7 frames, before the EXRs were written in bands); the estimate is 17
-// (4.7 GiB): the writer's queue, full when writing is the slowest stage, held up to three jobs.
-// Since frames are written as they are made (session 20) the run peaks at about 8 frames (2.19
-// GiB), so the estimate leaves room for --write-queue.
-inline int runFramesHeld(int window, int referenceFrames) {
-    return (8 * window + 4) / 5 + 2 + 4 * referenceFrames;
+// `mcnr run`'s pipeline: the window (its waiting and denoised frames compact, docs/memory.md),
+// the frame being denoised, supersampled and written, the spatial stage's bands, and one frame
+// per job queued for a writer thread (--write-queue) and the one being written. Measured at
+// 1920x1080, n = 9, 12 frames, every folder written inline (session 20): 1.98 GiB resident,
+// 7.1 frames of frameBytes; the estimate is 9. (With the writer thread and a queue of one it
+// was 2.85 GiB.) The references and the summary come after it and hold fewer (five images).
+inline int runFramesHeld(int window, int writeQueue) {
+    return (3 * window + 1) / 5 + 4 + (writeQueue > 0 ? writeQueue + 1 : 0);
 }
 
 // Throws InputError "<what>: needs N GiB (...), the machine has M GiB available" when `bytes`

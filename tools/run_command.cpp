@@ -180,7 +180,7 @@ int run(const RunCommand& cmd) {
         throw InputError(
             "--write: expected final among the folders (the product, which the "
             "metrics, --resume and gather read)");
-    checkSceneFits(scene, runFramesHeld(cmd.denoise.window, int(referenceFrames.size())));
+    checkSceneFits(scene, runFramesHeld(cmd.denoise.window, cmd.writeQueue));
     const auto threads = limitThreads(cmd.options.threads);
     const std::filesystem::path dir(cmd.outDir);
     createOutputFolder(cmd.outDir);
