@@ -544,6 +544,25 @@ void checkDecodedSize(const std::string& path, uint64_t bytes) {
                                  " bytes can hold (truncated or damaged?)");
     checkMemory(bytes, path, "its pixels");
 }
+
+// Reads `in`'s pixels kExrBandRows rows at a time into `buffer` (all channels, in `format`, or
+// each in its own with TypeUnknown), calling take(first pixel, pixels) after each band.
+template <class T>
+void readBands(OIIO::ImageInput& in, const std::string& path, OIIO::TypeDesc format,
+               std::vector<T>& buffer, const std::function<void(size_t, size_t)>& take) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const size_t width = size_t(spec.width);
+    const size_t pixelBytes = format == OIIO::TypeUnknown ? spec.pixel_bytes(true)
+                                                          : format.size() * size_t(spec.nchannels);
+    buffer.resize((pixelBytes * width * kExrBandRows + sizeof(T) - 1) / sizeof(T));
+    for (int y = 0; y < spec.height; y += kExrBandRows) {
+        const int rows = std::min(kExrBandRows, spec.height - y);
+        if (!in.read_scanlines(0, 0, spec.y + y, spec.y + y + rows, 0, 0, spec.nchannels, format,
+                               buffer.data()))
+            throw std::runtime_error(path + ": " + in.geterror());
+        take(size_t(y) * width, size_t(rows) * width);
+    }
+}
 }  // namespace
 
 glm::ivec2 checkFrameExr(const std::string& path) {
@@ -567,77 +586,84 @@ Frame readFrameExr(const std::string& path) {
     if (a && a->type().basetype == OIIO::TypeDesc::FLOAT && a->type().basevalues() == 3)
         std::memcpy(&f.ambient[0], a->data(), 3 * sizeof(float));
 
-    // Every channel as float: half widens exactly, float is copied.
-    std::vector<float> px(size_t(spec.nchannels) * f.pixelCount());
-    if (!o.frame->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
-        throw std::runtime_error(path + ": " + o.frame->geterror());
-    for (size_t i = 0; i < f.pixelCount(); ++i) {
-        const float* p = &px[i * size_t(spec.nchannels)];
-        auto fl = [&](int c) { return p[o.frameChannel[size_t(c)]]; };
-        for (int c = 0; c < 3; ++c) f.beauty[i][c] = fl(c);
-        f.alpha[i] = fl(3);
-        for (int k = 0; k < kFieldCount; ++k)
-            for (int c = 0; c < 3; ++c) f.fields[k][i][c] = fl(kFieldChannel + 3 * k + c);
-        for (int c = 0; c < 3; ++c) f.normal[i][c] = fl(kNChannel + c);
-        const float z = fl(kZChannel);
-        f.z[i] = z == kBackgroundDepth ? std::numeric_limits<float>::infinity() : z;
-    }
+    // Every channel as float (half widens exactly, float is copied), a band of rows at a time,
+    // so that what is read is never a whole frame beside the frame (232 MB at 1080p).
+    std::vector<float> px;
+    readBands(*o.frame, path, OIIO::TypeDesc::FLOAT, px, [&](size_t first, size_t count) {
+        for (size_t j = 0; j < count; ++j) {
+            const size_t i = first + j;
+            const float* p = &px[j * size_t(spec.nchannels)];
+            auto fl = [&](int c) { return p[o.frameChannel[size_t(c)]]; };
+            for (int c = 0; c < 3; ++c) f.beauty[i][c] = fl(c);
+            f.alpha[i] = fl(3);
+            for (int k = 0; k < kFieldCount; ++k)
+                for (int c = 0; c < 3; ++c) f.fields[k][i][c] = fl(kFieldChannel + 3 * k + c);
+            for (int c = 0; c < 3; ++c) f.normal[i][c] = fl(kNChannel + c);
+            const float z = fl(kZChannel);
+            f.z[i] = z == kBackgroundDepth ? std::numeric_limits<float>::infinity() : z;
+        }
+    });
+    std::vector<float>().swap(px);
 
     // The bookkeeping in each channel's own format: ids stay exact, no float is cast to an int.
     const std::string bpath = bookkeepingPath(path);
     const OIIO::ImageSpec& b = o.bookkeeping->spec();
     const size_t pixelBytes = b.pixel_bytes(true);
-    std::vector<unsigned char> native(pixelBytes * f.pixelCount());
-    if (!o.bookkeeping->read_image(0, 0, 0, b.nchannels, OIIO::TypeUnknown, native.data()))
-        throw std::runtime_error(bpath + ": " + o.bookkeeping->geterror());
     std::vector<size_t> offset(size_t(b.nchannels));
     for (int c = 1; c < b.nchannels; ++c)
         offset[size_t(c)] = offset[size_t(c - 1)] + b.channelformat(c - 1).size();
-    auto word = [&](size_t i, int fileChannel, auto& out) {
-        std::memcpy(&out, native.data() + i * pixelBytes + offset[size_t(fileChannel)], 4);
-    };
-    for (size_t i = 0; i < f.pixelCount(); ++i) {
-        auto ui = [&](int c) {
-            uint32_t v;
-            word(i, o.bookkeepingChannel[size_t(c)], v);
-            return v;
-        };
-        f.id[i] = ui(0);
-        for (int k = 0; k < kIdChannels; ++k) {
-            f.occluders[i].ids[k] = ui(kOccluderChannel + k);
-            f.mirrored[i].ids[k] = ui(kMirroredChannel + k);
-        }
-        f.lightMask[i] = ui(kLightsChannel);
-    }
-    // A reference's sample counts.
     const int sppChannel = b.channelindex("spp");
-    if (sppChannel >= 0 && b.channelformat(sppChannel) == OIIO::TypeDesc::UINT32) {
-        f.sampleCount.resize(f.pixelCount());
-        for (size_t i = 0; i < f.pixelCount(); ++i) word(i, sppChannel, f.sampleCount[i]);
-    }
-    // Optional float channels: coverage, the fields' variances.
-    auto readFloats = [&](const std::string& name, std::vector<float>& out) {
+    const bool hasSpp = sppChannel >= 0 && b.channelformat(sppChannel) == OIIO::TypeDesc::UINT32;
+    if (hasSpp) f.sampleCount.resize(f.pixelCount());
+    // Optional float channels: coverage, the fields' variances, a reference's variance of the
+    // beauty's mean.
+    auto floatChannel = [&](const std::string& name) {
         const int c = b.channelindex(name);
-        if (c < 0 || b.channelformat(c) != OIIO::TypeDesc::FLOAT) return;
-        out.resize(f.pixelCount());
-        for (size_t i = 0; i < f.pixelCount(); ++i) word(i, c, out[i]);
+        return c >= 0 && b.channelformat(c) == OIIO::TypeDesc::FLOAT ? c : -1;
     };
-    readFloats("coverage", f.coverage);
-    for (int k = 0; k < kFieldCount; ++k)
-        readFloats(std::string("fieldVariance.") + kFieldNames[size_t(k)], f.fieldVariance[k]);
-    // A reference's variance of the beauty's mean.
+    const int coverageChannel = floatChannel("coverage");
+    if (coverageChannel >= 0) f.coverage.resize(f.pixelCount());
+    std::array<int, kFieldCount> fieldVarianceChannel;
+    for (int k = 0; k < kFieldCount; ++k) {
+        fieldVarianceChannel[size_t(k)] =
+            floatChannel(std::string("fieldVariance.") + kFieldNames[size_t(k)]);
+        if (fieldVarianceChannel[size_t(k)] >= 0) f.fieldVariance[k].resize(f.pixelCount());
+    }
     int varianceChannel[3];
     bool hasVariance = true;
     for (int c = 0; c < 3; ++c) {
-        varianceChannel[c] = b.channelindex(std::string("variance.") + "RGB"[c]);
-        hasVariance = hasVariance && varianceChannel[c] >= 0 &&
-                      b.channelformat(varianceChannel[c]) == OIIO::TypeDesc::FLOAT;
+        varianceChannel[c] = floatChannel(std::string("variance.") + "RGB"[c]);
+        hasVariance = hasVariance && varianceChannel[c] >= 0;
     }
-    if (hasVariance) {
-        f.beautyVariance.resize(f.pixelCount());
-        for (size_t i = 0; i < f.pixelCount(); ++i)
-            for (int c = 0; c < 3; ++c) word(i, varianceChannel[c], f.beautyVariance[i][c]);
-    }
+    if (hasVariance) f.beautyVariance.resize(f.pixelCount());
+
+    std::vector<unsigned char> native;
+    readBands(*o.bookkeeping, bpath, OIIO::TypeUnknown, native, [&](size_t first, size_t count) {
+        for (size_t j = 0; j < count; ++j) {
+            const size_t i = first + j;
+            auto word = [&](int fileChannel, auto& out) {
+                std::memcpy(&out, native.data() + j * pixelBytes + offset[size_t(fileChannel)], 4);
+            };
+            auto ui = [&](int c) {
+                uint32_t v;
+                word(o.bookkeepingChannel[size_t(c)], v);
+                return v;
+            };
+            f.id[i] = ui(0);
+            for (int k = 0; k < kIdChannels; ++k) {
+                f.occluders[i].ids[k] = ui(kOccluderChannel + k);
+                f.mirrored[i].ids[k] = ui(kMirroredChannel + k);
+            }
+            f.lightMask[i] = ui(kLightsChannel);
+            if (hasSpp) word(sppChannel, f.sampleCount[i]);
+            if (coverageChannel >= 0) word(coverageChannel, f.coverage[i]);
+            for (int k = 0; k < kFieldCount; ++k)
+                if (fieldVarianceChannel[size_t(k)] >= 0)
+                    word(fieldVarianceChannel[size_t(k)], f.fieldVariance[k][i]);
+            if (hasVariance)
+                for (int c = 0; c < 3; ++c) word(varianceChannel[c], f.beautyVariance[i][c]);
+        }
+    });
     return f;
 }
 
