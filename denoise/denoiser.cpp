@@ -94,10 +94,10 @@ std::vector<DenoisedFrame> Denoiser::push(Frame frame, bool denoise) {
     return out;
 }
 
-std::vector<DenoisedFrame> Denoiser::finish() {
+std::vector<DenoisedFrame> Denoiser::finish(size_t atMost) {
     std::vector<DenoisedFrame> out;
-    emitReady(out, true);
-    reset();
+    emitReady(out, true, atMost);
+    if (window_.empty() || nextToEmit_ > window_.back().frame.index) reset();
     return out;
 }
 
@@ -120,9 +120,9 @@ void passThrough(const PreparedFrame& held, DenoisedFrame& d) {
 }
 }  // namespace
 
-void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending) {
+void Denoiser::emitReady(std::vector<DenoisedFrame>& out, bool ending, size_t atMost) {
     const int half = options_.window / 2;
-    while (!window_.empty() && nextToEmit_ <= window_.back().frame.index &&
+    while (out.size() < atMost && !window_.empty() && nextToEmit_ <= window_.back().frame.index &&
            (ending || window_.back().frame.index >= nextToEmit_ + half)) {
         const size_t current = size_t(nextToEmit_ - window_.front().frame.index);
         if (predictOnly_.erase(nextToEmit_)) {

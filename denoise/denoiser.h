@@ -4,7 +4,7 @@
 //
 //   Denoiser d(options);
 //   for (...) for (DenoisedFrame& out : d.push(std::move(frame))) use(out);
-//   for (DenoisedFrame& out : d.finish()) use(out);
+//   for (DenoisedFrame& out : d.finish()) use(out);   // or finish(1) until empty
 #pragma once
 
 #include <array>
@@ -55,9 +55,11 @@ class Denoiser {
     // only predicts its neighbours (a frame beyond the range asked for): it is never denoised
     // nor returned, and its neighbours are denoised as if it were.
     std::vector<DenoisedFrame> push(Frame frame, bool denoise = true);
-    // The sequence has ended: the remaining frames, with their windows cut short. The
-    // denoiser is then reset for a new sequence.
-    std::vector<DenoisedFrame> finish();
+    // The sequence has ended: the remaining frames, with their windows cut short, at most
+    // `atMost` of them (call again for the next: each denoised frame is about 0.5 GB at 1080p,
+    // so finish(1) holds one at a time). Once none remains the denoiser is reset for a new
+    // sequence.
+    std::vector<DenoisedFrame> finish(size_t atMost = SIZE_MAX);
     // Forget every frame, to start a new sequence.
     void reset();
 
@@ -68,7 +70,7 @@ class Denoiser {
   private:
     // The temporal mean of window_[current] (made current), before the spatial stage.
     DenoisedFrame denoiseTemporally(size_t current) const;
-    void emitReady(std::vector<DenoisedFrame>& out, bool ending);
+    void emitReady(std::vector<DenoisedFrame>& out, bool ending, size_t atMost = SIZE_MAX);
     // The first frame that the window after frame `emitted` reads.
     int firstNeededAfter(int emitted) const;
     void dropFramesBefore(int index);

@@ -302,6 +302,43 @@ TEST_CASE("frames stream out as soon as their window is full, holding O(n) frame
     CHECK(d.framesHeld() == 0);
 }
 
+TEST_CASE("finish(1) gives the last frames one at a time, as finish() gives them together",
+          "[denoiser]") {
+    DenoiseOptions options;
+    options.window = 5;
+    auto frame = [](int i) {
+        return test::syntheticFrame(
+            i, 8, 6, {}, {wall([i](glm::vec2 p) {
+                return glm::vec3(0.3f + 0.05f * float((i * 7 + int(p.x)) % 5));
+            })});
+    };
+    Denoiser together(options), oneByOne(options);
+    std::vector<DenoisedFrame> a, b;
+    for (int i = 0; i < 7; ++i) {
+        for (DenoisedFrame& r : together.push(frame(i))) a.push_back(std::move(r));
+        for (DenoisedFrame& r : oneByOne.push(frame(i))) b.push_back(std::move(r));
+    }
+    for (DenoisedFrame& r : together.finish()) a.push_back(std::move(r));
+    std::vector<DenoisedFrame> next = oneByOne.finish(1);  // frames 5 and 6 remain
+    REQUIRE(next.size() == 1);
+    CHECK(oneByOne.framesHeld() > 0);
+    b.push_back(std::move(next.front()));
+    next = oneByOne.finish(1);
+    REQUIRE(next.size() == 1);
+    b.push_back(std::move(next.front()));
+    CHECK(oneByOne.framesHeld() == 0);  // reset with the last one
+    CHECK(oneByOne.finish(1).empty());
+    REQUIRE(a.size() == 7);
+    REQUIRE(b.size() == 7);
+    for (size_t i = 0; i < a.size(); ++i) {
+        CHECK(b[i].frame.index == int(i));
+        for (int k = 0; k < kFieldCount; ++k)
+            CHECK(std::memcmp(a[i].frame.fields[k].data(), b[i].frame.fields[k].data(),
+                              a[i].frame.pixelCount() * sizeof(glm::vec3)) == 0);
+    }
+    CHECK(oneByOne.push(frame(3)).empty());  // a new sequence may start anywhere
+}
+
 TEST_CASE("a highlight under a moving eye passes through unfiltered", "[denoiser]") {
     std::vector<Frame> frames;
     for (int i = 0; i < 5; ++i) {

@@ -165,7 +165,8 @@ int run(const DenoiseCommand& cmd) {
         f.transforms = seq.frames[size_t(index)];
         write(denoiser.push(std::move(f)));
     }
-    write(denoiser.finish());
+    // One at a time: each is written (and freed) before the next is denoised.
+    for (std::vector<DenoisedFrame> next; !(next = denoiser.finish(1)).empty();) write(next);
     bar.done();
     return 0;
 }

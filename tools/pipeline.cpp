@@ -61,10 +61,14 @@ PipelineStats runPipeline(Renderer& renderer, FrameRange range, const DenoiseOpt
         s.denoiseSeconds += secondsSince(t);
         finishFrames(std::move(ready));
     }
-    const auto t = std::chrono::steady_clock::now();
-    std::vector<DenoisedFrame> rest = denoiser.finish();
-    s.denoiseSeconds += secondsSince(t);
-    finishFrames(std::move(rest));
+    // The last frames one at a time: each is finished (and freed) before the next is denoised.
+    for (;;) {
+        const auto t = std::chrono::steady_clock::now();
+        std::vector<DenoisedFrame> next = denoiser.finish(1);
+        s.denoiseSeconds += secondsSince(t);
+        if (next.empty()) break;
+        finishFrames(std::move(next));
+    }
     return s;
 }
 

@@ -120,7 +120,10 @@ int run(const RenderCommand& cmd) {
         // In process: the frame goes to the denoiser's window with no file in between.
         if (denoiser) writeDenoised(denoiser->push(std::move(frame)));
     }
-    if (denoiser) writeDenoised(denoiser->finish());
+    // One at a time: each is written (and freed) before the next is denoised.
+    if (denoiser)
+        for (std::vector<DenoisedFrame> next; !(next = denoiser->finish(1)).empty();)
+            writeDenoised(next);
     bar.done();
     if (!cmd.options.quiet)
         std::fprintf(stderr, "rendered %zu frames in %.2f s: %.3g rays, %.2f Mrays/s\n",
