@@ -56,9 +56,9 @@ class Denoiser {
     // nor returned, and its neighbours are denoised as if it were.
     std::vector<DenoisedFrame> push(Frame frame, bool denoise = true);
     // The sequence has ended: the remaining frames, with their windows cut short, at most
-    // `atMost` of them (call again for the next: each denoised frame is about 0.5 GB at 1080p,
-    // so finish(1) holds one at a time). Once none remains the denoiser is reset for a new
-    // sequence.
+    // `atMost` of them (call again for the next, with no push between: each denoised frame is
+    // about 0.5 GB at 1080p, so finish(1) holds one at a time). Once none remains the denoiser
+    // is reset for a new sequence.
     std::vector<DenoisedFrame> finish(size_t atMost = SIZE_MAX);
     // Forget every frame, to start a new sequence.
     void reset();
