@@ -80,8 +80,6 @@ TEST_CASE("report.html says 'no pixels' for an empty region and labels every pan
     f.frame = 3;
     f.width = 4;
     f.height = 3;
-    f.noisy = f.final = &noisy;
-    f.reference = &reference;
     RegionFigures all, empty;
     all.pixels = 12;
     empty.region = Region::NotPredictable;
@@ -90,6 +88,7 @@ TEST_CASE("report.html says 'no pixels' for an empty region and labels every pan
     report.scene = "test.json";
     report.frames = {f};
     report.stages = {{"render", 1.5, "2.00 Mrays/s"}};
+    writeSideBySide(dir.string(), 3, noisy, noisy, reference);
     writeReport(dir.string(), report);
     std::ifstream in(dir / "report.html");
     const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

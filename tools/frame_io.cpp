@@ -603,7 +603,6 @@ Frame readFrameExr(const std::string& path) {
             f.z[i] = z == kBackgroundDepth ? std::numeric_limits<float>::infinity() : z;
         }
     });
-    std::vector<float>().swap(px);
 
     // The bookkeeping in each channel's own format: ids stay exact, no float is cast to an int.
     const std::string bpath = bookkeepingPath(path);

@@ -38,9 +38,10 @@ std::string sideBySideName(int frame) {
 
 }  // namespace
 
-void writeSideBySide(const std::string& dir, const ReportFrame& r) {
-    const std::string path = (std::filesystem::path(dir) / sideBySideName(r.frame)).string();
-    const int w = r.reference->width, h = r.reference->height, gap = 2, panels = 5;
+void writeSideBySide(const std::string& dir, int frame, const Frame& noisy, const Frame& final,
+                     const Frame& reference) {
+    const std::string path = (std::filesystem::path(dir) / sideBySideName(frame)).string();
+    const int w = reference.width, h = reference.height, gap = 2, panels = 5;
     const int stripW = panels * w + (panels - 1) * gap;
     std::vector<uint8_t> px(size_t(stripW) * h * 3, 40);
     // The error heat map is |final - reference| in luminance, scaled to the 99th percentile of
@@ -48,25 +49,26 @@ void writeSideBySide(const std::string& dir, const ReportFrame& r) {
     // whose error came down looks darker (scaled to its own error, every map would look alike).
     std::vector<float> err(size_t(w) * h), noisyErr(size_t(w) * h);
     for (size_t i = 0; i < err.size(); ++i) {
-        const glm::vec3 d = r.final->beauty[i] - r.reference->beauty[i];
-        const glm::vec3 dn = r.noisy->beauty[i] - r.reference->beauty[i];
+        const glm::vec3 d = final.beauty[i] - reference.beauty[i];
+        const glm::vec3 dn = noisy.beauty[i] - reference.beauty[i];
         err[i] = std::fabs(d.x + d.y + d.z) / 3.0f;
         noisyErr[i] = std::fabs(dn.x + dn.y + dn.z) / 3.0f;
     }
     std::nth_element(noisyErr.begin(), noisyErr.begin() + noisyErr.size() * 99 / 100,
                      noisyErr.end());
     const float scale = std::max(noisyErr[noisyErr.size() * 99 / 100], 1e-6f);
+    const std::vector<uint32_t>& extra = final.sampleCount;  // > 0: supersampled
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const size_t i = size_t(y) * w + x;
             auto at = [&](int panel) {
                 return &px[(size_t(y) * stripW + size_t(panel * (w + gap) + x)) * 3];
             };
-            const Frame* images[3] = {r.noisy, r.final, r.reference};
+            const Frame* images[3] = {&noisy, &final, &reference};
             for (int k = 0; k < 3; ++k)
                 for (int c = 0; c < 3; ++c) at(k)[c] = srgb8(images[k]->beauty[i][c]);
             heat(err[i] / scale, at(3));
-            const uint8_t m = r.extraSamples.empty() || r.extraSamples[i] == 0 ? 0 : 255;
+            const uint8_t m = extra.empty() || extra[i] == 0 ? 0 : 255;
             at(4)[0] = at(4)[1] = at(4)[2] = m;
         }
     writePng(path, stripW, h, 3, px);
@@ -326,8 +328,6 @@ std::string metricsCsv(const std::vector<ReportFrame>& frames) {
 }
 
 void writeReport(const std::string& dir, const Report& report) {
-    for (const ReportFrame& r : report.frames)
-        if (r.noisy && r.final && r.reference) writeSideBySide(dir, r);
     std::ostringstream html;
     html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"

@@ -24,16 +24,9 @@ struct RegionFigures {
 struct ReportFrame {
     int frame = 0;
     int width = 0, height = 0;  // of its images, for the side by side's <img>
-    // The images of its side by side, while they are held: writeRunSummary writes each frame's
-    // strip (writeSideBySide) as soon as it has read the frame's files and then drops them, so
-    // that the reference frames are not all held at once (5 images each, 1.4 GiB at 1080p).
-    const Frame* noisy = nullptr;
-    const Frame* final = nullptr;
-    const Frame* reference = nullptr;
-    std::vector<uint32_t> extraSamples;  // > 0: supersampled
-    uint64_t rays = 0;                   // mcnr's: the base render plus its supersampling
-    double seconds = 0;                  // their render time
-    int bruteSpp = 0;                    // 0: no brute-force render
+    uint64_t rays = 0;          // mcnr's: the base render plus its supersampling
+    double seconds = 0;         // their render time
+    int bruteSpp = 0;           // 0: no brute-force render
     uint64_t bruteRays = 0;
     std::vector<RegionFigures> regions;  // all, predictable, not predictable
 };
@@ -57,9 +50,12 @@ struct Report {
 // a reference without variance) is an empty field.
 std::string metricsCsv(const std::vector<ReportFrame>& frames);
 
-// DIR/side_by_side_NNNN.png: noisy, final, reference, error and supersampled pixels.
-void writeSideBySide(const std::string& dir, const ReportFrame& r);
-// Writes DIR/report.html, and DIR/side_by_side_NNNN.png for each frame whose images it holds.
+// DIR/side_by_side_NNNN.png: noisy, final, reference, error and the supersampled pixels (the
+// final frame's sample counts). Written as each reference frame's files are read, so that the
+// reference frames' images are not all held at once (five each, 1.4 GiB at 1080p).
+void writeSideBySide(const std::string& dir, int frame, const Frame& noisy, const Frame& final,
+                     const Frame& reference);
+// Writes DIR/report.html, which shows the frames' side by sides.
 void writeReport(const std::string& dir, const Report& report);
 
 // DIR/noisy_vs_final.mp4 (H.264, BT.709, moov atom first so it plays while loading):

@@ -97,10 +97,6 @@ ReportFrame reportFrame(int f, const FrameRecord& r) {
     rf.frame = f;
     rf.width = r.reference.width;
     rf.height = r.reference.height;
-    rf.noisy = &r.noisy;
-    rf.final = &r.final;
-    rf.reference = &r.reference;
-    rf.extraSamples = r.final.sampleCount;
     rf.rays = r.cost.baseRays + r.cost.extraRays;
     rf.seconds = r.cost.seconds;
     rf.bruteSpp = r.brute ? r.bruteSpp : 0;
@@ -184,10 +180,8 @@ RunSummary writeRunSummary(const std::string& dir, FrameRange range,
     // One reference frame's images at a time: its figures and its side by side, then the next.
     for (int f : referenceFrames) {
         const FrameRecord record = readRecord(dir, f);
-        ReportFrame rf = reportFrame(f, record);
-        writeSideBySide(dir, rf);
-        rf.noisy = rf.final = rf.reference = nullptr;
-        head.frames.push_back(std::move(rf));
+        writeSideBySide(dir, f, record.noisy, record.final, record.reference);
+        head.frames.push_back(reportFrame(f, record));
     }
     summary.csv = metricsCsv(head.frames);
     writeTextFile((std::filesystem::path(dir) / "metrics.csv").string(), summary.csv);
