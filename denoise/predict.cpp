@@ -539,6 +539,9 @@ struct Taps16 {
     void addScaled(float w, const TapValues& t) {
         for (int h = 0; h < kChunks; ++h) acc[h] += w * tapChunk(t, h);
     }
+    void add(const Taps16& other) {
+        for (int h = 0; h < kChunks; ++h) acc[h] += other.acc[h];
+    }
     void storeScaled(float s, float* out) const {
         for (int h = 0; h < kChunks; ++h) simd::store(out + h * simd::kLanes, acc[h] * s);
     }
@@ -696,14 +699,17 @@ struct TilePixel {
     size_t p = 0;
     uint32_t id = 0;
     bool pure = true;
-    bool still = false;    // a pure pixel of a constant background: nothing to average
-    unsigned ownZero = 0;  // bit k: field k is zero here as rendered
-    alignas(64) float own[kTapFloats] = {};  // the pixel's fields (the shadow filtered)
-    float variance[kFieldCount] = {};
+    bool still = false;  // a pure pixel of a constant background: nothing to average
+    // Per value as the taps hold them (field k's channels at 3k..3k+2), so that a prediction
+    // is blended as one vector; a field's variance, weight and counts are repeated over its
+    // three channels and read at 3k.
+    alignas(64) int32_t ownZero[kTapFloats] = {};  // all bits: the field is zero as rendered
+    alignas(64) float own[kTapFloats] = {};        // the pixel's fields (the shadow filtered)
+    alignas(64) float variance[kTapFloats] = {};
     alignas(64) float sum[kTapFloats] = {};  // the weighted accepted predictions
-    float weight[kFieldCount] = {};
+    alignas(64) float weight[kTapFloats] = {};
+    alignas(64) int32_t count[kTapFloats] = {}, unpredictable[kTapFloats] = {};
     float bias2[kFieldCount] = {};  // the tile's estimate of the predictions' shared bias
-    int count[kFieldCount] = {}, unpredictable[kFieldCount] = {};
     int offscreen = 0, idMismatch = 0, singular = 0, occluded = 0;
 };
 
@@ -719,10 +725,14 @@ void startPixel(const PreparedFrame& cur, const CameraUnprojection& camera, bool
     if (!t.still) t.point = pixelPoint(cur, camera, x, y);
     for (int k = 0; k < kFieldCount; ++k) {
         const glm::vec3 v = k == int(Field::Shadow) ? cur.filteredShadow[t.p] : f.fields[k][t.p];
-        for (int c = 0; c < 3; ++c) t.own[3 * k + c] = v[c];
-        if (f.fields[k][t.p] == glm::vec3(0.0f)) t.ownZero |= 1u << k;
-        t.variance[k] = cur.variance[size_t(k)][t.p];
-        t.count[k] = t.still ? frames : 1;
+        const bool zero = f.fields[k][t.p] == glm::vec3(0.0f);
+        for (int c = 0; c < 3; ++c) {
+            const int l = 3 * k + c;
+            t.own[l] = v[c];
+            t.ownZero[l] = zero ? -1 : 0;
+            t.variance[l] = cur.variance[size_t(k)][t.p];
+            t.count[l] = t.still ? frames : 1;
+        }
     }
 }
 
@@ -744,38 +754,78 @@ __attribute__((always_inline)) inline unsigned predictableFields(const PreparedF
     if (eyeMoves && pair.allLightsMove[t.id] && (pr.moves & kMirroredMove) &&
         m.setMovesWith(t.id, cur.mirrored[t.p]))
         take |= 1u << int(Field::Reflection);
-    // A field absent here and in the prediction averages to zero either way.
-    for (unsigned absent = t.ownZero & ~take; absent; absent &= absent - 1) {
-        const int k = std::countr_zero(absent), l = 3 * k;
-        if (pr.values[l] == 0.0f && pr.values[l + 1] == 0.0f && pr.values[l + 2] == 0.0f)
-            take |= 1u << k;
-    }
     return take;
 }
 
-// Adds an accepted prediction's predictable fields, each weighted against the pixel's own
-// value by the variance-aware rule of DenoiseOptions::blendThreshold.
+// Adds an accepted prediction's predictable fields (`take`, bits by field; a field absent here
+// and in the prediction averages to zero either way, so it is taken too), each weighted
+// against the pixel's own value by the variance-aware rule of DenoiseOptions::blendThreshold.
+#if defined(__GNUC__) && !defined(__clang__)
+// As one 16-float vector (GCC's vector extensions, in each build of the tile kernel); lane l
+// works on field l / 3, and lane 15 on nothing.
+template <class V>
+[[gnu::always_inline]] inline V channelOfField(V v, int c) {
+    static_assert(simd::kLanes == kTapFloats);
+    const simd::Ints first = {0, 0, 0, 3, 3, 3, 6, 6, 6, 9, 9, 9, 12, 12, 12, 15};
+    const simd::Ints step = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0};
+    return __builtin_shuffle(v, first + c * step);
+}
+
+__attribute__((always_inline)) inline void blendPrediction(const Prediction& pr, unsigned take,
+                                                           float threshold, TilePixel& t) {
+    using simd::Floats;
+    using simd::Ints;
+    const Ints fieldOfLane = {0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5};
+    const Floats v = simd::load(pr.values);
+    const Ints zero = v == 0.0f;
+    const Ints absent = simd::loadInts(reinterpret_cast<const uint32_t*>(t.ownZero)) &
+                        channelOfField(zero, 0) & channelOfField(zero, 1) & channelOfField(zero, 2);
+    const Ints taken = ((((Ints{} + int32_t(take)) >> fieldOfLane) & 1) != 0) | absent;
+    Floats w = simd::broadcast(1.0f);
+    if (threshold > 0.0f) {
+        const Floats d = v - simd::load(t.own), squared = d * d;
+        const Floats d2 =
+            (channelOfField(squared, 0) + channelOfField(squared, 1)) + channelOfField(squared, 2);
+        const Floats variance = simd::load(t.variance), excess = d2 - threshold * 2.0f * variance;
+        w = simd::select(excess > 0.0f, variance / (variance + excess), w);
+    }
+    w = simd::select(taken, w, Floats{});
+    simd::store(t.sum, simd::load(t.sum) + w * v);
+    simd::store(t.weight, simd::load(t.weight) + w);
+    const Ints count = simd::loadInts(reinterpret_cast<const uint32_t*>(t.count)) - taken;
+    const Ints unpredictable =
+        simd::loadInts(reinterpret_cast<const uint32_t*>(t.unpredictable)) + 1 + taken;
+    std::memcpy(t.count, &count, sizeof count);
+    std::memcpy(t.unpredictable, &unpredictable, sizeof unpredictable);
+}
+#else
+// One field at a time (clang's build, whose vectors are 4 lanes wide).
 __attribute__((always_inline)) inline void blendPrediction(const Prediction& pr, unsigned take,
                                                            float threshold, TilePixel& t) {
     for (int k = 0; k < kFieldCount; ++k) {
-        if (!(take >> k & 1)) {
-            ++t.unpredictable[k];
+        const int l = 3 * k;
+        const bool absent = t.ownZero[l] && pr.values[l] == 0.0f && pr.values[l + 1] == 0.0f &&
+                            pr.values[l + 2] == 0.0f;
+        if (!(take >> k & 1) && !absent) {
+            for (int c = 0; c < 3; ++c) ++t.unpredictable[l + c];
             continue;
         }
-        const int l = 3 * k;
         float w = 1.0f;
         if (threshold > 0.0f) {
             float d2 = 0.0f;
             for (int c = 0; c < 3; ++c)
                 d2 += (pr.values[l + c] - t.own[l + c]) * (pr.values[l + c] - t.own[l + c]);
-            const float v = t.variance[k], excess = d2 - threshold * 2.0f * v;
+            const float v = t.variance[l], excess = d2 - threshold * 2.0f * v;
             if (excess > 0.0f) w = v / (v + excess);
         }
-        for (int c = 0; c < 3; ++c) t.sum[l + c] += w * pr.values[l + c];
-        t.weight[k] += w;
-        ++t.count[k];
+        for (int c = 0; c < 3; ++c) {
+            t.sum[l + c] += w * pr.values[l + c];
+            t.weight[l + c] += w;
+            ++t.count[l + c];
+        }
     }
 }
+#endif
 
 // The bias the accepted predictions share, per field, estimated over the tile's pixels of
 // each id and written to TilePixel::bias2. A cubic resampling softens the texture the same way
@@ -803,7 +853,7 @@ void estimateSharedBias(const PreparedFrame& cur, std::span<TilePixel> tile) {
             return used++;
         };
         for (const TilePixel& t : tile) {
-            const float w = t.weight[k], v = t.variance[k];
+            const float w = t.weight[3 * k], v = t.variance[3 * k];
             if (t.still || !(w > 0.0f) || !(v > 0.0f)) continue;
             const int s = slotOf(t.id);
             if (s < 0) continue;
@@ -817,7 +867,7 @@ void estimateSharedBias(const PreparedFrame& cur, std::span<TilePixel> tile) {
             ++n[s];
         }
         for (TilePixel& t : tile) {
-            const int s = t.still || !(t.weight[k] > 0.0f) ? -1 : slotOf(t.id);
+            const int s = t.still || !(t.weight[3 * k] > 0.0f) ? -1 : slotOf(t.id);
             if (s < 0 || n[s] == 0) continue;
             // With 3 channels one pixel's d2 has a standard deviation of sqrt(2/3) its mean.
             const float spread = std::sqrt(2.0f / (3.0f * float(n[s]))) * noise[s] / float(n[s]);
@@ -830,7 +880,7 @@ void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& ou
     const Frame& f = cur.frame;
     for (int k = 0; k < kFieldCount; ++k) {
         const int l = 3 * k;
-        const float w = t.weight[k], v = t.variance[k];
+        const float w = t.weight[3 * k], v = t.variance[3 * k];
         // The weight of the predictions' mean against the pixel: W / (1 + W), their share by
         // noise alone, is v / (v + v / W); their bias adds to the second term.
         float mix = w / (1.0f + w);
@@ -841,16 +891,16 @@ void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& ou
                 w > 0.0f ? t.own[l + c] + mix * (t.sum[l + c] / w - t.own[l + c]) : t.own[l + c];
         // The shadow field's spatial filter belongs to its filtering: where no other frame
         // could be averaged the field passes through as rendered.
-        if ((k == int(Field::Shadow) && t.count[k] == 1) || t.still) result = f.fields[k][t.p];
+        if ((k == int(Field::Shadow) && t.count[l] == 1) || t.still) result = f.fields[k][t.p];
         out.frame.fields[k][t.p] = result;
         FieldAcceptance& acc = out.acceptance[size_t(k)];
-        acc.accepted[t.p] = uint8_t(t.count[k]);
+        acc.accepted[t.p] = uint8_t(t.count[l]);
         if (acc.idMismatch.empty()) continue;  // DenoiseOptions::dropReasons off
         acc.idMismatch[t.p] = uint8_t(t.idMismatch);
         acc.offscreen[t.p] = uint8_t(t.offscreen);
         acc.singular[t.p] = uint8_t(t.singular);
         acc.occluded[t.p] = uint8_t(t.occluded);
-        acc.unpredictable[t.p] = uint8_t(t.unpredictable[k]);
+        acc.unpredictable[t.p] = uint8_t(t.unpredictable[l]);
     }
 }
 

@@ -177,6 +177,7 @@ struct PlainLanes {
     alignas(64) int32_t base[kMaxTilePixels];
     alignas(64) int32_t mismatch[kMaxTilePixels], hidden[kMaxTilePixels];
     alignas(64) int32_t moves[kMaxTilePixels];
+    alignas(64) float weightSum[kMaxTilePixels];  // of the 16 weights
 };
 
 [[gnu::always_inline]] inline void testGroup(const TileLanes& tile, const PlacedLanes& placed,
@@ -210,6 +211,7 @@ struct PlainLanes {
     const uint32_t* keys = pair.keys.data();
     Mask bad{}, hidden{};
     Ints moves = Ints{} + int32_t(kMoveBits);
+    Floats weightSum{};
     for (int t = 0; t < 16; ++t) {
         const int i = t & 3, j = t >> 2;
         const Ints q = base + (j * stride + i);
@@ -220,8 +222,11 @@ struct PlainLanes {
         const Floats expected = depth + slopeX * dx[i] + slopeY * dy[j];
         hidden |= counts & ~(simd::abs(gatherDepths(pred.taps.data(), q) - expected) <= tol);
         moves &= simd::select(counts, key, Ints{} + int32_t(kMoveBits));
-        simd::store(out.weight[t] + o, simd::select(counts, wt, Floats{}));
+        const Floats counted = simd::select(counts, wt, Floats{});
+        simd::store(out.weight[t] + o, counted);
+        weightSum += counted;
     }
+    simd::store(out.weightSum + o, weightSum);
     std::memcpy(out.base + o, &base, sizeof base);
     std::memcpy(out.mismatch + o, &bad, sizeof bad);
     std::memcpy(out.hidden + o, &hidden, sizeof hidden);
@@ -241,13 +246,17 @@ struct PlainLanes {
     }
     const PreparedFrame& pred = *pair.predictor;
     const size_t base = size_t(plain.base[i]), stride = size_t(pred.stride);
-    Taps16 acc;
-    float weight = 0.0f;
-    for (int t = 0; t < 16; ++t) {
-        const float w = plain.weight[t][i];
-        accumulateTap(acc, w, pred.taps[base + size_t(t >> 2) * stride + size_t(t & 3)]);
-        weight += w;
-    }
+    // One sum per row of the 4x4, added at the end: a single chain of 16 dependent FMAs was
+    // the prediction's latency.
+    Taps16 rows[4];
+    for (int t = 0; t < 16; ++t)
+        accumulateTap(rows[t >> 2], plain.weight[t][i],
+                      pred.taps[base + size_t(t >> 2) * stride + size_t(t & 3)]);
+    Taps16 acc = rows[0];
+    acc.add(rows[1]);
+    rows[2].add(rows[3]);
+    acc.add(rows[2]);
+    const float weight = plain.weightSum[i];
     if (!(weight > 1e-3f)) {
         r.status = PredictStatus::Offscreen;  // only cut-off taps: nothing to interpolate
         return;
