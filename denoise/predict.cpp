@@ -709,7 +709,8 @@ struct TilePixel {
     alignas(64) float sum[kTapFloats] = {};  // the weighted accepted predictions
     alignas(64) float weight[kTapFloats] = {};
     alignas(64) int32_t count[kTapFloats] = {}, unpredictable[kTapFloats] = {};
-    float bias2[kFieldCount] = {};  // the tile's estimate of the predictions' shared bias
+    alignas(
+        64) float bias2[kTapFloats] = {};  // the tile's estimate of the predictions' shared bias
     int offscreen = 0, idMismatch = 0, singular = 0, occluded = 0;
 };
 
@@ -871,28 +872,36 @@ void estimateSharedBias(const PreparedFrame& cur, std::span<TilePixel> tile) {
             if (s < 0 || n[s] == 0) continue;
             // With 3 channels one pixel's d2 has a standard deviation of sqrt(2/3) its mean.
             const float spread = std::sqrt(2.0f / (3.0f * float(n[s]))) * noise[s] / float(n[s]);
-            t.bias2[k] = std::max(0.0f, sum[s] / float(n[s]) - spread);
+            for (int c = 0; c < 3; ++c)
+                t.bias2[3 * k + c] = std::max(0.0f, sum[s] / float(n[s]) - spread);
         }
     }
 }
 
-void finishPixel(const PreparedFrame& cur, const TilePixel& t, DenoisedFrame& out) {
+[[gnu::always_inline]] inline void finishPixel(const PreparedFrame& cur, const TilePixel& t,
+                                               DenoisedFrame& out) {
     const Frame& f = cur.frame;
-    for (int k = 0; k < kFieldCount; ++k) {
-        const int l = 3 * k;
-        const float w = t.weight[3 * k], v = t.variance[3 * k];
+    // Every value at once, as the blend adds them (Taps16's chunks of simd::Floats).
+    alignas(64) float result[kTapFloats];
+    for (int h = 0; h < Taps16::kChunks; ++h) {
+        const int o = h * simd::kLanes;
+        using simd::load;
+        const simd::Floats w = load(t.weight + o), v = load(t.variance + o),
+                           bias2 = load(t.bias2 + o), own = load(t.own + o);
         // The weight of the predictions' mean against the pixel: W / (1 + W), their share by
         // noise alone, is v / (v + v / W); their bias adds to the second term.
-        float mix = w / (1.0f + w);
-        if (t.bias2[k] > 0.0f && v > 0.0f) mix = v / (v + v / w + t.bias2[k]);
-        glm::vec3 result;
-        for (int c = 0; c < 3; ++c)
-            result[c] =
-                w > 0.0f ? t.own[l + c] + mix * (t.sum[l + c] / w - t.own[l + c]) : t.own[l + c];
+        const simd::Floats mix =
+            simd::select((bias2 > 0.0f) & (v > 0.0f), v / (v + v / w + bias2), w / (1.0f + w));
+        simd::store(result + o,
+                    simd::select(w > 0.0f, own + mix * (load(t.sum + o) / w - own), own));
+    }
+    for (int k = 0; k < kFieldCount; ++k) {
+        const int l = 3 * k;
         // The shadow field's spatial filter belongs to its filtering: where no other frame
         // could be averaged the field passes through as rendered.
-        if ((k == int(Field::Shadow) && t.count[l] == 1) || t.still) result = f.fields[k][t.p];
-        out.frame.fields[k][t.p] = result;
+        out.frame.fields[k][t.p] = (k == int(Field::Shadow) && t.count[l] == 1) || t.still
+                                       ? f.fields[k][t.p]
+                                       : glm::vec3(result[l], result[l + 1], result[l + 2]);
         FieldAcceptance& acc = out.acceptance[size_t(k)];
         acc.accepted[t.p] = uint8_t(t.count[l]);
         if (acc.idMismatch.empty()) continue;  // DenoiseOptions::dropReasons off
