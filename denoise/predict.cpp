@@ -281,24 +281,39 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
     held.stride = w + 2 * a;
     held.taps.assign(size_t(held.stride) * size_t(h + 2 * a), TapValues{});
     held.tapIds.assign(held.taps.size(), kApronId);
-    PreparedFrame::Stowed stowed;
+    using Stowed = PreparedFrame::Stowed;
+    Stowed stowed;
     stowed.beautyAndShadow.resize(frame.pixelCount());
+    // A row at a time: its values gathered as floats, then converted in one run (one call of
+    // the F16C loop per row rather than two per pixel).
     tbb::parallel_for(0, h, [&](int y) {
+        const size_t first = size_t(y) * size_t(w);
+        std::vector<float> values(size_t(w) * kTapFloats), rendered(size_t(w) * 6);
         for (int x = 0; x < w; ++x) {
-            const size_t p = size_t(y) * size_t(w) + size_t(x), q = held.tapIndex(x, y);
-            float values[kTapFloats] = {};
+            const size_t p = first + size_t(x);
+            float* v = &values[size_t(x) * kTapFloats];
             for (int k = 0; k < kFieldCount; ++k) {
-                const glm::vec3 v =
+                const glm::vec3 field =
                     k == int(Field::Shadow) ? held.filteredShadow[p] : frame.fields[k][p];
-                for (int c = 0; c < 3; ++c) values[3 * k + c] = v[c];
+                for (int c = 0; c < 3; ++c) v[3 * k + c] = field[c];
             }
-            TapValues& t = held.taps[q];
-            half::fromFloats(values, t.v.data(), kTapFloats);
+            v[kTapDepth] = 0.0f;
             // The beauty and the shadow as rendered, which only the frame's own denoising reads.
             const glm::vec3 beauty = frame.beauty[p], shadow = frame.field(Field::Shadow)[p];
-            const float rendered[6] = {beauty.x, beauty.y, beauty.z, shadow.x, shadow.y, shadow.z};
-            std::array<uint16_t, 6>& kept = stowed.beautyAndShadow[p];
-            half::fromFloats(rendered, kept.data(), 6);
+            float* r = &rendered[size_t(x) * 6];
+            for (int c = 0; c < 3; ++c) {
+                r[Stowed::kBeauty + c] = beauty[c];
+                r[Stowed::kShadow + c] = shadow[c];
+            }
+        }
+        static_assert(sizeof(TapValues) == kTapFloats * sizeof(uint16_t));
+        half::fromFloats(values.data(), held.taps[held.tapIndex(0, y)].v.data(), values.size());
+        static_assert(sizeof(std::array<uint16_t, 6>) == 6 * sizeof(uint16_t));
+        half::fromFloats(rendered.data(), stowed.beautyAndShadow[first].data(), rendered.size());
+        for (int x = 0; x < w; ++x) {
+            const size_t p = first + size_t(x), q = held.tapIndex(x, y);
+            TapValues& t = held.taps[q];
+            const std::array<uint16_t, 6>& kept = stowed.beautyAndShadow[p];
             bool usable = true;  // not NaN, nor beyond the half floats' range
             for (int i = 0; i < 3 * kFieldCount; ++i) usable &= half::finite(t.v[size_t(i)]);
             for (uint16_t v : kept) usable &= half::finite(v);
@@ -330,17 +345,20 @@ void makeCurrent(PreparedFrame& held) {
     for (Image3& field : f.fields) field.resize(n);
     f.beauty.resize(n);
     held.filteredShadow.resize(n);
+    // A row at a time, as prepareWaiting made them.
     tbb::parallel_for(0, f.height, [&](int y) {
+        const size_t first = size_t(y) * size_t(f.width);
+        std::vector<float> row(size_t(f.width) * kTapFloats), kept(size_t(f.width) * 6);
+        half::toFloats(held.taps[held.tapIndex(0, y)].v.data(), row.data(), row.size());
+        half::toFloats(s.beautyAndShadow[first].data(), kept.data(), kept.size());
         for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x);
-            float values[kTapFloats];
-            half::toFloats(held.taps[held.tapIndex(x, y)].v.data(), values, kTapFloats);
+            const size_t p = first + size_t(x);
+            const float* values = &row[size_t(x) * kTapFloats];
             for (int k = 0; k < kFieldCount; ++k) {
                 Image3& plane = k == int(Field::Shadow) ? held.filteredShadow : f.fields[size_t(k)];
                 plane[p] = glm::vec3(values[3 * k], values[3 * k + 1], values[3 * k + 2]);
             }
-            float rendered[6];
-            half::toFloats(s.beautyAndShadow[p].data(), rendered, 6);
+            const float* rendered = &kept[size_t(x) * 6];
             f.beauty[p] = glm::vec3(rendered[Stowed::kBeauty], rendered[Stowed::kBeauty + 1],
                                     rendered[Stowed::kBeauty + 2]);
             f.field(Field::Shadow)[p] =
