@@ -185,6 +185,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     // Which neighbours share the centre's id, which are in the frame, and how many of each.
     Mask same[17 * 17], inside[17 * 17];
     Floats sameCount{}, allCount{};
+    Mask allSame = simd::Ints{} - 1;
     for (int t = 0; t < taps; ++t) {
         const size_t q = size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
         const simd::Ints id = simd::loadInts(&pl.id[q]);
@@ -192,7 +193,11 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
         same[t] = (id == centreId) & inside[t];
         sameCount += simd::select(same[t], simd::broadcast(1.0f), Floats{});
         allCount += simd::select(inside[t], simd::broadcast(1.0f), Floats{});
+        allSame &= same[t];
     }
+    // Inside an object every neighbour of every lane shares its id: then the sums over the
+    // same-id neighbours and over all of them are the same sums, made once without masks.
+    const bool uniform = !simd::any(~allSame);
     // localVariance() takes all neighbours when fewer than 4 share the id.
     const Mask useSame = sameCount >= 4.0f;
     const Floats count = simd::select(useSame, sameCount, allCount);
@@ -213,12 +218,21 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
                 const size_t q =
                     size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
                 const Floats d = simd::load(&plane[q]) - centre;
+                if (uniform) {
+                    s.same += d;
+                    s.same2 += d * d;
+                    continue;
+                }
                 const Floats a = simd::select(inside[t], d, Floats{}),
                              b = simd::select(same[t], d, Floats{});
                 s.all += a;
                 s.all2 += a * a;
                 s.same += b;
                 s.same2 += b * b;
+            }
+            if (uniform) {
+                s.all = s.same;
+                s.all2 = s.same2;
             }
             const Floats sum = simd::select(useSame, s.same, s.all),
                          sum2 = simd::select(useSame, s.same2, s.all2);
@@ -232,9 +246,14 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
                 const size_t q =
                     size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
                 const Floats v = simd::load(&pl.own[size_t(k)][q]);
+                if (uniform) {
+                    ownSame += v;
+                    continue;
+                }
                 ownAll += simd::select(inside[t], v, Floats{});
                 ownSame += simd::select(same[t], v, Floats{});
             }
+            if (uniform) ownAll = ownSame;
             const Floats mine = simd::select(useSame, ownSame, ownAll) * inverse;
             const Floats shares = local[0] + local[1] + local[2];
             const Mask shared = shares > 0.0f;
