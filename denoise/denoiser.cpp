@@ -43,6 +43,10 @@ void DenoiseOptions::validate() const {
     if (!(unwarpedTurnDegrees >= 0.0f) || !(unwarpedTurnDegrees <= 90.0f))
         throw std::invalid_argument("--unwarped-turn: expected degrees from 0 to 90, found " +
                                     std::to_string(unwarpedTurnDegrees));
+    if (!(unwarpedMagnification >= 1.0f) || !(unwarpedMagnification <= 4.0f))
+        throw std::invalid_argument(
+            "--unwarped-magnification: expected a factor from 1 to 4, found " +
+            std::to_string(unwarpedMagnification));
     if (!(spotTurnDegrees >= 0.0f) || !(spotTurnDegrees <= 180.0f))
         throw std::invalid_argument("--spot-turn: expected degrees from 0 to 180, found " +
                                     std::to_string(spotTurnDegrees));

@@ -26,8 +26,11 @@ struct DenoiseOptions {
     // towards the pixel. 0 turns it off (the plain mean).
     float blendThreshold = 3.0f;
     // The plain 4x4 of eq. 5 serves where J magnifies by at most this much and turns by at
-    // most unwarpedTurnDegrees; the warped kernel elsewhere.
-    float unwarpedMagnification = 1.1f;
+    // most unwarpedTurnDegrees; the warped kernel elsewhere. 1.5 rather than 1.1: on the eight
+    // test shots the whole-frame SNR was the same or higher (shot-zoom +0.04 dB), paper-wood
+    // frame 15's predictable pixels 0.017 dB lower, and the 1080p push 1.14x faster
+    // (docs/denoiser-kernel.md, 2026-12-24).
+    float unwarpedMagnification = 1.5f;
     float unwarpedTurnDegrees = 10.0f;
     // The spot field is rbm-predictable only where the object, the lights and the eye move as
     // one. Where the eye and every light turn about the object by at most this many degrees

@@ -306,52 +306,58 @@ TEST_CASE("the tile kernel's lanes predict as the one-pixel kernel does",
     // vector lanes (FMA, gathers); predict() does it one pixel at a time and is itself tested
     // against eq. 4-7 in double. They may differ by rounding only: a borderline test may fall
     // the other way for a few pixels, and the fields agree to float rounding. The shots cover
-    // a zoom (warped kernels), an orbiting camera with a mirror, and a fast ball (occlusion).
+    // a zoom (warped kernels), an orbiting camera with a mirror, and a fast ball (occlusion);
+    // with the default magnification for the plain 4x4, and with 1.1, which sends many more
+    // pixels to the warped kernel.
     for (const char* name :
-         {"paper-wood.json", "shot-zoom.json", "shot-orbit-mirror.json", "shot-fast-ball.json"}) {
-        Scene scene = test::smallPaperScene(name, 61, 45);  // tiles cut at both edges
-        Renderer renderer(scene);
-        const DenoiseOptions options;
-        const PreparedFrame current = prepareFrame(renderer.renderFrame(4), options.shadow);
-        for (int other : {1, 3, 6}) {
-            const PreparedFrame predictor =
-                prepareFrame(renderer.renderFrame(other), options.shadow);
-            const PredictedFrame one = predictFrame(current, predictor, options);
-            const detail::PairPredictor pair(current, predictor);
-            const CameraUnprojection camera(current.frame.transforms);
-            const int w = current.frame.width, h = current.frame.height;
-            int differ = 0, accepted = 0;
-            double worst = 0.0;
-            for (int y0 = 0; y0 < h; y0 += 8)
-                for (int x0 = 0; x0 < w; x0 += 8) {
-                    const int x1 = std::min(x0 + 8, w), y1 = std::min(y0 + 8, h);
-                    std::vector<detail::Prediction> lanes(64);
-                    detail::predictTile(current, pair, camera, options, x0, y0, x1, y1, lanes);
-                    for (int i = 0; i < (x1 - x0) * (y1 - y0); ++i) {
-                        const size_t p =
-                            size_t(y0 + i / (x1 - x0)) * size_t(w) + size_t(x0 + i % (x1 - x0));
-                        if (lanes[size_t(i)].status != one.status[p]) {
-                            ++differ;
-                            continue;
-                        }
-                        if (one.status[p] != PredictStatus::Accepted) continue;
-                        ++accepted;
-                        for (int k = 0; k < kFieldCount; ++k)
-                            for (int c = 0; c < 3; ++c) {
-                                const float a = lanes[size_t(i)].values[3 * k + c],
-                                            b = one.fields[size_t(k)][p][c];
-                                worst = std::max(worst, double(std::fabs(a - b)) /
-                                                            std::max(1.0, double(std::fabs(b))));
+         {"paper-wood.json", "shot-zoom.json", "shot-orbit-mirror.json", "shot-fast-ball.json"})
+        for (const float magnification : {DenoiseOptions{}.unwarpedMagnification, 1.1f}) {
+            Scene scene = test::smallPaperScene(name, 61, 45);  // tiles cut at both edges
+            Renderer renderer(scene);
+            DenoiseOptions options;
+            options.unwarpedMagnification = magnification;
+            const PreparedFrame current = prepareFrame(renderer.renderFrame(4), options.shadow);
+            for (int other : {1, 3, 6}) {
+                const PreparedFrame predictor =
+                    prepareFrame(renderer.renderFrame(other), options.shadow);
+                const PredictedFrame one = predictFrame(current, predictor, options);
+                const detail::PairPredictor pair(current, predictor);
+                const CameraUnprojection camera(current.frame.transforms);
+                const int w = current.frame.width, h = current.frame.height;
+                int differ = 0, accepted = 0;
+                double worst = 0.0;
+                for (int y0 = 0; y0 < h; y0 += 8)
+                    for (int x0 = 0; x0 < w; x0 += 8) {
+                        const int x1 = std::min(x0 + 8, w), y1 = std::min(y0 + 8, h);
+                        std::vector<detail::Prediction> lanes(64);
+                        detail::predictTile(current, pair, camera, options, x0, y0, x1, y1, lanes);
+                        for (int i = 0; i < (x1 - x0) * (y1 - y0); ++i) {
+                            const size_t p =
+                                size_t(y0 + i / (x1 - x0)) * size_t(w) + size_t(x0 + i % (x1 - x0));
+                            if (lanes[size_t(i)].status != one.status[p]) {
+                                ++differ;
+                                continue;
                             }
+                            if (one.status[p] != PredictStatus::Accepted) continue;
+                            ++accepted;
+                            for (int k = 0; k < kFieldCount; ++k)
+                                for (int c = 0; c < 3; ++c) {
+                                    const float a = lanes[size_t(i)].values[3 * k + c],
+                                                b = one.fields[size_t(k)][p][c];
+                                    worst =
+                                        std::max(worst, double(std::fabs(a - b)) /
+                                                            std::max(1.0, double(std::fabs(b))));
+                                }
+                        }
                     }
-                }
-            INFO(name << ", frame 4 from " << other << ": " << accepted << " accepted, " << differ
-                      << " statuses differ, worst field difference " << worst);
-            CHECK(accepted > w * h / 4);
-            CHECK(differ <= w * h / 500);
-            CHECK(worst < 1e-5);
+                INFO(name << " (magnification " << magnification << "), frame 4 from " << other
+                          << ": " << accepted << " accepted, " << differ
+                          << " statuses differ, worst field difference " << worst);
+                CHECK(accepted > w * h / 4);
+                CHECK(differ <= w * h / 500);
+                CHECK(worst < 1e-5);
+            }
         }
-    }
 }
 
 TEST_CASE("without its drop reasons a frame denoises to the same pixels and counts",

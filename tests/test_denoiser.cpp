@@ -455,6 +455,11 @@ TEST_CASE("bad options and out-of-order frames are refused", "[denoiser]") {
     o = {};
     o.shadow.ratio = 1.0f;
     CHECK_THROWS_AS(Denoiser(o), std::invalid_argument);
+    for (float magnification : {0.9f, 4.5f, NAN}) {
+        o = {};
+        o.unwarpedMagnification = magnification;
+        CHECK_THROWS_WITH(Denoiser(o), Catch::Contains("--unwarped-magnification"));
+    }
 
     Denoiser d(DenoiseOptions{});
     auto wallFrame = [](int i, int w) {

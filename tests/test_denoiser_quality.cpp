@@ -215,55 +215,63 @@ TEST_CASE("the kernel predicts as a plain double-precision eq. 4-7 does", "[deno
         cam.eye = glm::vec3(0.0f, 0.0f, 5.0f - 1.2f * float(i));  // zooms in: warped kernels
         return test::syntheticFrame(i, 40, 30, cam, {board});
     };
-    const DenoiseOptions options;
-    const PreparedFrame current = prepareFrame(frameAt(0), options.shadow);
-    const PreparedFrame predictor = prepareFrame(frameAt(1), options.shadow);
-    const PredictedFrame fast = predictFrame(current, predictor, options);
-    const detail::PairPredictor pair(current, predictor);
-    const CameraUnprojection camera(current.frame.transforms);
-    const Frame& pf = predictor.frame;
-    int compared = 0, warped = 0;
-    double worst = 0.0;
-    for (int y = 0; y < current.frame.height; ++y)
-        for (int x = 0; x < current.frame.width; ++x) {
-            const size_t p = size_t(y) * size_t(current.frame.width) + size_t(x);
-            if (fast.status[p] != PredictStatus::Accepted) continue;
-            const detail::PixelPoint pt = detail::pixelPoint(current, camera, x, y);
-            const glm::dmat4 S(pair.motion.worldToScreen[current.frame.id[p]]);
-            const glm::dvec4 s = S * glm::dvec4(pt.X), s1 = S * glm::dvec4(pt.X1),
-                             s2 = S * glm::dvec4(pt.X2);
-            const glm::dvec2 pj = glm::dvec2(s) / s.w;
-            const glm::dmat2 J(glm::dvec2(s1) / s1.w - pj, glm::dvec2(s2) / s2.w - pj);
-            // The same choice as the kernel: the plain 4x4 where J magnifies by at most 10%
-            // and turns by at most 3 degrees, else J with its singular values clamped to
-            // [1, 4].
-            const Svd2 dec = svd(glm::mat2(J));
-            const double trace = J[0][0] + J[1][1], skew = J[0][1] - J[1][0];
-            const bool plain4x4 = dec.sigma.x <= 1.1f && trace > 0 && glm::determinant(J) > 0 &&
-                                  std::abs(skew) <= std::sin(glm::radians(3.0)) *
-                                                        std::sqrt(trace * trace + skew * skew);
-            const glm::dvec2 sig = glm::clamp(glm::dvec2(dec.sigma), 1.0, 4.0);
-            const glm::dmat2 K = plain4x4 ? glm::dmat2(1.0)
-                                          : glm::dmat2(dec.u) * glm::dmat2(sig.x, 0, 0, sig.y) *
-                                                glm::transpose(glm::dmat2(dec.v));
-            warped += !plain4x4;
-            const glm::dmat2 Kinv = glm::inverse(K);
-            double sum = 0, weight = 0;
-            for (int cy = 0; cy < pf.height; ++cy)
-                for (int cx = 0; cx < pf.width; ++cx) {
-                    const glm::dvec2 uv = Kinv * (glm::dvec2(cx + 0.5, cy + 0.5) - pj);
-                    const double wgt = keys(uv.x, -0.75) * keys(uv.y, -0.75);
-                    if (std::abs(uv.x) >= 2 || std::abs(uv.y) >= 2 || std::abs(wgt) < 1e-4)
-                        continue;
-                    sum += wgt * pf.field(Field::Albedo)[size_t(cy) * size_t(pf.width) + cx].x;
-                    weight += wgt;
-                }
-            worst = std::max(worst, std::abs(sum / weight - fast.fields[int(Field::Albedo)][p].x));
-            ++compared;
-        }
-    INFO(compared << " predictions compared, " << warped << " warped");
-    REQUIRE(compared > 200);
-    CHECK(worst < 2e-4);
+    // With the default magnification for the plain 4x4, and with 1.1 (more warped kernels).
+    for (const float magnification : {DenoiseOptions{}.unwarpedMagnification, 1.1f}) {
+        DenoiseOptions options;
+        options.unwarpedMagnification = magnification;
+        const PreparedFrame current = prepareFrame(frameAt(0), options.shadow);
+        const PreparedFrame predictor = prepareFrame(frameAt(1), options.shadow);
+        const PredictedFrame fast = predictFrame(current, predictor, options);
+        const detail::PairPredictor pair(current, predictor);
+        const CameraUnprojection camera(current.frame.transforms);
+        const Frame& pf = predictor.frame;
+        int compared = 0, warped = 0;
+        double worst = 0.0;
+        for (int y = 0; y < current.frame.height; ++y)
+            for (int x = 0; x < current.frame.width; ++x) {
+                const size_t p = size_t(y) * size_t(current.frame.width) + size_t(x);
+                if (fast.status[p] != PredictStatus::Accepted) continue;
+                const detail::PixelPoint pt = detail::pixelPoint(current, camera, x, y);
+                const glm::dmat4 S(pair.motion.worldToScreen[current.frame.id[p]]);
+                const glm::dvec4 s = S * glm::dvec4(pt.X), s1 = S * glm::dvec4(pt.X1),
+                                 s2 = S * glm::dvec4(pt.X2);
+                const glm::dvec2 pj = glm::dvec2(s) / s.w;
+                const glm::dmat2 J(glm::dvec2(s1) / s1.w - pj, glm::dvec2(s2) / s2.w - pj);
+                // The same choice as the kernel: the plain 4x4 where J magnifies and turns by at
+                // most the options' limits, else J with its singular values clamped to [1, 4].
+                const Svd2 dec = svd(glm::mat2(J));
+                const double trace = J[0][0] + J[1][1], skew = J[0][1] - J[1][0];
+                const double maxSkew = std::sin(glm::radians(double(options.unwarpedTurnDegrees)));
+                const bool plain4x4 =
+                    dec.sigma.x <= options.unwarpedMagnification && trace > 0 &&
+                    glm::determinant(J) > 0 &&
+                    std::abs(skew) <= maxSkew * std::sqrt(trace * trace + skew * skew);
+                const glm::dvec2 sig = glm::clamp(glm::dvec2(dec.sigma), 1.0, 4.0);
+                const glm::dmat2 K = plain4x4 ? glm::dmat2(1.0)
+                                              : glm::dmat2(dec.u) * glm::dmat2(sig.x, 0, 0, sig.y) *
+                                                    glm::transpose(glm::dmat2(dec.v));
+                warped += !plain4x4;
+                const glm::dmat2 Kinv = glm::inverse(K);
+                double sum = 0, weight = 0;
+                for (int cy = 0; cy < pf.height; ++cy)
+                    for (int cx = 0; cx < pf.width; ++cx) {
+                        const glm::dvec2 uv = Kinv * (glm::dvec2(cx + 0.5, cy + 0.5) - pj);
+                        const double wgt = keys(uv.x, -0.75) * keys(uv.y, -0.75);
+                        if (std::abs(uv.x) >= 2 || std::abs(uv.y) >= 2 || std::abs(wgt) < 1e-4)
+                            continue;
+                        sum += wgt * pf.field(Field::Albedo)[size_t(cy) * size_t(pf.width) + cx].x;
+                        weight += wgt;
+                    }
+                worst =
+                    std::max(worst, std::abs(sum / weight - fast.fields[int(Field::Albedo)][p].x));
+                ++compared;
+            }
+        INFO("magnification " << magnification << ": " << compared << " predictions compared, "
+                              << warped << " warped");
+        REQUIRE(compared > 200);
+        CHECK(warped > 20);
+        CHECK(worst < 2e-4);
+    }
 }
 
 TEST_CASE("where the resampling error is above the noise the blend keeps the pixel's own value",

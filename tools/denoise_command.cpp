@@ -208,13 +208,21 @@ void addDenoiseOptions(CLI::App& app, DenoiseOptions& o) {
                    "(default " +
                        std::string(spotTurn) + ")")
         ->type_name("DEGREES");
-    char unwarpedTurn[32];
+    char unwarpedTurn[32], unwarpedMagnification[32];
     std::snprintf(unwarpedTurn, sizeof unwarpedTurn, "%g", double(o.unwarpedTurnDegrees));
+    std::snprintf(unwarpedMagnification, sizeof unwarpedMagnification, "%g",
+                  double(o.unwarpedMagnification));
     app.add_option("--unwarped-turn", o.unwarpedTurnDegrees,
                    "The plain 4x4 kernel instead of the warped one where the motion magnifies by "
-                   "at most 10% and turns by at most this many degrees (default " +
+                   "at most --unwarped-magnification and turns by at most this many degrees "
+                   "(default " +
                        std::string(unwarpedTurn) + ")")
         ->type_name("DEGREES");
+    app.add_option("--unwarped-magnification", o.unwarpedMagnification,
+                   "The plain 4x4 kernel where the motion magnifies by at most this factor and "
+                   "turns by at most --unwarped-turn degrees (default " +
+                       std::string(unwarpedMagnification) + ")")
+        ->type_name("F");
     app.add_option("--shadow-radius", o.shadow.radius,
                    "Shadow filter neighbourhood radius (default 1: 3x3)")
         ->type_name("K");
