@@ -209,33 +209,45 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
             for (int l = 0; l < lanes; ++l) o[outRow + size_t(x0 + l)] = glm::vec3(0.0f);
             continue;
         }
+        // The three channels in one walk over the taps, which reads each tap's masks once.
+        const std::vector<float>* planes[3] = {&pl.channel[size_t(3 * k)],
+                                               &pl.channel[size_t(3 * k + 1)],
+                                               &pl.channel[size_t(3 * k + 2)]};
+        Floats centre[3];
+        for (int c = 0; c < 3; ++c) centre[c] = simd::load(&(*planes[c])[p0]);
+        Sums s[3];
+        auto tap = [&](int t, int c) {
+            const size_t q =
+                size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
+            return simd::load(&(*planes[c])[q]) - centre[c];
+        };
+        if (uniform) {
+            for (int t = 0; t < taps; ++t)
+                for (int c = 0; c < 3; ++c) {
+                    const Floats d = tap(t, c);
+                    s[c].same += d;
+                    s[c].same2 += d * d;
+                }
+        } else {
+            for (int t = 0; t < taps; ++t)
+                for (int c = 0; c < 3; ++c) {
+                    const Floats d = tap(t, c);
+                    const Floats a = simd::select(inside[t], d, Floats{}),
+                                 b = simd::select(same[t], d, Floats{});
+                    s[c].all += a;
+                    s[c].all2 += a * a;
+                    s[c].same += b;
+                    s[c].same2 += b * b;
+                }
+        }
         Floats local[3];
         for (int c = 0; c < 3; ++c) {
-            const std::vector<float>& plane = pl.channel[size_t(3 * k + c)];
-            const Floats centre = simd::load(&plane[p0]);
-            Sums s;
-            for (int t = 0; t < taps; ++t) {
-                const size_t q =
-                    size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
-                const Floats d = simd::load(&plane[q]) - centre;
-                if (uniform) {
-                    s.same += d;
-                    s.same2 += d * d;
-                    continue;
-                }
-                const Floats a = simd::select(inside[t], d, Floats{}),
-                             b = simd::select(same[t], d, Floats{});
-                s.all += a;
-                s.all2 += a * a;
-                s.same += b;
-                s.same2 += b * b;
-            }
             if (uniform) {
-                s.all = s.same;
-                s.all2 = s.same2;
+                s[c].all = s[c].same;
+                s[c].all2 = s[c].same2;
             }
-            const Floats sum = simd::select(useSame, s.same, s.all),
-                         sum2 = simd::select(useSame, s.same2, s.all2);
+            const Floats sum = simd::select(useSame, s[c].same, s[c].all),
+                         sum2 = simd::select(useSame, s[c].same2, s[c].all2);
             const Floats mean = sum * inverse;
             local[c] = simd::max(sum2 * inverse - mean * mean, Floats{});
         }
