@@ -254,18 +254,20 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
         Floats result[3] = {local[0], local[1], local[2]};
         if (!pl.own[size_t(k)].empty()) {
             Floats ownSame{}, ownAll{};
-            for (int t = 0; t < taps; ++t) {
+            auto own = [&](int t) {
                 const size_t q =
                     size_t(ptrdiff_t(p0) + ptrdiff_t(t / side - r) * pl.stride + t % side - r);
-                const Floats v = simd::load(&pl.own[size_t(k)][q]);
-                if (uniform) {
-                    ownSame += v;
-                    continue;
+                return simd::load(&pl.own[size_t(k)][q]);
+            };
+            if (uniform) {
+                for (int t = 0; t < taps; ++t) ownSame += own(t);
+                ownAll = ownSame;
+            } else {
+                for (int t = 0; t < taps; ++t) {
+                    ownAll += simd::select(inside[t], own(t), Floats{});
+                    ownSame += simd::select(same[t], own(t), Floats{});
                 }
-                ownAll += simd::select(inside[t], v, Floats{});
-                ownSame += simd::select(same[t], v, Floats{});
             }
-            if (uniform) ownAll = ownSame;
             const Floats mine = simd::select(useSame, ownSame, ownAll) * inverse;
             const Floats shares = local[0] + local[1] + local[2];
             const Mask shared = shares > 0.0f;

@@ -727,8 +727,8 @@ struct TilePixel {
     alignas(64) float sum[kTapFloats] = {};  // the weighted accepted predictions
     alignas(64) float weight[kTapFloats] = {};
     alignas(64) int32_t count[kTapFloats] = {}, unpredictable[kTapFloats] = {};
-    alignas(
-        64) float bias2[kTapFloats] = {};  // the tile's estimate of the predictions' shared bias
+    // The tile's estimate of the predictions' shared bias.
+    alignas(64) float bias2[kTapFloats] = {};
     int offscreen = 0, idMismatch = 0, singular = 0, occluded = 0;
 };
 
