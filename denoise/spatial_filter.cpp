@@ -138,7 +138,8 @@ struct FieldState {
 };
 
 FieldState prepareField(const FrameRows& f, const Guide& g, const Image3& noiseOfOnePixel,
-                        const std::vector<uint8_t>& accepted, int window, const Image3& field) {
+                        std::span<const uint8_t> accepted, int window,
+                        std::span<const glm::vec3> field) {
     const Grid& grid = g.grid;
     FieldState s;
     // The planes are filled and copied on every thread: serially these left the other cores
@@ -282,26 +283,126 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
     }
 }
 
-// The blend of the filtered value (s.a after the passes) into the temporal mean `field`, and
-// the effective count of the result.
+// Where a band's results go: the rows it owns ([ownFirst, ownLast) of the band, whose row 0 is
+// the frame's row bandFirst) into the frame's results in place, but for those from heldFirst
+// on, which the next band still reads as temporal means: those into `held` until it has.
+struct HeldRows {
+    int first = 0, last = 0;  // the frame's rows
+    std::array<Image3, kFieldCount> field;
+    std::array<std::vector<float>, kFieldCount> effectiveCount;
+};
+
+struct ResultRows {
+    DenoisedFrame* frame = nullptr;
+    int bandFirst = 0, ownFirst = 0, ownLast = 0, heldFirst = 0;
+    HeldRows* held = nullptr;
+
+    struct Row {
+        glm::vec3* field = nullptr;  // null: a row of the band's reach, which it does not own
+        float* effectiveCount = nullptr;
+    };
+    Row row(int k, int y) const {
+        if (y < ownFirst || y >= ownLast) return {};
+        const size_t w = size_t(frame->frame.width);
+        if (y >= heldFirst) {
+            const size_t at = size_t(y - heldFirst) * w;
+            return {&held->field[size_t(k)][at], &held->effectiveCount[size_t(k)][at]};
+        }
+        const size_t at = size_t(bandFirst + y) * w;
+        return {&frame->frame.fields[size_t(k)][at], &frame->effectiveCount[size_t(k)][at]};
+    }
+};
+
+// What the MinimumError blend of a row reads.
+struct MinimumErrorRow {
+    const FrameRows& f;
+    const Grid& grid;
+    const FieldState& s;
+    const std::vector<float>& difference;     // |F - T|^2, padded; 0 where not filtered
+    const std::vector<uint32_t>& filteredId;  // the id where filtered, kNoTap elsewhere
+    std::span<const uint8_t> accepted;
+    std::span<const glm::vec3> field;  // the temporal means
+};
+
+// minimumErrorBlend() for kLanes pixels.
+[[gnu::always_inline]] inline void minimumErrorBlendLanes(Floats vT, Floats vF,
+                                                          Floats meanSquaredDifference,
+                                                          Floats& blend, Floats& error) {
+    const Floats one = simd::broadcast(1.0f), zero{};
+    const simd::Mask noisy = vT > 0.0f;  // a noise-free temporal mean keeps its value
+    const Floats ratio = vF / simd::select(noisy, vT, one);
+    const Floats c = simd::min(2.0f * ratio, simd::sqrt(ratio)), covariance = c * vT;
+    const Floats bias2 = simd::max(zero, meanSquaredDifference - vT - vF + 2.0f * covariance);
+    const Floats errorF = vF + bias2;
+    const Floats denominator = vT + errorF - 2.0f * covariance;
+    const simd::Mask solvable = noisy & (denominator > 0.0f);
+    const Floats b = simd::min(
+        one, simd::max(zero, (vT - covariance) / simd::select(solvable, denominator, one)));
+    blend = simd::select(solvable, b, zero);
+    error = simd::select(
+        solvable,
+        (1.0f - b) * (1.0f - b) * vT + b * b * errorF + 2.0f * b * (1.0f - b) * covariance,
+        simd::select(noisy, vT, zero));
+}
+
+// The MinimumError blend of row y, kLanes pixels at a time: the mean of |F - T|^2 over the
+// filtered 5x5 neighbours with the pixel's id, then minimumErrorBlend(). Built for AVX-512, AVX2
+// with FMA and plain x86-64.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
+blendMinimumError(const MinimumErrorRow& in, int y, ResultRows::Row out) {
+    using simd::load;
+    const Grid& grid = in.grid;
+    const FieldState& s = in.s;
+    const ptrdiff_t stride = grid.stride;
+    for (int x0 = 0; x0 < grid.width; x0 += kLanes) {
+        const size_t p0 = grid.at(x0, y);
+        const simd::Ints id = simd::loadInts(&in.filteredId[p0]);
+        const simd::Mask filtered = id != simd::Ints{} + int32_t(kNoTap);
+        if (!simd::any(filtered)) continue;
+        Floats sum{}, count{};
+        for (int t = 0; t < 25; ++t) {
+            const size_t q = size_t(ptrdiff_t(p0) + (t / 5 - 2) * stride + t % 5 - 2);
+            const simd::Mask same = simd::loadInts(&in.filteredId[q]) == id;
+            sum += simd::select(same, load(&in.difference[q]), Floats{});
+            count += simd::select(same, simd::broadcast(1.0f), Floats{});
+        }
+        const Floats vT = load(&s.temporalVariance[p0]), vF = load(&s.a.variance[p0]);
+        Floats blend, error;
+        minimumErrorBlendLanes(vT, vF, sum / simd::max(count, simd::broadcast(1.0f)), blend, error);
+        const int lanes = std::min(kLanes, grid.width - x0);
+        for (int l = 0; l < lanes; ++l) {
+            if (!filtered[l]) continue;
+            const int x = x0 + l;
+            const size_t p = size_t(y) * size_t(grid.width) + size_t(x), q = p0 + size_t(l);
+            const glm::vec3 F(s.a.r[q], s.a.g[q], s.a.b[q]), T = in.field[p];
+            out.field[x] = T + blend[l] * (F - T);
+            if (error[l] > 0.0f) out.effectiveCount[x] = float(in.accepted[p]) * vT[l] / error[l];
+        }
+    }
+}
+
+// The blend of field k's filtered value (s.a after the passes) into its temporal mean, and the
+// effective count of the result, written into the rows the band owns.
 void blendField(const FrameRows& f, const Grid& grid, const FieldState& s,
-                const std::vector<uint8_t>& accepted, int window, const SpatialFilterOptions& o,
-                Image3& field, std::vector<float>& effectiveCount) {
+                std::span<const uint8_t> accepted, int window, const SpatialFilterOptions& o,
+                std::span<const glm::vec3> field, int k, const ResultRows& target) {
     const int w = f.width, h = f.height;
     auto filteredAt = [&](int x, int y) { return s.filtered[grid.at(x, y)] != 0.0f; };
     auto filteredValue = [&](size_t q) { return glm::vec3(s.a.r[q], s.a.g[q], s.a.b[q]); };
     if (o.blend == SpatialBlend::Window) {
         tbb::parallel_for(0, h, [&](int y) {
+            const ResultRows::Row out = target.row(k, y);
+            if (!out.field) return;
             for (int x = 0; x < w; ++x) {
                 const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
                 if (!filteredAt(x, y)) continue;
                 const float blend = float(window - accepted[p]) / float(window - 1);
-                field[p] += blend * (filteredValue(q) - field[p]);
+                out.field[x] = field[p] + blend * (filteredValue(q) - field[p]);
                 // The variance of a convex combination is at most the combination of the
                 // variances.
                 const float vT = s.temporalVariance[q];
                 const float variance = (1.0f - blend) * vT + blend * s.a.variance[q];
-                if (variance > 0.0f) effectiveCount[p] = float(accepted[p]) * vT / variance;
+                if (variance > 0.0f) out.effectiveCount[x] = float(accepted[p]) * vT / variance;
             }
         });
         return;
@@ -312,35 +413,22 @@ void blendField(const FrameRows& f, const Grid& grid, const FieldState& s,
     // the noise of one difference is not; over 3x3 its noise alone, 27% of the variances, read
     // as a bias held the filter back on flat noisy fields). The temporal mean and the filtered
     // value are then combined with the weights that minimise the expected squared error.
-    std::vector<float> difference(f.pixelCount(), 0.0f);
-    tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const size_t p = size_t(y) * size_t(w) + size_t(x);
-            if (!filteredAt(x, y)) continue;
-            const glm::vec3 d = filteredValue(grid.at(x, y)) - field[p];
-            difference[p] = glm::dot(d, d);
-        }
-    });
-    tbb::parallel_for(0, h, [&](int y) {
+    // |F - T|^2 per pixel of the rows the owned rows' 5x5 reaches, padded as the planes are.
+    std::vector<float> difference(grid.size(), 0.0f);
+    std::vector<uint32_t> filteredId(grid.size(), kNoTap);
+    const int from = std::max(0, target.ownFirst - 2), to = std::min(h, target.ownLast + 2);
+    tbb::parallel_for(from, to, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
             if (!filteredAt(x, y)) continue;
-            float sum = 0.0f;
-            int count = 0;
-            for (int j = std::max(0, y - 2); j <= std::min(h - 1, y + 2); ++j)
-                for (int i = std::max(0, x - 2); i <= std::min(w - 1, x + 2); ++i) {
-                    const size_t r = size_t(j) * size_t(w) + size_t(i);
-                    if (!filteredAt(i, j) || f.id[r] != f.id[p]) continue;
-                    sum += difference[r];
-                    ++count;
-                }
-            const float vT = s.temporalVariance[q], vF = s.a.variance[q];
-            const BlendWeight b = minimumErrorBlend(vT, vF, sum / float(count));
-            const float blend = b.blend, error = b.error;
-            field[p] += blend * (filteredValue(q) - field[p]);
-            if (error > 0.0f) effectiveCount[p] = float(accepted[p]) * vT / error;
+            const glm::vec3 d = filteredValue(q) - field[p];
+            difference[q] = glm::dot(d, d);
+            filteredId[q] = f.id[p];
         }
     });
+    const MinimumErrorRow row{f, grid, s, difference, filteredId, accepted, field};
+    tbb::parallel_for(target.ownFirst, target.ownLast,
+                      [&](int y) { blendMinimumError(row, y, target.row(k, y)); });
 }
 
 }  // namespace
@@ -380,24 +468,28 @@ void SpatialFilterOptions::validate() const {
 }
 
 namespace {
-// The whole stage on rows [first, last) of a frame (all of them, or one band's), whose
-// temporal means `out` holds.
-void filterRows(const Frame& frame, int first, int last, DenoisedFrame& out, int window,
-                const SpatialFilterOptions& o) {
+// The whole stage on rows [first, last) of a frame (all of them, or one band's): it reads the
+// temporal means of those rows in `out` and writes the rows `target` owns.
+void filterRows(const Frame& frame, int first, int last, const DenoisedFrame& out, int window,
+                const SpatialFilterOptions& o, const ResultRows& target) {
     const FrameRows noisy = rowsOf(frame, first, last);
+    const size_t from = size_t(first) * size_t(frame.width), count = noisy.pixelCount();
+    std::array<std::span<const glm::vec3>, kFieldCount> temporal;
+    std::array<std::span<const uint8_t>, kFieldCount> accepted;
+    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
+        temporal[k] = std::span(out.frame.fields[k]).subspan(from, count);
+        accepted[k] = std::span(out.acceptance[k].accepted).subspan(from, count);
+    }
     std::array<Image3, kFieldCount> noise = pixelNoises(frame, o.varianceRadius, first, last);
     // The largest step's outer taps reach 2 step pixels out.
     const Guide guide = makeGuide(noisy, 2 << (o.iterations - 1));
     std::array<FieldState, kFieldCount> states;
     std::vector<FieldState*> active;
-    for (int k = 0; k < kFieldCount; ++k) {
-        const std::vector<uint8_t>& accepted = out.acceptance[size_t(k)].accepted;
-        out.effectiveCount[size_t(k)].assign(accepted.begin(), accepted.end());
+    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
         if (o.fields & (1u << unsigned(k)))
-            states[size_t(k)] = prepareField(noisy, guide, noise[size_t(k)], accepted, window,
-                                             out.frame.fields[size_t(k)]);
-        Image3().swap(noise[size_t(k)]);  // in the planes now: free it for the next field's
-        if (states[size_t(k)].any) active.push_back(&states[size_t(k)]);
+            states[k] = prepareField(noisy, guide, noise[k], accepted[k], window, temporal[k]);
+        Image3().swap(noise[k]);  // in the planes now: free it for the next field's
+        if (states[k].any) active.push_back(&states[k]);
     }
     if (active.empty()) return;
     std::vector<float> anyFiltered(guide.grid.size());
@@ -419,62 +511,32 @@ void filterRows(const Frame& frame, int first, int last, DenoisedFrame& out, int
     }
     for (int k = 0; k < kFieldCount; ++k)
         if (states[size_t(k)].any)
-            blendField(noisy, guide.grid, states[size_t(k)], out.acceptance[size_t(k)].accepted,
-                       window, o, out.frame.fields[size_t(k)], out.effectiveCount[size_t(k)]);
+            blendField(noisy, guide.grid, states[size_t(k)], accepted[size_t(k)], window, o,
+                       temporal[size_t(k)], k, target);
 }
 
-// Rows [first, last) of the temporal means, as a frame of their own: a band's results are
-// written back only once the next band has read the rows they overlap.
-void copyRows(const DenoisedFrame& out, int first, int last, DenoisedFrame& bandOut) {
+// Rows [first, last) of the frame's results as they stand (the temporal means, the acceptance
+// counts), to be written into by a band while the next band still reads the frame's.
+HeldRows holdRows(const DenoisedFrame& out, int first, int last) {
+    HeldRows held{first, last, {}, {}};
     const size_t w = size_t(out.frame.width), from = size_t(first) * w, to = size_t(last) * w;
-    auto rows = [&](const auto& plane) {
-        using Plane = std::decay_t<decltype(plane)>;
-        return Plane(plane.begin() + ptrdiff_t(from), plane.begin() + ptrdiff_t(to));
-    };
-    bandOut.frame.width = out.frame.width;
-    bandOut.frame.height = last - first;
-    // Plane by plane on every thread: a serial copy left the other cores idle.
-    tbb::parallel_for(0, 2 * kFieldCount, [&](int i) {
-        const size_t k = size_t(i / 2);
-        if (i % 2 == 0)
-            bandOut.frame.fields[k] = rows(out.frame.fields[k]);
-        else
-            bandOut.acceptance[k].accepted = rows(out.acceptance[k].accepted);
-    });
-}
-
-// Copies rows [first, last) of a band's results (the band's first row is `bandFirst`) into
-// the frame's.
-void writeBack(const DenoisedFrame& band, int bandFirst, int first, int last, DenoisedFrame& out) {
-    const size_t w = size_t(out.frame.width), offset = size_t(first - bandFirst) * w;
-    const size_t count = size_t(last - first) * w, to = size_t(first) * w;
-    tbb::parallel_for(0, 2 * kFieldCount, [&](int i) {
-        const size_t k = size_t(i / 2);
-        if (i % 2 == 0)
-            std::copy_n(band.frame.fields[k].begin() + ptrdiff_t(offset), count,
-                        out.frame.fields[k].begin() + ptrdiff_t(to));
-        else
-            std::copy_n(band.effectiveCount[k].begin() + ptrdiff_t(offset), count,
-                        out.effectiveCount[k].begin() + ptrdiff_t(to));
-    });
-}
-
-// Rows [first, last) of a frame's results, held until they can be written back.
-struct HeldRows {
-    int first = 0, last = 0;
-    DenoisedFrame rows;  // the fields and effective counts of those rows
-};
-HeldRows holdRows(const DenoisedFrame& band, int bandFirst, int first, int last) {
-    HeldRows held{first, last, {}};
-    const size_t w = size_t(band.frame.width), from = size_t(first - bandFirst) * w;
-    const size_t to = from + size_t(last - first) * w;
     for (size_t k = 0; k < size_t(kFieldCount); ++k) {
-        const Image3& f = band.frame.fields[k];
-        const std::vector<float>& e = band.effectiveCount[k];
-        held.rows.frame.fields[k].assign(f.begin() + ptrdiff_t(from), f.begin() + ptrdiff_t(to));
-        held.rows.effectiveCount[k].assign(e.begin() + ptrdiff_t(from), e.begin() + ptrdiff_t(to));
+        const Image3& f = out.frame.fields[k];
+        const std::vector<float>& e = out.effectiveCount[k];
+        held.field[k].assign(f.begin() + ptrdiff_t(from), f.begin() + ptrdiff_t(to));
+        held.effectiveCount[k].assign(e.begin() + ptrdiff_t(from), e.begin() + ptrdiff_t(to));
     }
     return held;
+}
+
+void writeBack(const HeldRows& held, DenoisedFrame& out) {
+    const size_t at = size_t(held.first) * size_t(out.frame.width);
+    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
+        std::copy(held.field[k].begin(), held.field[k].end(),
+                  out.frame.fields[k].begin() + ptrdiff_t(at));
+        std::copy(held.effectiveCount[k].begin(), held.effectiveCount[k].end(),
+                  out.effectiveCount[k].begin() + ptrdiff_t(at));
+    }
 }
 }  // namespace
 
@@ -488,28 +550,34 @@ int spatialReachRows(const SpatialFilterOptions& o) {
 void filterSpatially(const Frame& noisy, DenoisedFrame& out, int window,
                      const SpatialFilterOptions& o, int bandRows) {
     if (o.iterations == 0 || window < 2) return;
-    const int reach = spatialReachRows(o), h = noisy.height;
-    bandRows = std::max(bandRows, reach);
-    if (h <= bandRows + 2 * reach) return filterRows(noisy, 0, h, out, window, o);
     for (int k = 0; k < kFieldCount; ++k) {
         const std::vector<uint8_t>& accepted = out.acceptance[size_t(k)].accepted;
         out.effectiveCount[size_t(k)].assign(accepted.begin(), accepted.end());
     }
-    // The next band reads this band's last `reach` rows of temporal means (bandRows >= reach):
-    // their results are written back once it has, the rest at once. So every band reads the
-    // temporal means as they were before any band was filtered.
+    const int reach = spatialReachRows(o), h = noisy.height;
+    bandRows = std::max(bandRows, reach);
+    if (h <= bandRows + 2 * reach)
+        return filterRows(noisy, 0, h, out, window, o, ResultRows{&out, 0, 0, h, h, nullptr});
+    // Each band reads the temporal means of its rows and of `reach` rows either side, and
+    // writes its own rows' results into the frame's in place, except its last `reach` rows,
+    // which the next band reads (bandRows >= reach): those are held until it has. So every
+    // band reads the temporal means as they were before any band was filtered.
     std::optional<HeldRows> held;
     for (int first = 0; first < h; first += bandRows) {
         const int last = std::min(h, first + bandRows), bandFirst = std::max(0, first - reach),
                   bandLast = std::min(h, last + reach);
-        DenoisedFrame band;
-        copyRows(out, bandFirst, bandLast, band);
-        filterRows(noisy, bandFirst, bandLast, band, window, o);
-        if (held) writeBack(held->rows, held->first, held->first, held->last, out);
         const int waiting = last < h ? last - reach : last;
-        writeBack(band, bandFirst, first, waiting, out);
-        held.reset();
-        if (waiting < last) held = holdRows(band, bandFirst, waiting, last);
+        std::optional<HeldRows> next;
+        if (waiting < last) next = holdRows(out, waiting, last);
+        const ResultRows target{&out,
+                                bandFirst,
+                                first - bandFirst,
+                                last - bandFirst,
+                                waiting - bandFirst,
+                                next ? &*next : nullptr};
+        filterRows(noisy, bandFirst, bandLast, out, window, o, target);
+        if (held) writeBack(*held, out);
+        held = std::move(next);
     }
 }
 
