@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <bit>
@@ -325,12 +326,14 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
             held.tapIds[q] = usable ? frame.id[p] : kUnusableId;
         }
     });
-    held.nearOccluders = internIdSets(nearOccludersOf(frame, shadow.radius + 1));
-    held.mirrored = internIdSets(frame.mirrored);
-    held.occluders = internIdSets(frame.occluders);
+    // Side by side: the interning and the background's scan are serial (1080p: 7-11 and 4-8 ms).
+    tbb::parallel_invoke(
+        [&] { held.nearOccluders = internIdSets(nearOccludersOf(frame, shadow.radius + 1)); },
+        [&] { held.mirrored = internIdSets(frame.mirrored); },
+        [&] { held.occluders = internIdSets(frame.occluders); },
+        [&] { held.constantBackground = constantBackgroundOf(frame); });
     release(frame.mirrored);
     release(frame.occluders);
-    held.constantBackground = constantBackgroundOf(frame);
     stow(frame, held, std::move(stowed));
     held.frame = std::move(frame);
     return held;
