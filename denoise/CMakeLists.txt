@@ -1,5 +1,5 @@
 # The paper's algorithm as a library; it knows nothing of Embree, OpenImageIO or the renderer.
-add_library(mcnr_denoise denoiser.cpp frame.cpp half.cpp motion.cpp noise_estimate.cpp predict.cpp shadow_filter.cpp
+add_library(mcnr_denoise denoiser.cpp frame.cpp half.cpp isa.cpp motion.cpp noise_estimate.cpp predict.cpp shadow_filter.cpp
                          spatial_filter.cpp supersample.cpp)
 target_include_directories(mcnr_denoise PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mcnr_denoise PUBLIC glm::glm TBB::tbb)
@@ -10,7 +10,7 @@ target_link_libraries(mcnr_denoise PUBLIC glm::glm TBB::tbb)
 set_source_files_properties(shadow_filter.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_source_files_properties(predict.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-g;-Wno-psabi")
 # The vectorised kernels (denoise/simd.h) pass 64-byte vectors between always-inlined functions
-# inside target_clones functions; GCC's -Wpsabi note about their ABI without AVX-512 concerns
+# inside each build of a kernel (denoise/isa.h); GCC's -Wpsabi note about their ABI without AVX-512 concerns
 # calls across object files, of which there are none.
 set_source_files_properties(spatial_filter.cpp noise_estimate.cpp half.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi;-g")
 

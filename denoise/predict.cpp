@@ -17,6 +17,7 @@
 #endif
 
 #include "denoise/half.h"
+#include "denoise/isa.h"
 #include "denoise/kernel.h"
 #include "denoise/predict_detail.h"
 #include "denoise/shadow_filter.h"
@@ -941,12 +942,8 @@ void estimateSharedBias(const PreparedFrame& cur, std::span<TilePixel> tile) {
 // from each other by rounding: FMA is on here). clang, which the sanitizer build uses, ignores
 // the regions and builds the plain one three times.
 #if defined(__GNUC__) && !defined(__clang__)
-#define MCNR_TARGET_REGION(isa) _Pragma("GCC push_options") _Pragma(isa)
-#define MCNR_END_TARGET_REGION _Pragma("GCC pop_options")
 #define MCNR_GATHERS 1
 #else
-#define MCNR_TARGET_REGION(isa)
-#define MCNR_END_TARGET_REGION
 #define MCNR_GATHERS 0
 #endif
 MCNR_TARGET_REGION("GCC target(\"arch=x86-64-v4\")")
@@ -977,14 +974,14 @@ struct TileKernel {
 };
 const TileKernel& tileKernel() {
     static const TileKernel kernel = []() -> TileKernel {
-        __builtin_cpu_init();
-        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-            __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
-            return {&x86_64_v4::filterTile, &x86_64_v4::predictTile};
-        // (clang 14 cannot ask for f16c, which every processor with these has)
-        if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-            __builtin_cpu_supports("bmi2"))
-            return {&x86_64_v3::filterTile, &x86_64_v3::predictTile};
+        switch (processorIsa()) {
+            case Isa::Avx512:
+                return {&x86_64_v4::filterTile, &x86_64_v4::predictTile};
+            case Isa::Avx2:
+                return {&x86_64_v3::filterTile, &x86_64_v3::predictTile};
+            case Isa::Plain:
+                break;
+        }
         return {&x86_64::filterTile, &x86_64::predictTile};
     }();
     return kernel;

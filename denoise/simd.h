@@ -1,20 +1,20 @@
 // kLanes float lanes as one value, for kernels written once over the lanes (GCC's vector
 // extensions): with GCC 16 lanes, one AVX-512 register, two AVX2 ones, four SSE ones, as the
-// function that uses them is compiled (target_clones). Comparisons give masks (all bits set where
+// function that uses them is compiled (denoise/isa.h). Comparisons give masks (all bits set where
 // true) that select() takes. Only what the kernels use is here.
 #pragma once
 
 #include <cstdint>
 #include <cstring>
 
-// Every function here is inlined into its caller's clone: none is an ABI boundary, so GCC's
+// Every function here is inlined into its caller's build: none is an ABI boundary, so GCC's
 // -Wpsabi note (64-byte vector returns depend on AVX-512) does not apply; files that include
 // this are compiled with -Wno-psabi (denoise/CMakeLists.txt).
 namespace mcnr::simd {
 
 #if defined(__clang__)
 // clang (14) refuses 64-byte vector arguments and returns in a function built without AVX-512,
-// inlined or not, which the default clone is: a clang build (the sanitizer tree) works 4 lanes
+// inlined or not, which the plain build is: a clang build (the sanitizer tree) works 4 lanes
 // wide, SSE's. The kernels are written over kLanes, so they are the same code either way.
 inline constexpr int kLanes = 4;
 #else
