@@ -123,10 +123,29 @@ Guide makeGuide(const FrameRows& f, int apron) {
     return g;
 }
 
+// A plane's floats as resize() leaves them: not initialised. prepareField() writes every one,
+// apron included, rather than after a pass of zeros (1080p: about 340 MB of them a push).
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitialisedAllocator<U>;
+    };
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+using Plane = std::vector<float, UninitialisedAllocator<float>>;
+
 // A field as the passes filter it, padded: the value, the variance of that value (summed over
 // the channels) and the area, in pixels, that the passes so far have spread it over.
 struct Planes {
-    std::vector<float> r, g, b, variance, area;
+    Plane r, g, b, variance, area;
 };
 
 // One field as the stage works on it: the planes the passes ping-pong between, which pixels
@@ -135,45 +154,76 @@ struct Planes {
 struct FieldState {
     bool any = false;  // some pixel is filtered
     Planes a, b;
-    std::vector<float> filtered, usable, temporalVariance;
+    Plane filtered, usable, temporalVariance;
 };
 
-FieldState prepareField(const FrameRows& f, const Guide& g, const Image3& noiseOfOnePixel,
-                        std::span<const uint8_t> accepted, int window,
-                        std::span<const glm::vec3> field) {
-    const Grid& grid = g.grid;
-    FieldState s;
-    // The planes are filled and copied on every thread: serially these left the other cores
-    // idle for about a tenth of the stage.
-    std::vector<float>* planes[] = {&s.a.r,      &s.a.g,    &s.a.b,   &s.a.variance,
-                                    &s.filtered, &s.usable, &s.a.area};
-    tbb::parallel_for(0, 7, [&](int i) { planes[i]->assign(grid.size(), i == 6 ? 1.0f : 0.0f); });
+// A pixel of a field as the stage takes it: a tap when its samples saw one object and its
+// value and noise are finite; filtered when it is also on an object, noisy, and averaged over
+// fewer than n frames.
+struct FieldPixel {
+    bool usable = false, filtered = false;
+    glm::vec3 value{0.0f};
+    float variance = 0.0f;  // of the temporal mean, summed over the channels
+};
+
+struct FieldInputs {
+    const FrameRows& f;
+    const Guide& g;
+    const Image3& noiseOfOnePixel;
+    std::span<const uint8_t> accepted;
+    int window;
+    std::span<const glm::vec3> field;
+
+    FieldPixel at(size_t p) const {
+        const glm::vec3 n = noiseOfOnePixel[p], v = field[p];
+        const float variance = (n.x + n.y + n.z) / float(accepted[p]);
+        if (g.mixed[p] || !finite(v) || !std::isfinite(variance)) return {};
+        const bool filtered = accepted[p] < window && f.id[p] != kBackgroundId && variance > 0.0f;
+        return {true, filtered, v, variance};
+    }
+};
+
+FieldState prepareField(const FieldInputs& in) {
+    const FrameRows& f = in.f;
+    // Most fields of most bands have no pixel to filter: then no plane is made (1080p: 100 MB
+    // a field).
     std::atomic<bool> any{false};
     tbb::parallel_for(0, f.height, [&](int y) {
-        bool anyHere = false;
-        for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = grid.at(x, y);
-            const glm::vec3 n = noiseOfOnePixel[p], v = field[p];
-            const float variance = (n.x + n.y + n.z) / float(accepted[p]);
-            if (g.mixed[p] || !finite(v) || !std::isfinite(variance)) continue;
-            s.usable[q] = 1.0f;
-            s.a.r[q] = v.x;
-            s.a.g[q] = v.y;
-            s.a.b[q] = v.z;
-            s.a.variance[q] = variance;
-            if (accepted[p] < window && f.id[p] != kBackgroundId && variance > 0.0f) {
-                s.filtered[q] = 1.0f;
-                anyHere = true;
+        if (any.load(std::memory_order_relaxed)) return;
+        for (size_t p = size_t(y) * size_t(f.width), end = p + size_t(f.width); p < end; ++p)
+            if (in.at(p).filtered) {
+                any.store(true, std::memory_order_relaxed);
+                return;
             }
-        }
-        if (anyHere) any.store(true, std::memory_order_relaxed);
     });
-    if (!any) return FieldState{};  // nothing to filter: hold no planes (1080p: 100 MB a field)
+    if (!any) return {};
+    const Grid& grid = in.g.grid;
+    FieldState s;
     s.any = true;
-    std::vector<float>* copies[] = {&s.temporalVariance, &s.b.r,   &s.b.g, &s.b.b,
-                                    &s.b.variance,       &s.b.area};
-    const std::vector<float>* sources[] = {&s.a.variance, &s.a.r,        &s.a.g,
-                                           &s.a.b,        &s.a.variance, &s.a.area};
+    Plane* planes[] = {&s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.filtered, &s.usable, &s.a.area};
+    for (Plane* plane : planes) plane->resize(grid.size());
+    // Every float of every padded row, the apron's as no tap.
+    tbb::parallel_for(0, grid.rows, [&](int row) {
+        const int y = row - grid.apron;
+        const size_t first = size_t(row) * size_t(grid.stride);
+        for (int column = 0; column < grid.stride; ++column) {
+            const int x = column - grid.apron;
+            const bool inside = x >= 0 && x < f.width && y >= 0 && y < f.height;
+            const FieldPixel v =
+                inside ? in.at(size_t(y) * size_t(f.width) + size_t(x)) : FieldPixel{};
+            const size_t q = first + size_t(column);
+            s.a.r[q] = v.value.x;
+            s.a.g[q] = v.value.y;
+            s.a.b[q] = v.value.z;
+            s.a.variance[q] = v.variance;
+            s.filtered[q] = v.filtered ? 1.0f : 0.0f;
+            s.usable[q] = v.usable ? 1.0f : 0.0f;
+            s.a.area[q] = 1.0f;
+        }
+    });
+    // The copies on every thread: serially these left the other cores idle.
+    Plane* copies[] = {&s.temporalVariance, &s.b.r, &s.b.g, &s.b.b, &s.b.variance, &s.b.area};
+    const Plane* sources[] = {&s.a.variance, &s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.a.area};
     tbb::parallel_for(0, 6, [&](int i) { *copies[i] = *sources[i]; });
     return s;
 }
@@ -339,7 +389,7 @@ void filterRows(const Frame& frame, int first, int last, const DenoisedFrame& ou
     std::vector<FieldState*> active;
     for (size_t k = 0; k < size_t(kFieldCount); ++k) {
         if (o.fields & (1u << unsigned(k)))
-            states[k] = prepareField(noisy, guide, noise[k], accepted[k], window, temporal[k]);
+            states[k] = prepareField({noisy, guide, noise[k], accepted[k], window, temporal[k]});
         Image3().swap(noise[k]);  // in the planes now: free it for the next field's
         if (states[k].any) active.push_back(&states[k]);
     }
