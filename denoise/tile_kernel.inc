@@ -13,6 +13,8 @@ using simd::Ints;
 using simd::kLanes;
 using simd::Mask;
 
+#include "denoise/tile_blend.inc"
+
 // A placement status beside PredictStatus's: placed, for the warped kernel.
 constexpr int32_t kWarped = 16;
 
