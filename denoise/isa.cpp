@@ -1,8 +1,12 @@
 #include "isa.h"
 
-namespace mcnr {
+#include <atomic>
+#include <stdexcept>
 
-Isa processorIsa() {
+namespace mcnr {
+namespace {
+
+Isa widestIsa() {
     static const Isa isa = [] {
 #if defined(__x86_64__) && !defined(__clang__)
         __builtin_cpu_init();
@@ -17,6 +21,25 @@ Isa processorIsa() {
         return Isa::Plain;
     }();
     return isa;
+}
+
+std::atomic<int> forced{-1};
+
+}  // namespace
+
+Isa processorIsa() {
+    const int f = forced.load(std::memory_order_relaxed);
+    return f < 0 ? widestIsa() : Isa(f);
+}
+
+bool processorRuns(Isa isa) {
+    return int(isa) <= int(widestIsa());
+}
+
+void forceIsa(std::optional<Isa> isa) {
+    if (isa && !processorRuns(*isa))
+        throw std::invalid_argument("forceIsa: this processor cannot run that build");
+    forced.store(isa ? int(*isa) : -1, std::memory_order_relaxed);
 }
 
 }  // namespace mcnr

@@ -11,12 +11,19 @@
 // estimate's instructions. clang (the sanitizer build) ignores the regions: all three are plain.
 #pragma once
 
+#include <optional>
+
 namespace mcnr {
 
 enum class Isa { Plain, Avx2, Avx512 };
 
-// The widest build this processor runs.
+// The build the kernels run: the widest this processor has, unless a test forced another.
 Isa processorIsa();
+// Whether this processor can run `isa`'s build.
+bool processorRuns(Isa isa);
+// Tests: run `isa`'s builds from now on (it must be one the processor runs), or the
+// processor's widest again (nullopt). Not while a kernel runs.
+void forceIsa(std::optional<Isa> isa);
 
 }  // namespace mcnr
 

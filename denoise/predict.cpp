@@ -874,24 +874,21 @@ using namespace ::mcnr::simd;
 #undef MCNR_TILE_ISA
 
 namespace {
-// The build of the tile kernel this processor runs, chosen once.
+// The build of the tile kernel this processor runs (denoise/isa.h).
 struct TileKernel {
     decltype(&x86_64::filterTile) filterTile;
     decltype(&x86_64::predictTile) predictTile;
 };
-const TileKernel& tileKernel() {
-    static const TileKernel kernel = []() -> TileKernel {
-        switch (processorIsa()) {
-            case Isa::Avx512:
-                return {&x86_64_v4::filterTile, &x86_64_v4::predictTile};
-            case Isa::Avx2:
-                return {&x86_64_v3::filterTile, &x86_64_v3::predictTile};
-            case Isa::Plain:
-                break;
-        }
-        return {&x86_64::filterTile, &x86_64::predictTile};
-    }();
-    return kernel;
+TileKernel tileKernel() {
+    switch (processorIsa()) {
+        case Isa::Avx512:
+            return {&x86_64_v4::filterTile, &x86_64_v4::predictTile};
+        case Isa::Avx2:
+            return {&x86_64_v3::filterTile, &x86_64_v3::predictTile};
+        case Isa::Plain:
+            break;
+    }
+    return {&x86_64::filterTile, &x86_64::predictTile};
 }
 }  // namespace
 

@@ -324,38 +324,43 @@ TEST_CASE("the tile kernel's lanes predict as the one-pixel kernel does",
                 const detail::PairPredictor pair(current, predictor);
                 const CameraUnprojection camera(current.frame.transforms);
                 const int w = current.frame.width, h = current.frame.height;
-                int differ = 0, accepted = 0;
-                double worst = 0.0;
-                for (int y0 = 0; y0 < h; y0 += 8)
-                    for (int x0 = 0; x0 < w; x0 += 8) {
-                        const int x1 = std::min(x0 + 8, w), y1 = std::min(y0 + 8, h);
-                        std::vector<detail::Prediction> lanes(64);
-                        detail::predictTile(current, pair, camera, options, x0, y0, x1, y1, lanes);
-                        for (int i = 0; i < (x1 - x0) * (y1 - y0); ++i) {
-                            const size_t p =
-                                size_t(y0 + i / (x1 - x0)) * size_t(w) + size_t(x0 + i % (x1 - x0));
-                            if (lanes[size_t(i)].status != one.status[p]) {
-                                ++differ;
-                                continue;
-                            }
-                            if (one.status[p] != PredictStatus::Accepted) continue;
-                            ++accepted;
-                            for (int k = 0; k < kFieldCount; ++k)
-                                for (int c = 0; c < 3; ++c) {
-                                    const float a = lanes[size_t(i)].values[3 * k + c],
-                                                b = one.fields[size_t(k)][p][c];
-                                    worst =
-                                        std::max(worst, double(std::fabs(a - b)) /
-                                                            std::max(1.0, double(std::fabs(b))));
+                for (const Isa isa : test::processorIsas()) {
+                    const test::IsaForced build(isa);
+                    int differ = 0, accepted = 0;
+                    double worst = 0.0;
+                    for (int y0 = 0; y0 < h; y0 += 8)
+                        for (int x0 = 0; x0 < w; x0 += 8) {
+                            const int x1 = std::min(x0 + 8, w), y1 = std::min(y0 + 8, h);
+                            std::vector<detail::Prediction> lanes(64);
+                            detail::predictTile(current, pair, camera, options, x0, y0, x1, y1,
+                                                lanes);
+                            for (int i = 0; i < (x1 - x0) * (y1 - y0); ++i) {
+                                const size_t p = size_t(y0 + i / (x1 - x0)) * size_t(w) +
+                                                 size_t(x0 + i % (x1 - x0));
+                                if (lanes[size_t(i)].status != one.status[p]) {
+                                    ++differ;
+                                    continue;
                                 }
+                                if (one.status[p] != PredictStatus::Accepted) continue;
+                                ++accepted;
+                                for (int k = 0; k < kFieldCount; ++k)
+                                    for (int c = 0; c < 3; ++c) {
+                                        const float a = lanes[size_t(i)].values[3 * k + c],
+                                                    b = one.fields[size_t(k)][p][c];
+                                        worst = std::max(worst,
+                                                         double(std::fabs(a - b)) /
+                                                             std::max(1.0, double(std::fabs(b))));
+                                    }
+                            }
                         }
-                    }
-                INFO(name << " (magnification " << magnification << "), frame 4 from " << other
-                          << ": " << accepted << " accepted, " << differ
-                          << " statuses differ, worst field difference " << worst);
-                CHECK(accepted > w * h / 4);
-                CHECK(differ <= w * h / 500);
-                CHECK(worst < 1e-5);
+                    INFO(name << " (magnification " << magnification << "), frame 4 from " << other
+                              << ", kernel build " << test::isaName(isa) << ": " << accepted
+                              << " accepted, " << differ
+                              << " statuses differ, worst field difference " << worst);
+                    CHECK(accepted > w * h / 4);
+                    CHECK(differ <= w * h / 500);
+                    CHECK(worst < 1e-5);
+                }
             }
         }
 }

@@ -264,21 +264,28 @@ TEST_CASE("the vectorised spatial stage follows the plain one", "[spatial]") {
                 SpatialFilterOptions s;
                 s.iterations = std::abs(iterations);
                 if (iterations < 0) s.fieldIterations.fill(-1);
-                DenoisedFrame fast = temporal[2], plain = temporal[2];
+                DenoisedFrame plain = temporal[2];
                 const Frame& frame = noisy[2];
-                filterSpatially(frame, fast, 5, s);
                 reference::filterSpatially(frame, plain, 5, s);
-                int changed = 0;
-                for (int k = 0; k < kFieldCount; ++k)
-                    for (size_t p = 0; p < frame.pixelCount(); ++p) {
-                        const glm::vec3 a = fast.frame.fields[k][p], b = plain.frame.fields[k][p];
-                        changed += a != temporal[2].frame.fields[k][p];
-                        for (int c = 0; c < 3; ++c)
-                            REQUIRE(std::abs(a[c] - b[c]) <= 1e-4f * (std::abs(b[c]) + 1e-2f));
-                        const float ea = fast.effectiveCount[k][p], eb = plain.effectiveCount[k][p];
-                        REQUIRE(std::abs(ea - eb) <= 1e-3f * eb);
-                    }
-                CHECK(changed > 100);  // the stage did filter
+                for (const Isa isa : test::processorIsas()) {
+                    const test::IsaForced build(isa);
+                    INFO("kernel build " << test::isaName(isa));
+                    DenoisedFrame fast = temporal[2];
+                    filterSpatially(frame, fast, 5, s);
+                    int changed = 0;
+                    for (int k = 0; k < kFieldCount; ++k)
+                        for (size_t p = 0; p < frame.pixelCount(); ++p) {
+                            const glm::vec3 a = fast.frame.fields[k][p],
+                                            b = plain.frame.fields[k][p];
+                            changed += a != temporal[2].frame.fields[k][p];
+                            for (int c = 0; c < 3; ++c)
+                                REQUIRE(std::abs(a[c] - b[c]) <= 1e-4f * (std::abs(b[c]) + 1e-2f));
+                            const float ea = fast.effectiveCount[k][p],
+                                        eb = plain.effectiveCount[k][p];
+                            REQUIRE(std::abs(ea - eb) <= 1e-3f * eb);
+                        }
+                    CHECK(changed > 100);  // the stage did filter
+                }
             }
         }
 }
@@ -290,19 +297,23 @@ TEST_CASE("the noise estimates of a whole frame are pixelNoise's", "[noise]") {
         Scene scene = test::smallPaperScene("paper-wood.json", 37, 23);
         scene.settings.samplesPerPixel = spp;
         const Frame f = Renderer(scene).renderFrame(3);
-        for (int radius : {1, 2, 3}) {
-            const std::array<Image3, kFieldCount> all = pixelNoises(f, radius);
-            for (int k = 0; k < kFieldCount; ++k)
-                for (int y = 0; y < f.height; ++y)
-                    for (int x = 0; x < f.width; ++x) {
-                        // To within rounding: FMA, and the renderer's variances summed in float.
-                        const glm::vec3 fast = all[k][size_t(y * f.width + x)],
-                                        plain = pixelNoise(f, k, x, y, radius);
-                        const float scale = plain.x + plain.y + plain.z;
-                        for (int c = 0; c < 3; ++c)
-                            REQUIRE(std::abs(fast[c] - plain[c]) <= 1e-5f * scale + 1e-12f);
-                    }
-        }
+        for (int radius : {1, 2, 3})
+            for (const Isa isa : test::processorIsas()) {
+                const test::IsaForced build(isa);
+                INFO("kernel build " << test::isaName(isa) << ", radius " << radius);
+                const std::array<Image3, kFieldCount> all = pixelNoises(f, radius);
+                for (int k = 0; k < kFieldCount; ++k)
+                    for (int y = 0; y < f.height; ++y)
+                        for (int x = 0; x < f.width; ++x) {
+                            // To within rounding: FMA, and the renderer's variances summed in
+                            // float.
+                            const glm::vec3 fast = all[k][size_t(y * f.width + x)],
+                                            plain = pixelNoise(f, k, x, y, radius);
+                            const float scale = plain.x + plain.y + plain.z;
+                            for (int c = 0; c < 3; ++c)
+                                REQUIRE(std::abs(fast[c] - plain[c]) <= 1e-5f * scale + 1e-12f);
+                        }
+            }
     }
 }
 
