@@ -832,63 +832,27 @@ void estimateSharedBias(const PreparedFrame& cur, std::span<TilePixel> tile) {
 
 }  // namespace
 
-// The tile kernel, built for AVX-512, for AVX2 with FMA and for plain x86-64; the processor
-// chooses one once, so the pixels do not depend on the thread count (the builds may differ
-// from each other by rounding: FMA is on here). clang, which the sanitizer build uses, ignores
-// the regions and builds the plain one three times.
-#if defined(__GNUC__) && !defined(__clang__)
-#define MCNR_GATHERS 1
-#else
-#define MCNR_GATHERS 0
-#endif
-MCNR_TARGET_REGION("GCC target(\"arch=x86-64-v4\")")
-#define MCNR_TILE_ISA (MCNR_GATHERS ? 4 : 1)
-namespace x86_64_v4 {
-namespace simd {
-using namespace ::mcnr::simd;
-#include "denoise/simd_ops.inc"
-}  // namespace simd
-#include "denoise/tile_kernel.inc"
-}  // namespace x86_64_v4
-#undef MCNR_TILE_ISA
-MCNR_END_TARGET_REGION
-MCNR_TARGET_REGION("GCC target(\"arch=x86-64-v3\")")
-#define MCNR_TILE_ISA (MCNR_GATHERS ? 3 : 1)
-namespace x86_64_v3 {
-namespace simd {
-using namespace ::mcnr::simd;
-#include "denoise/simd_ops.inc"
-}  // namespace simd
-#include "denoise/tile_kernel.inc"
-}  // namespace x86_64_v3
-#undef MCNR_TILE_ISA
-MCNR_END_TARGET_REGION
-#define MCNR_TILE_ISA 1
-namespace x86_64 {
-namespace simd {
-using namespace ::mcnr::simd;
-#include "denoise/simd_ops.inc"
-}  // namespace simd
-#include "denoise/tile_kernel.inc"
-}  // namespace x86_64
-#undef MCNR_TILE_ISA
+// The tile kernel, built for AVX-512, for AVX2 with FMA and for plain x86-64 (denoise/isa.h;
+// FMA is on in this file).
+#define MCNR_KERNEL "denoise/tile_kernel.inc"
+#include "denoise/isa_builds.inc"
 
 namespace {
 // The build of the tile kernel this processor runs (denoise/isa.h).
 struct TileKernel {
-    decltype(&x86_64::filterTile) filterTile;
-    decltype(&x86_64::predictTile) predictTile;
+    decltype(&plain::filterTile) filterTile;
+    decltype(&plain::predictTile) predictTile;
 };
 TileKernel tileKernel() {
     switch (processorIsa()) {
         case Isa::Avx512:
-            return {&x86_64_v4::filterTile, &x86_64_v4::predictTile};
+            return {&avx512::filterTile, &avx512::predictTile};
         case Isa::Avx2:
-            return {&x86_64_v3::filterTile, &x86_64_v3::predictTile};
+            return {&avx2::filterTile, &avx2::predictTile};
         case Isa::Plain:
             break;
     }
-    return {&x86_64::filterTile, &x86_64::predictTile};
+    return {&plain::filterTile, &plain::predictTile};
 }
 }  // namespace
 

@@ -236,15 +236,17 @@ struct Pass {
     std::span<FieldState*> fields;  // those with a filtered pixel; a is read, b written
 };
 
-// Where a band's results go: the rows it owns ([ownFirst, ownLast) of the band, whose row 0 is
-// the frame's row bandFirst) into the frame's results in place, but for those from heldFirst
-// on, which the next band still reads as temporal means: those into `held` until it has.
+// Rows [first, last) of a frame's results, kept aside until the next band has read the
+// frame's temporal means there.
 struct HeldRows {
     int first = 0, last = 0;  // the frame's rows
     std::array<Image3, kFieldCount> field;
     std::array<std::vector<float>, kFieldCount> effectiveCount;
 };
 
+// Where a band's results go: the rows it owns ([ownFirst, ownLast) of the band, whose row 0 is
+// the frame's row bandFirst) into the frame's results in place, but for those from heldFirst
+// on, which the next band still reads as temporal means: those into `held` until it has.
 struct ResultRows {
     DenoisedFrame* frame = nullptr;
     int bandFirst = 0, ownFirst = 0, ownLast = 0, heldFirst = 0;

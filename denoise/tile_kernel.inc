@@ -1,8 +1,6 @@
-// The tile kernel (filterTile), included by predict.cpp once per instruction set inside its
-// own namespace and `#pragma GCC target` region: the code is written once over simd::kLanes,
-// and MCNR_TILE_ISA (4: AVX-512, 3: AVX2, else none) chooses how a gather is made (GCC does not
-// define __AVX512F__ in a C++ target region). Not a header: it includes nothing and is not
-// included elsewhere.
+// The tile kernel (filterTile), built by predict.cpp once per instruction set
+// (denoise/isa_builds.inc): the code is written once over simd::kLanes, and MCNR_ISA_LEVEL
+// chooses how a gather is made. Not a header: it includes nothing and is not included elsewhere.
 
 namespace {
 // The plain 4x4 kernel over kLanes pixels of a tile at once (denoise/simd.h): placement,
@@ -40,14 +38,14 @@ template <class T>
 [[gnu::always_inline]] inline auto gather(const T* base, Ints index) {
     using Lanes = std::conditional_t<std::is_same_v<T, float>, Floats, Ints>;
     Lanes r;
-#if MCNR_TILE_ISA == 4
+#if MCNR_ISA_LEVEL == 4
     static_assert(kLanes == 16);
     if constexpr (std::is_same_v<T, float>)
         r = Lanes(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xffff, __m512i(index), base, 4));
     else
         r = Lanes(
             _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, __m512i(index), base, 4));
-#elif MCNR_TILE_ISA == 3
+#elif MCNR_ISA_LEVEL == 3
     static_assert(kLanes == 16);
     for (int h = 0; h < 2; ++h) {
         __m256i half;
@@ -72,7 +70,7 @@ template <class T>
 
 // Each lane's tap depth: the bfloat16 in the upper half of a tap's last 32-bit word.
 [[gnu::always_inline]] inline Floats gatherDepths(const TapValues* taps, Ints q) {
-#if MCNR_TILE_ISA >= 3
+#if MCNR_ISA_LEVEL >= 3
     const auto* words = reinterpret_cast<const uint32_t*>(reinterpret_cast<const char*>(taps) +
                                                           sizeof(TapValues) - 4);
     const Ints word = gather(words, q * int32_t(sizeof(TapValues) / 4));
@@ -86,12 +84,12 @@ template <class T>
 
 // acc += w * a tap's values (Taps16::addScaled), by F16C's conversion where the build has it.
 [[gnu::always_inline]] inline void accumulateTap(Taps16& acc, float w, const TapValues& t) {
-#if MCNR_TILE_ISA == 4
+#if MCNR_ISA_LEVEL == 4
     static_assert(Taps16::kChunks == 1);
     __m256i halves;
     std::memcpy(&halves, t.v.data(), sizeof halves);
     acc.acc[0] += w * Floats(_mm512_maskz_cvtph_ps(0x7fff, halves));  // the depth's slot: 0
-#elif MCNR_TILE_ISA == 3
+#elif MCNR_ISA_LEVEL == 3
     static_assert(Taps16::kChunks == 1);
     __m128i lo, hi;
     std::memcpy(&lo, t.v.data(), sizeof lo);
