@@ -3,6 +3,7 @@
 // what a steady stream costs: one push prepares the new frame and denoises the one n/2 behind it.
 //   build/mcnr_bench_denoise --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -40,22 +41,31 @@ void BM_DenoiseFrame(benchmark::State& state) {
     DenoiseOptions options;
     options.window = n;
     const int centre = 4;
+    // Minor page faults of the timed pushes: on this VM a push that maps fresh memory (the
+    // first repetitions at 1080p) runs 20-25% slower, so a median should come from pushes
+    // without them.
+    double faults = 0;
     for (auto _ : state) {
         state.PauseTiming();
         // Built and torn down untimed: a steady stream frees one frame per push, not a window.
         auto d = std::make_unique<Denoiser>(options);
         for (int f = centre - n / 2; f < centre + n / 2; ++f) d->push(input[size_t(f)]);
         Frame last = input[size_t(centre + n / 2)];
+        rusage before, after;
+        getrusage(RUSAGE_SELF, &before);
         state.ResumeTiming();
         auto out = d->push(std::move(last));  // prepares the newest frame, denoises the centre one
         benchmark::DoNotOptimize(out.data());
         state.PauseTiming();
+        getrusage(RUSAGE_SELF, &after);
+        faults += double(after.ru_minflt - before.ru_minflt);
         d.reset();
         out.clear();
         state.ResumeTiming();
     }
     state.counters["Mpixel_per_s"] = benchmark::Counter(
         double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["faults_per_push"] = faults / double(state.iterations());
 }
 
 // The arithmetic floor of the paper's kernel: per pixel, n - 1 predictions of 16 taps, each tap
