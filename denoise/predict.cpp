@@ -436,6 +436,19 @@ float largestTurnAbout(uint32_t id, const FrameTransforms& a, const FrameTransfo
 }
 }  // namespace
 
+namespace {
+// The key of a predictor tap (kKeyShift) of object `id`.
+uint32_t tapKey(const PairMotion& m, uint32_t id, uint32_t lightMask, const IdSet& nearOccluders,
+                const IdSet& mirrored, bool pure) {
+    if (!m.hasId(id)) return kUnusableId << kKeyShift;  // the tap never passes the id test
+    uint32_t bits = m.lightsMoveWith(id, lightMask) ? kLightsMove : 0;
+    if (m.setMovesWith(id, nearOccluders)) bits |= kOccludersMove;
+    if (m.setMovesWith(id, mirrored)) bits |= kMirroredMove;
+    if (pure) bits |= kPure;
+    return id << kKeyShift | bits;
+}
+}  // namespace
+
 PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& pred,
                              float spotTurnDegrees)
     : predictor(&pred), motion(current.frame.transforms, pred.frame.transforms) {
@@ -443,18 +456,23 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     const PairMotion& m = motion;
     keys.assign(pred.tapIds.size(), kApronId << kKeyShift);
     tbb::parallel_for(0, f.height, [&](int y) {
+        // A pixel mostly has its left neighbour's id, lights, sets and purity, and so its key.
+        struct Inputs {
+            uint32_t id, lightMask, nearOccluders, mirrored;
+            bool pure;
+            bool operator==(const Inputs&) const = default;
+        } last{kApronId, 0, 0, 0, false};
+        uint32_t lastKey = 0;
         for (int x = 0; x < f.width; ++x) {
             const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pred.tapIndex(x, y);
-            const uint32_t id = pred.tapIds[q];
-            if (!m.hasId(id)) {  // no point has this id: the tap never passes the id test
-                keys[q] = kUnusableId << kKeyShift;
-                continue;
+            const Inputs in{pred.tapIds[q], f.lightMask[p], pred.nearOccluders.index[p],
+                            pred.mirrored.index[p], f.coverage.empty() || f.coverage[p] >= 1.0f};
+            if (!(in == last)) {
+                last = in;
+                lastKey = tapKey(m, in.id, in.lightMask, pred.nearOccluders.sets[in.nearOccluders],
+                                 pred.mirrored.sets[in.mirrored], in.pure);
             }
-            uint32_t bits = m.lightsMoveWith(id, f.lightMask[p]) ? kLightsMove : 0;
-            if (m.setMovesWith(id, pred.nearOccluders[p])) bits |= kOccludersMove;
-            if (m.setMovesWith(id, pred.mirrored[p])) bits |= kMirroredMove;
-            if (f.coverage.empty() || f.coverage[p] >= 1.0f) bits |= kPure;
-            keys[q] = id << kKeyShift | bits;
+            keys[q] = lastKey;
         }
     });
     const size_t ids = m.objectClass.size();
