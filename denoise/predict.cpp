@@ -734,48 +734,26 @@ namespace {
 constexpr int kMaxTilePixels = 64;
 
 // One pixel of a tile: what every pair's prediction of it needs, and the running sums.
+// startPixel() writes every member: the constructor leaves them (64 pixels, 38 KB a tile).
 struct TilePixel {
     PixelPoint point;
-    size_t p = 0;
-    uint32_t id = 0;
-    bool pure = true;
-    bool still = false;  // a pure pixel of a constant background: nothing to average
+    size_t p;
+    uint32_t id;
+    bool pure;
+    bool still;  // a pure pixel of a constant background: nothing to average
     // Per value as the taps hold them (field k's channels at 3k..3k+2), so that a prediction
     // is blended as one vector; a field's variance, weight and counts are repeated over its
-    // three channels and read at 3k.
-    alignas(64) int32_t ownZero[kTapFloats] = {};  // all bits: the field is zero as rendered
-    alignas(64) float own[kTapFloats] = {};        // the pixel's fields (the shadow filtered)
-    alignas(64) float variance[kTapFloats] = {};
-    alignas(64) float sum[kTapFloats] = {};  // the weighted accepted predictions
-    alignas(64) float weight[kTapFloats] = {};
-    alignas(64) int32_t count[kTapFloats] = {}, unpredictable[kTapFloats] = {};
+    // three channels and read at 3k. Value 15 is no field's.
+    alignas(64) int32_t ownZero[kTapFloats];  // all bits: the field is zero as rendered
+    alignas(64) float own[kTapFloats];        // the pixel's fields (the shadow filtered)
+    alignas(64) float variance[kTapFloats];
+    alignas(64) float sum[kTapFloats];  // the weighted accepted predictions
+    alignas(64) float weight[kTapFloats];
+    alignas(64) int32_t count[kTapFloats], unpredictable[kTapFloats];
     // The tile's estimate of the predictions' shared bias.
-    alignas(64) float bias2[kTapFloats] = {};
-    int offscreen = 0, idMismatch = 0, singular = 0, occluded = 0;
+    alignas(64) float bias2[kTapFloats];
+    int offscreen, idMismatch, singular, occluded;
 };
-
-void startPixel(const PreparedFrame& cur, const CameraUnprojection& camera, bool stillBackground,
-                int frames, int x, int y, TilePixel& t) {
-    const Frame& f = cur.frame;
-    t.p = size_t(y) * size_t(f.width) + size_t(x);
-    t.id = f.id[t.p];
-    t.pure = f.coverage.empty() || f.coverage[t.p] >= 1.0f;
-    // Every prediction of such a pixel that passes the tests gives its own value: it counts as
-    // averaged over all the window's frames, and is not predicted.
-    t.still = stillBackground && t.id == kBackgroundId && t.pure;
-    if (!t.still) t.point = pixelPoint(cur, camera, x, y);
-    for (int k = 0; k < kFieldCount; ++k) {
-        const glm::vec3 v = k == int(Field::Shadow) ? cur.filteredShadow[t.p] : f.fields[k][t.p];
-        const bool zero = f.fields[k][t.p] == glm::vec3(0.0f);
-        for (int c = 0; c < 3; ++c) {
-            const int l = 3 * k + c;
-            t.own[l] = v[c];
-            t.ownZero[l] = zero ? -1 : 0;
-            t.variance[l] = cur.variance[size_t(k)][t.p];
-            t.count[l] = t.still ? frames : 1;
-        }
-    }
-}
 
 // The fields of an accepted prediction that are rbm-predictable from the pair's frame
 // (docs: the predictability rules), as bits.

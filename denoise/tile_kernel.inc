@@ -266,12 +266,64 @@ struct PlainLanes {
     r.moves = uint32_t(plain.moves[i]);
 }
 
+// Starts tile pixel (x, y): its own values and the running sums, each array written once as
+// one 16-value vector (GCC's vector extensions: field by field, scalar stores were half the
+// cost of starting a tile).
+[[gnu::always_inline]] inline void startPixel(const PreparedFrame& cur,
+                                              const CameraUnprojection& camera,
+                                              bool stillBackground, int frames, int x, int y,
+                                              TilePixel& t) {
+    using Values = float __attribute__((vector_size(4 * kTapFloats)));
+    using Words = int32_t __attribute__((vector_size(4 * kTapFloats)));
+    const Frame& f = cur.frame;
+    const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+    t.p = p;
+    t.id = f.id[p];
+    t.pure = f.coverage.empty() || f.coverage[p] >= 1.0f;
+    // Every prediction of such a pixel that passes the tests gives its own value: it counts as
+    // averaged over all the window's frames, and is not predicted.
+    t.still = stillBackground && t.id == kBackgroundId && t.pure;
+    t.point = t.still ? PixelPoint{} : pixelPoint(cur, camera, x, y);
+    const auto& fields = f.fields;
+    const glm::vec3 a = fields[0][p], e = fields[1][p], s = cur.filteredShadow[p], r = fields[3][p],
+                    o = fields[4][p];
+    static_assert(int(Field::Shadow) == 2 && kFieldCount == 5 && kTapFloats == 16);
+    const Values own = {a.x, a.y, a.z, e.x, e.y, e.z, s.x, s.y,
+                        s.z, r.x, r.y, r.z, o.x, o.y, o.z, 0.0f};
+    int zero = 0;  // bit k: field k is zero as rendered
+    for (int k = 0; k < kFieldCount; ++k) zero |= int(fields[k][p] == glm::vec3(0.0f)) << k;
+    const Words fieldOfLane = {0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5};
+    const Words ownZero = -(((Words{} + zero) >> fieldOfLane) & 1);
+    float v[kFieldCount];
+    for (int k = 0; k < kFieldCount; ++k) v[k] = cur.variance[size_t(k)][p];
+    const Values variance = {v[0], v[0], v[0], v[1], v[1], v[1], v[2], v[2],
+                             v[2], v[3], v[3], v[3], v[4], v[4], v[4], 0.0f};
+    const int32_t c = t.still ? frames : 1;
+    const Words count = {c, c, c, c, c, c, c, c, c, c, c, c, c, c, c, 0};
+    std::memcpy(t.own, &own, sizeof own);
+    std::memcpy(t.ownZero, &ownZero, sizeof ownZero);
+    std::memcpy(t.variance, &variance, sizeof variance);
+    std::memcpy(t.count, &count, sizeof count);
+    const Values none{};
+    std::memcpy(t.sum, &none, sizeof none);
+    std::memcpy(t.weight, &none, sizeof none);
+    std::memcpy(t.unpredictable, &none, sizeof none);
+    std::memcpy(t.bias2, &none, sizeof none);
+    t.offscreen = t.idMismatch = t.singular = t.occluded = 0;
+}
+
 // The tile's pixels as lanes; the pixels past `count` and the still ones are not predicted.
 [[gnu::always_inline]] inline TileLanes lanesOf(const TilePixel* tile, int count) {
     TileLanes lanes;
     for (int i = 0; i < kMaxTilePixels; ++i) {
+        if (i >= count) {  // tile[i] is not started
+            for (int c = 0; c < 4; ++c)
+                lanes.point[0][c][i] = lanes.point[1][c][i] = lanes.point[2][c][i] = 0.0f;
+            lanes.id[i] = lanes.live[i] = lanes.purity[i] = 0;
+            continue;
+        }
         const TilePixel& t = tile[i];
-        const bool live = i < count && !t.still && t.point.valid;
+        const bool live = !t.still && t.point.valid;
         for (int c = 0; c < 4; ++c) {
             lanes.point[0][c][i] = t.point.X[c];
             lanes.point[1][c][i] = t.point.X1[c];
