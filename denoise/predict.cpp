@@ -33,9 +33,19 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
     // Most pixels have no occluder anywhere within `radius`: their set stays empty, and a
     // column count of the rows within reach says so without visiting the neighbours.
     std::vector<uint8_t> occluded(f.pixelCount());
+    // Per pixel, the first column to its right whose id or set differs from its own: a run of
+    // such pixels is visited once, as merging a set again changes nothing (1080p: 23 -> 19 ms
+    // a frame, the longest of prepareWaiting's side-by-side steps).
+    std::vector<int32_t> runEnd(f.pixelCount());
     tbb::parallel_for(0, h, [&](int y) {
-        for (size_t p = size_t(y) * size_t(w), end = p + size_t(w); p < end; ++p)
+        const size_t first = size_t(y) * size_t(w);
+        for (int x = w - 1; x >= 0; --x) {
+            const size_t p = first + size_t(x);
             occluded[p] = !f.occluders[p].empty();
+            const bool continues =
+                x + 1 < w && f.id[p + 1] == f.id[p] && f.occluders[p + 1] == f.occluders[p];
+            runEnd[p] = continues ? runEnd[p + 1] : x + 1;
+        }
     });
     tbb::parallel_for(0, h, [&](int y) {
         const int y0 = std::max(0, y - radius), y1 = std::min(h - 1, y + radius);
@@ -51,7 +61,7 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
             IdSet set = f.occluders[p], last = set;
             for (int j = y0; j <= y1; ++j)
-                for (int i = x0; i <= x1; ++i) {
+                for (int i = x0; i <= x1; i = runEnd[size_t(j) * size_t(w) + size_t(i)]) {
                     const size_t q = size_t(j) * size_t(w) + size_t(i);
                     // Neighbours mostly hold the same set: merging it again changes nothing.
                     if (f.id[q] != f.id[p] || f.occluders[q].empty() || f.occluders[q] == last)
@@ -281,8 +291,20 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
     filterShadow(frame, shadow, held.filteredShadow);
     const int w = frame.width, h = frame.height, a = PreparedFrame::kApron;
     held.stride = w + 2 * a;
-    held.taps.assign(size_t(held.stride) * size_t(h + 2 * a), TapValues{});
-    held.tapIds.assign(held.taps.size(), kApronId);
+    // The row loop below writes every tap of the frame: only the apron is filled here (a
+    // recycled plane of the right size is not written twice).
+    held.taps.resize(size_t(held.stride) * size_t(h + 2 * a));
+    held.tapIds.resize(held.taps.size());
+    auto apron = [&](size_t from, size_t count) {
+        std::fill_n(held.taps.begin() + ptrdiff_t(from), count, TapValues{});
+        std::fill_n(held.tapIds.begin() + ptrdiff_t(from), count, kApronId);
+    };
+    apron(0, size_t(held.stride) * size_t(a));
+    apron(held.tapIndex(-a, h), size_t(held.stride) * size_t(a));
+    for (int y = 0; y < h; ++y) {
+        apron(held.tapIndex(-a, y), size_t(a));
+        apron(held.tapIndex(w, y), size_t(a));
+    }
     using Stowed = PreparedFrame::Stowed;
     Stowed stowed;
     stowed.beautyAndShadow.resize(frame.pixelCount());
@@ -290,7 +312,10 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
     // the F16C loop per row rather than two per pixel).
     tbb::parallel_for(0, h, [&](int y) {
         const size_t first = size_t(y) * size_t(w);
-        std::vector<float> values(size_t(w) * kTapFloats), rendered(size_t(w) * 6);
+        // Every float is written below: a thread's buffers, not two zeroed vectors a row.
+        thread_local std::vector<float> values, rendered;
+        values.resize(size_t(w) * kTapFloats);
+        rendered.resize(size_t(w) * 6);
         for (int x = 0; x < w; ++x) {
             const size_t p = first + size_t(x);
             float* v = &values[size_t(x) * kTapFloats];
@@ -352,7 +377,9 @@ void makeCurrent(PreparedFrame& held) {
     // A row at a time, as prepareWaiting made them.
     tbb::parallel_for(0, f.height, [&](int y) {
         const size_t first = size_t(y) * size_t(f.width);
-        std::vector<float> row(size_t(f.width) * kTapFloats), kept(size_t(f.width) * 6);
+        thread_local std::vector<float> row, kept;  // every float written: not zeroed a row
+        row.resize(size_t(f.width) * kTapFloats);
+        kept.resize(size_t(f.width) * 6);
         half::toFloats(held.taps[held.tapIndex(0, y)].v.data(), row.data(), row.size());
         half::toFloats(s.beautyAndShadow[first].data(), kept.data(), kept.size());
         for (int x = 0; x < f.width; ++x) {
