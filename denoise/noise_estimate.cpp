@@ -142,11 +142,17 @@ Planes planesOf(const Frame& f, int radius, int firstRow, int lastRow) {
     pl.stride = (f.width + kLanes - 1) / kLanes * kLanes + 2 * radius;
     const int rows = lastRow - firstRow + 2 * radius;
     const size_t size = size_t(pl.stride) * size_t(rows);
-    pl.id.assign(size, kOutside);
-    for (auto& c : pl.channel) c.assign(size, 0.0f);
-    for (int k = 0; k < kFieldCount; ++k)
-        if (f.fieldVariance[size_t(k)].size() == f.pixelCount())
-            pl.own[size_t(k)].assign(size, 0.0f);
+    // The planes cleared on every thread (1080p: 3 ms of a push's bands on one): the ids, then
+    // the fields' channels, then the fields' renderer's variances.
+    tbb::parallel_for(-1, 4 * kFieldCount, [&](int i) {
+        if (i < 0)
+            pl.id.assign(size, kOutside);
+        else if (i < 3 * kFieldCount)
+            pl.channel[size_t(i)].assign(size, 0.0f);
+        else if (const size_t k = size_t(i - 3 * kFieldCount);
+                 f.fieldVariance[k].size() == f.pixelCount())
+            pl.own[k].assign(size, 0.0f);
+    });
     pl.blocks = Planes::blockOf(f.width + kLanes + 8) + 1;  // every block zeroAround reads
     for (auto& flags : pl.nonZero) flags.assign(size_t(pl.blocks) * size_t(rows), 0);
     tbb::parallel_for(
@@ -188,7 +194,10 @@ std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius, int firs
     if (firstRow < 0 || lastRow > f.height || firstRow > lastRow)
         throw std::invalid_argument("pixelNoises: rows out of the frame");
     std::array<Image3, kFieldCount> out;
-    for (Image3& v : out) v.resize(size_t(lastRow - firstRow) * size_t(f.width));
+    // Zeroed on every thread: one thread took 6 ms of a 1080p push's bands doing it.
+    tbb::parallel_for(0, kFieldCount, [&](int k) {
+        out[size_t(k)].resize(size_t(lastRow - firstRow) * size_t(f.width));
+    });
     const Planes planes = planesOf(f, radius, firstRow, lastRow);
     tbb::parallel_for(firstRow, lastRow, [&](int y) {
         for (int x0 = 0; x0 < f.width; x0 += kLanes) noiseBlock(f, planes, x0, y, out);
