@@ -138,10 +138,10 @@ neighbourhoodVariancesRow(PreparedFrame& held, unsigned kept, int y, const float
 void neighbourhoodVariances(PreparedFrame& held) {
     const Frame& f = held.frame;
     unsigned kept = 0;  // bit k: the renderer kept field k's variance
-    for (int k = 0; k < kFieldCount; ++k) {
-        held.variance[size_t(k)].resize(f.pixelCount());
+    for (int k = 0; k < kFieldCount; ++k)
         if (!f.fieldVariance[size_t(k)].empty()) kept |= 1u << k;
-    }
+    tbb::parallel_for(0, kFieldCount,
+                      [&](int k) { held.variance[size_t(k)].resize(f.pixelCount()); });
     // The tap rows as floats once per row, by F16C where the processor has it, rather than
     // nine times per tap in the clones (which cannot name F16C's instructions).
     tbb::parallel_for(0, f.height, [&](int y) {
@@ -371,9 +371,11 @@ void makeCurrent(PreparedFrame& held) {
     PreparedFrame::Stowed& s = *held.stowed;
     using Stowed = PreparedFrame::Stowed;
     const size_t n = f.pixelCount();
-    for (Image3& field : f.fields) field.resize(n);
-    f.beauty.resize(n);
-    held.filteredShadow.resize(n);
+    // Cleared on every thread (1080p: 170 MB, 6 ms on one).
+    Image3* planes[] = {&f.fields[0], &f.fields[1], &f.fields[2],        &f.fields[3],
+                        &f.fields[4], &f.beauty,    &held.filteredShadow};
+    static_assert(kFieldCount == 5);
+    tbb::parallel_for(0, int(std::size(planes)), [&](int i) { planes[i]->resize(n); });
     // A row at a time, as prepareWaiting made them.
     tbb::parallel_for(0, f.height, [&](int y) {
         const size_t first = size_t(y) * size_t(f.width);
