@@ -33,10 +33,10 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
     // Most pixels have no occluder anywhere within `radius`: their set stays empty, and a
     // column count of the rows within reach says so without visiting the neighbours.
     std::vector<uint8_t> occluded(f.pixelCount());
-    // Per pixel, the first column to its right whose id or set differs from its own: a run of
-    // such pixels is visited once, as merging a set again changes nothing (1080p: 23 -> 19 ms
-    // a frame, the longest of prepareWaiting's side-by-side steps).
-    std::vector<int32_t> runEnd(f.pixelCount());
+    // Per pixel, how many pixels from it on hold its id and set (at most 255): such a run is
+    // visited once, as merging a set again changes nothing (1080p: 23 -> 19 ms a frame, the
+    // longest of prepareWaiting's side-by-side steps). A byte: the window is far narrower.
+    std::vector<uint8_t> run(f.pixelCount());
     tbb::parallel_for(0, h, [&](int y) {
         const size_t first = size_t(y) * size_t(w);
         for (int x = w - 1; x >= 0; --x) {
@@ -44,7 +44,7 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
             occluded[p] = !f.occluders[p].empty();
             const bool continues =
                 x + 1 < w && f.id[p + 1] == f.id[p] && f.occluders[p + 1] == f.occluders[p];
-            runEnd[p] = continues ? runEnd[p + 1] : x + 1;
+            run[p] = continues ? uint8_t(std::min(255, run[p + 1] + 1)) : 1;
         }
     });
     tbb::parallel_for(0, h, [&](int y) {
@@ -61,7 +61,7 @@ std::vector<IdSet> nearOccludersOf(const Frame& f, int radius) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
             IdSet set = f.occluders[p], last = set;
             for (int j = y0; j <= y1; ++j)
-                for (int i = x0; i <= x1; i = runEnd[size_t(j) * size_t(w) + size_t(i)]) {
+                for (int i = x0; i <= x1; i += run[size_t(j) * size_t(w) + size_t(i)]) {
                     const size_t q = size_t(j) * size_t(w) + size_t(i);
                     // Neighbours mostly hold the same set: merging it again changes nothing.
                     if (f.id[q] != f.id[p] || f.occluders[q].empty() || f.occluders[q] == last)
@@ -313,9 +313,7 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
     tbb::parallel_for(0, h, [&](int y) {
         const size_t first = size_t(y) * size_t(w);
         // Every float is written below: a thread's buffers, not two zeroed vectors a row.
-        thread_local std::vector<float> values, rendered;
-        values.resize(size_t(w) * kTapFloats);
-        rendered.resize(size_t(w) * 6);
+        std::vector<float> values(size_t(w) * kTapFloats), rendered(size_t(w) * 6);
         for (int x = 0; x < w; ++x) {
             const size_t p = first + size_t(x);
             float* v = &values[size_t(x) * kTapFloats];
@@ -379,9 +377,7 @@ void makeCurrent(PreparedFrame& held) {
     // A row at a time, as prepareWaiting made them.
     tbb::parallel_for(0, f.height, [&](int y) {
         const size_t first = size_t(y) * size_t(f.width);
-        thread_local std::vector<float> row, kept;  // every float written: not zeroed a row
-        row.resize(size_t(f.width) * kTapFloats);
-        kept.resize(size_t(f.width) * 6);
+        std::vector<float> row(size_t(f.width) * kTapFloats), kept(size_t(f.width) * 6);
         half::toFloats(held.taps[held.tapIndex(0, y)].v.data(), row.data(), row.size());
         half::toFloats(s.beautyAndShadow[first].data(), kept.data(), kept.size());
         for (int x = 0; x < f.width; ++x) {
