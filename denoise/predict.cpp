@@ -312,7 +312,6 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
     // the F16C loop per row rather than two per pixel).
     tbb::parallel_for(0, h, [&](int y) {
         const size_t first = size_t(y) * size_t(w);
-        // Every float is written below: a thread's buffers, not two zeroed vectors a row.
         std::vector<float> values(size_t(w) * kTapFloats), rendered(size_t(w) * 6);
         for (int x = 0; x < w; ++x) {
             const size_t p = first + size_t(x);
@@ -459,9 +458,7 @@ float largestTurnAbout(uint32_t id, const FrameTransforms& a, const FrameTransfo
         largest = std::max(largest, turn(glm::vec3(a.light[l][3]), glm::vec3(b.light[l][3])));
     return largest;
 }
-}  // namespace
 
-namespace {
 // The key of a predictor tap (kKeyShift) of object `id`.
 uint32_t tapKey(const PairMotion& m, uint32_t id, uint32_t lightMask, const IdSet& nearOccluders,
                 const IdSet& mirrored, bool pure) {

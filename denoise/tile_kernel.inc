@@ -285,9 +285,12 @@ struct PlainLanes {
     t.still = stillBackground && t.id == kBackgroundId && t.pure;
     t.point = t.still ? PixelPoint{} : pixelPoint(cur, camera, x, y);
     const auto& fields = f.fields;
-    const glm::vec3 a = fields[0][p], e = fields[1][p], s = cur.filteredShadow[p], r = fields[3][p],
-                    o = fields[4][p];
-    static_assert(int(Field::Shadow) == 2 && kFieldCount == 5 && kTapFloats == 16);
+    static_assert(int(Field::Albedo) == 0 && int(Field::Emission) == 1 && int(Field::Shadow) == 2 &&
+                  int(Field::Reflection) == 3 && int(Field::Spot) == 4 && kFieldCount == 5 &&
+                  kTapFloats == 16);
+    const glm::vec3 a = f.field(Field::Albedo)[p], e = f.field(Field::Emission)[p],
+                    s = cur.filteredShadow[p], r = f.field(Field::Reflection)[p],
+                    o = f.field(Field::Spot)[p];
     const Values own = {a.x, a.y, a.z, e.x, e.y, e.z, s.x, s.y,
                         s.z, r.x, r.y, r.z, o.x, o.y, o.z, 0.0f};
     int zero = 0;  // bit k: field k is zero as rendered
