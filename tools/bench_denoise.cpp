@@ -1,6 +1,8 @@
 // Denoiser speed: milliseconds per frame for a full window of n frames, at 320x243 and
 // 1920x1080 (n = 3, 5, 9; 1 and 2 threads for n = 9), on rendered paper-wood frames. Per frame is
 // what a steady stream costs: one push prepares the new frame and denoises the one n/2 behind it.
+// per_render is a push's time over that of rendering as many pixels at the paper's sampling,
+// timed beside it (the median of the repetition's pairs).
 //   build/mcnr_bench_denoise --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -8,6 +10,8 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <chrono>
 #include <map>
 #include <memory>
 
@@ -33,6 +37,22 @@ const std::vector<Frame>& frames(int width, int height) {
     return v;
 }
 
+// Seconds per pixel of a render of paper-wood at the paper's sampling (320x243, frame 15), on
+// the threads the caller allows.
+double renderSecondsPerPixel() {
+    static Renderer renderer = [] {
+        Scene scene = loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json");
+        scene.settings.width = 320;
+        scene.settings.height = 243;
+        return Renderer(scene);
+    }();
+    static Frame f;
+    const auto start = std::chrono::steady_clock::now();
+    renderer.renderFrame(15, f);
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+    return took.count() / (320.0 * 243.0);
+}
+
 void BM_DenoiseFrame(benchmark::State& state) {
     const int width = int(state.range(0)), height = int(state.range(1)), n = int(state.range(2));
     const auto& input = frames(width, height);
@@ -45,8 +65,13 @@ void BM_DenoiseFrame(benchmark::State& state) {
     // first repetitions at 1080p) runs 20-25% slower, so a median should come from pushes
     // without them.
     double faults = 0;
+    // Each push beside a render of as many pixels at the paper's sampling (the 0.3x),
+    // timed just before it: the machine's speed drifts by up to 2x within minutes here, and
+    // the ratio of two runs a second apart drifts far less than either.
+    std::vector<double> perRender;
     for (auto _ : state) {
         state.PauseTiming();
+        const double render = renderSecondsPerPixel() * double(width) * double(height);
         // Built and torn down untimed: a steady stream frees one frame per push, not a window.
         auto d = std::make_unique<Denoiser>(options);
         for (int f = centre - n / 2; f < centre + n / 2; ++f) d->push(input[size_t(f)]);
@@ -54,9 +79,12 @@ void BM_DenoiseFrame(benchmark::State& state) {
         rusage before, after;
         getrusage(RUSAGE_SELF, &before);
         state.ResumeTiming();
+        const auto start = std::chrono::steady_clock::now();
         auto out = d->push(std::move(last));  // prepares the newest frame, denoises the centre one
         benchmark::DoNotOptimize(out.data());
+        const std::chrono::duration<double> push = std::chrono::steady_clock::now() - start;
         state.PauseTiming();
+        perRender.push_back(push.count() / render);
         getrusage(RUSAGE_SELF, &after);
         faults += double(after.ru_minflt - before.ru_minflt);
         d.reset();
@@ -66,6 +94,9 @@ void BM_DenoiseFrame(benchmark::State& state) {
     state.counters["Mpixel_per_s"] = benchmark::Counter(
         double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["faults_per_push"] = faults / double(state.iterations());
+    std::nth_element(perRender.begin(), perRender.begin() + ptrdiff_t(perRender.size() / 2),
+                     perRender.end());
+    state.counters["per_render"] = perRender[perRender.size() / 2];  // the target: 0.3
 }
 
 // The arithmetic floor of the paper's kernel: per pixel, n - 1 predictions of 16 taps, each tap
