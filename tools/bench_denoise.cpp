@@ -24,14 +24,18 @@ namespace {
 
 using namespace mcnr;
 
+Scene paperWood(int width, int height) {
+    Scene scene = loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json");
+    scene.settings.width = width;
+    scene.settings.height = height;
+    return scene;
+}
+
 const std::vector<Frame>& frames(int width, int height) {
     static std::map<std::pair<int, int>, std::vector<Frame>> cache;
     auto& v = cache[{width, height}];
     if (v.empty()) {
-        Scene scene = loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json");
-        scene.settings.width = width;
-        scene.settings.height = height;
-        Renderer renderer(scene);
+        Renderer renderer(paperWood(width, height));
         for (int f = 11; f < 20; ++f) v.push_back(renderer.renderFrame(f));
     }
     return v;
@@ -40,12 +44,7 @@ const std::vector<Frame>& frames(int width, int height) {
 // Seconds per pixel of a render of paper-wood at the paper's sampling (320x243, frame 15), on
 // the threads the caller allows.
 double renderSecondsPerPixel() {
-    static Renderer renderer = [] {
-        Scene scene = loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json");
-        scene.settings.width = 320;
-        scene.settings.height = 243;
-        return Renderer(scene);
-    }();
+    static Renderer renderer(paperWood(320, 243));
     static Frame f;
     const auto start = std::chrono::steady_clock::now();
     renderer.renderFrame(15, f);
@@ -67,15 +66,15 @@ void BM_DenoiseFrame(benchmark::State& state) {
     double faults = 0;
     // Each push beside a render of as many pixels at the paper's sampling (the 0.3x),
     // timed just before it: the machine's speed drifts by up to 2x within minutes here, and
-    // the ratio of two runs a second apart drifts far less than either.
+    // the ratio of two runs moments apart drifts far less than either.
     std::vector<double> perRender;
     for (auto _ : state) {
         state.PauseTiming();
-        const double render = renderSecondsPerPixel() * double(width) * double(height);
         // Built and torn down untimed: a steady stream frees one frame per push, not a window.
         auto d = std::make_unique<Denoiser>(options);
         for (int f = centre - n / 2; f < centre + n / 2; ++f) d->push(input[size_t(f)]);
         Frame last = input[size_t(centre + n / 2)];
+        const double render = renderSecondsPerPixel() * double(width) * double(height);
         rusage before, after;
         getrusage(RUSAGE_SELF, &before);
         state.ResumeTiming();
@@ -149,10 +148,7 @@ void BM_KernelArithmeticFloor(benchmark::State& state) {
 
 void BM_RenderFrameAtPaperSampling(benchmark::State& state) {
     const int width = int(state.range(0)), height = int(state.range(1));
-    Scene scene = loadScene(std::string(MCNR_SOURCE_DIR) + "/scenes/paper-wood.json");
-    scene.settings.width = width;
-    scene.settings.height = height;
-    Renderer renderer(scene);
+    Renderer renderer(paperWood(width, height));
     Frame f;
     for (auto _ : state) renderer.renderFrame(15, f);
 }
