@@ -8,6 +8,7 @@
 
 #include "denoise/isa.h"
 #include "denoise/simd.h"
+#include "denoise/uninitialised.h"
 
 namespace mcnr {
 
@@ -102,9 +103,10 @@ constexpr uint32_t kOutside = 0xffffffffu;  // the padding: no pixel of the fram
 struct Planes {
     int radius = 0, stride = 0;
     int firstRow = 0;  // the frame's row that the planes' first unpadded row holds
-    std::vector<uint32_t> id;
-    std::array<std::vector<float>, 3 * kFieldCount> channel;
-    std::array<std::vector<float>, kFieldCount> own;  // empty where the frame has none
+    // Written where the noise is asked for and `radius` around it, not elsewhere.
+    UninitialisedVector<uint32_t> id;
+    std::array<UninitialisedVector<float>, 3 * kFieldCount> channel;
+    std::array<UninitialisedVector<float>, kFieldCount> own;  // empty where the frame has none
     // Per field, padded row and block of kLanes columns (and blocks enough either side for
     // the largest radius, 8): 1 where a value or renderer's variance of the field is not zero.
     // A block whose neighbourhood is all zero (most of the emission, the reflection away from
@@ -133,45 +135,63 @@ struct Planes {
     }
 };
 
+// Every block of rows [0, rows) of a frame `width` wide.
+BlockMask everyBlock(int width, int rows) {
+    BlockMask all(kLanes, 0, rows, 0, width);
+    all.setAll();
+    return all;
+}
+
 // The planes of rows [firstRow, lastRow), padded by the frame's own rows within `radius` of
-// them (and the padding beyond the frame's edges).
-Planes planesOf(const Frame& f, int radius, int firstRow, int lastRow) {
+// them (and the padding beyond the frame's edges), written where field k's noise is asked for
+// (need[k], rows from firstRow) and within `radius` of it.
+Planes planesOf(const Frame& f, int radius, int firstRow, int lastRow,
+                std::span<const BlockMask> need) {
     Planes pl;
     pl.radius = radius;
     pl.firstRow = firstRow;
     pl.stride = (f.width + kLanes - 1) / kLanes * kLanes + 2 * radius;
-    const int rows = lastRow - firstRow + 2 * radius;
-    const size_t size = size_t(pl.stride) * size_t(rows);
-    // The planes cleared on every thread (1080p: 3 ms of a push's bands on one): the ids, then
-    // the fields' channels, then the fields' renderer's variances.
-    tbb::parallel_for(-1, 4 * kFieldCount, [&](int i) {
-        if (i < 0)
-            pl.id.assign(size, kOutside);
-        else if (i < 3 * kFieldCount)
-            pl.channel[size_t(i)].assign(size, 0.0f);
-        else if (const size_t k = size_t(i - 3 * kFieldCount);
-                 f.fieldVariance[k].size() == f.pixelCount())
-            pl.own[k].assign(size, 0.0f);
-    });
+    const int rows = lastRow - firstRow, columns = pl.stride - 2 * radius;
+    const size_t size = size_t(pl.stride) * size_t(rows + 2 * radius);
+    pl.id.resize(size);
+    for (auto& c : pl.channel) c.resize(size);
+    for (size_t k = 0; k < size_t(kFieldCount); ++k)
+        if (f.fieldVariance[k].size() == f.pixelCount()) pl.own[k].resize(size);
     pl.blocks = Planes::blockOf(f.width + kLanes + 8) + 1;  // every block zeroAround reads
-    for (auto& flags : pl.nonZero) flags.assign(size_t(pl.blocks) * size_t(rows), 0);
-    tbb::parallel_for(
-        std::max(0, firstRow - radius), std::min(f.height, lastRow + radius), [&](int y) {
-            for (int x = 0; x < f.width; ++x) {
-                const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pl.at(x, y);
-                pl.id[q] = f.id[p];
-                for (int k = 0; k < kFieldCount; ++k) {
-                    const glm::vec3 v = f.fields[size_t(k)][p];
-                    for (int c = 0; c < 3; ++c) pl.channel[size_t(3 * k + c)][q] = v[c];
-                    bool nonZero = v != glm::vec3(0.0f);  // NaN is not zero
-                    if (!pl.own[size_t(k)].empty()) {
-                        pl.own[size_t(k)][q] = f.fieldVariance[size_t(k)][p];
-                        nonZero |= f.fieldVariance[size_t(k)][p] != 0.0f;
-                    }
-                    if (nonZero) pl.nonZero[size_t(k)][pl.blockAt(x, y)] = 1;
-                }
-            }
+    for (auto& flags : pl.nonZero) flags.assign(size_t(pl.blocks) * size_t(rows + 2 * radius), 0);
+    std::array<BlockMask, kFieldCount> fill;
+    BlockMask any(kLanes, -radius, rows + radius, -radius, columns + radius);
+    for (size_t k = 0; k < size_t(kFieldCount); ++k) {
+        fill[k] = need[k]
+                      .resized(-radius, rows + radius, -radius, columns + radius)
+                      .dilated(radius, radius);
+        any |= fill[k];
+    }
+    tbb::parallel_for(-radius, rows + radius, [&](int row) {
+        const int y = firstRow + row;
+        const bool rowInside = y >= 0 && y < f.height;
+        auto inside = [&](int x) { return rowInside && x >= 0 && x < f.width; };
+        any.forRuns(row, -radius, columns + radius, [&](int x0, int x1) {
+            for (int x = x0; x < x1; ++x)
+                pl.id[pl.at(x, y)] =
+                    inside(x) ? f.id[size_t(y) * size_t(f.width) + size_t(x)] : kOutside;
         });
+        for (size_t k = 0; k < size_t(kFieldCount); ++k)
+            fill[k].forRuns(row, -radius, columns + radius, [&](int x0, int x1) {
+                for (int x = x0; x < x1; ++x) {
+                    const size_t q = pl.at(x, y), p = size_t(y) * size_t(f.width) + size_t(x);
+                    const glm::vec3 v = inside(x) ? f.fields[k][p] : glm::vec3(0.0f);
+                    for (int c = 0; c < 3; ++c) pl.channel[3 * k + size_t(c)][q] = v[c];
+                    bool nonZero = v != glm::vec3(0.0f);  // NaN is not zero
+                    if (!pl.own[k].empty()) {
+                        const float own = inside(x) ? f.fieldVariance[k][p] : 0.0f;
+                        pl.own[k][q] = own;
+                        nonZero |= own != 0.0f;
+                    }
+                    if (nonZero) pl.nonZero[k][pl.blockAt(x, y)] = 1;
+                }
+            });
+    });
     return pl;
 }
 
@@ -190,17 +210,35 @@ std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius) {
 }
 
 std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius, int firstRow, int lastRow) {
+    if (firstRow < 0 || lastRow > f.height || firstRow > lastRow)
+        throw std::invalid_argument("pixelNoises: rows out of the frame");
+    const BlockMask all = everyBlock(f.width, lastRow - firstRow);
+    const std::array<BlockMask, kFieldCount> need = {all, all, all, all, all};
+    return pixelNoises(f, radius, firstRow, lastRow, need);
+}
+
+std::array<Image3, kFieldCount> pixelNoises(const Frame& f, int radius, int firstRow, int lastRow,
+                                            std::span<const BlockMask> need) {
     if (radius < 0 || radius > 8) throw std::invalid_argument("noise radius: expected 0 to 8");
     if (firstRow < 0 || lastRow > f.height || firstRow > lastRow)
         throw std::invalid_argument("pixelNoises: rows out of the frame");
+    if (need.size() != size_t(kFieldCount) || need[0].width() != kLanes)
+        throw std::invalid_argument("pixelNoises: expected a mask of kLanes blocks per field");
     std::array<Image3, kFieldCount> out;
-    // Zeroed on every thread: one thread took 6 ms of a 1080p push's bands doing it.
+    // Zeroed on every thread: one thread took 6 ms of a 1080p push's bands doing it. A field
+    // whose noise is asked for nowhere has none.
     tbb::parallel_for(0, kFieldCount, [&](int k) {
-        out[size_t(k)].resize(size_t(lastRow - firstRow) * size_t(f.width));
+        if (need[size_t(k)].any())
+            out[size_t(k)].resize(size_t(lastRow - firstRow) * size_t(f.width));
     });
-    const Planes planes = planesOf(f, radius, firstRow, lastRow);
+    const Planes planes = planesOf(f, radius, firstRow, lastRow, need);
     tbb::parallel_for(firstRow, lastRow, [&](int y) {
-        for (int x0 = 0; x0 < f.width; x0 += kLanes) noiseBlock(f, planes, x0, y, out);
+        for (int x0 = 0; x0 < f.width; x0 += kLanes) {
+            unsigned fields = 0;
+            for (int k = 0; k < kFieldCount; ++k)
+                fields |= unsigned(need[size_t(k)].at(y - firstRow, x0 / kLanes)) << k;
+            if (fields) noiseBlock(f, planes, x0, y, fields, out);
+        }
     });
     return out;
 }

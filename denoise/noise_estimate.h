@@ -5,7 +5,9 @@
 #pragma once
 
 #include <array>
+#include <span>
 
+#include "denoise/block_mask.h"
 #include "denoise/frame.h"
 
 namespace mcnr {
@@ -38,5 +40,10 @@ std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius);
 // for those rows rather than the frame (at 1920x1080 the whole frame's took 0.25 GiB).
 std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius, int firstRow,
                                             int lastRow);
+// The same where need[k] (one mask per field, of simd::kLanes columns a block, its row 0 the
+// frame's row firstRow) has a block on: the values of the frame's estimate there, and zero
+// elsewhere (an empty plane for a field whose mask has no block on).
+std::array<Image3, kFieldCount> pixelNoises(const Frame& frame, int radius, int firstRow,
+                                            int lastRow, std::span<const BlockMask> need);
 
 }  // namespace mcnr

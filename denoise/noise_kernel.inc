@@ -7,8 +7,9 @@ struct Sums {
     Floats same{}, same2{}, all{}, all2{};
 };
 
-// pixelNoise() for kLanes pixels of a row from x0 on, written into `out`.
-void noiseBlock(const Frame& f, const Planes& pl, int x0, int y,
+// pixelNoise() for kLanes pixels of a row from x0 on, of the fields whose bits `fields` has,
+// written into `out`.
+void noiseBlock(const Frame& f, const Planes& pl, int x0, int y, unsigned fields,
                 std::array<Image3, kFieldCount>& out) {
     const size_t outRow = size_t(y - pl.firstRow) * size_t(f.width);
     const int r = pl.radius, side = 2 * r + 1, taps = side * side;
@@ -36,15 +37,16 @@ void noiseBlock(const Frame& f, const Planes& pl, int x0, int y,
     const Floats inverse = 1.0f / simd::max(count, simd::broadcast(1.0f));
     const int lanes = std::min(kLanes, f.width - x0);
     for (int k = 0; k < kFieldCount; ++k) {
+        if (!(fields >> k & 1)) continue;
         Image3& o = out[size_t(k)];
         if (pl.zeroAround(k, x0, y)) {  // every sum below would be zero
             for (int l = 0; l < lanes; ++l) o[outRow + size_t(x0 + l)] = glm::vec3(0.0f);
             continue;
         }
         // The three channels in one walk over the taps, which reads each tap's masks once.
-        const std::vector<float>* planes[3] = {&pl.channel[size_t(3 * k)],
-                                               &pl.channel[size_t(3 * k + 1)],
-                                               &pl.channel[size_t(3 * k + 2)]};
+        const UninitialisedVector<float>* planes[3] = {&pl.channel[size_t(3 * k)],
+                                                       &pl.channel[size_t(3 * k + 1)],
+                                                       &pl.channel[size_t(3 * k + 2)]};
         Floats centre[3];
         for (int c = 0; c < 3; ++c) centre[c] = simd::load(&(*planes[c])[p0]);
         Sums s[3];

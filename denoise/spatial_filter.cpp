@@ -4,7 +4,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -12,10 +11,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "denoise/block_mask.h"
 #include "denoise/denoiser.h"
 #include "denoise/isa.h"
 #include "denoise/noise_estimate.h"
 #include "denoise/simd.h"
+#include "denoise/uninitialised.h"
 
 // The passes work on 16 neighbouring pixels of a row at once (one AVX-512 register of floats,
 // two AVX2 ones), every field of a pass together: the weights that do not depend on the field
@@ -91,56 +92,64 @@ bool finite(const glm::vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-// What the edge-stopping functions read, shared by every field, padded. Every float is finite
-// (a pixel without a finite depth or normal is no tap), so no lane computes a NaN.
+// A plane's values as resize() leaves them: not initialised. Each stage writes the blocks the
+// passes will read (denoise/uninitialised.h, denoise/block_mask.h).
+using Plane = UninitialisedVector<float>;
+
+// Where a stage works: blocks of kLanes pixels of the padded grid's rows (row and column 0
+// the frame's first).
+BlockMask gridMask(const Grid& g) {
+    return BlockMask(kLanes, -g.apron, g.height + g.apron, -g.apron, g.stride - g.apron);
+}
+
+// The pixels whose samples saw more than one object (coverage < 1): neither filtered nor taps.
+std::vector<uint8_t> mixedPixels(const FrameRows& f) {
+    std::vector<uint8_t> mixed(f.pixelCount());
+    const bool recorded = f.coverage.size() == f.pixelCount();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, f.pixelCount(), size_t(1) << 14),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t p = r.begin(); p != r.end(); ++p)
+                              mixed[p] = recorded && !(f.coverage[p] >= 1.0f);
+                      });
+    return mixed;
+}
+
+// What the edge-stopping functions read, shared by every field, padded, and written where
+// some field's passes read it. Every float is finite (a pixel without a finite depth or
+// normal is no tap), so no lane computes a NaN.
 struct Guide {
     Grid grid;
-    std::vector<uint32_t> id;
-    std::vector<float> nx, ny, nz, z, gradX, gradY;
-    std::vector<uint8_t> mixed;  // unpadded: the pixel's samples saw another object too
+    UninitialisedVector<uint32_t> id;
+    Plane nx, ny, nz, z, gradX, gradY;
 };
 
-Guide makeGuide(const FrameRows& f, int apron) {
-    Guide g{Grid(f.width, f.height, apron), {}, {}, {}, {}, {}, {}, {}, {}};
+Guide makeGuide(const FrameRows& f, std::span<const uint8_t> mixed, const Grid& grid,
+                const BlockMask& where) {
+    Guide g{grid, {}, {}, {}, {}, {}, {}, {}};
     const size_t size = g.grid.size();
-    g.id.assign(size, kNoTap);
-    for (auto* plane : {&g.nx, &g.ny, &g.nz, &g.z, &g.gradX, &g.gradY}) plane->assign(size, 0.0f);
-    g.mixed.resize(f.pixelCount());
-    tbb::parallel_for(0, f.height, [&](int y) {
-        for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = g.grid.at(x, y);
-            g.mixed[p] = f.coverage.size() == f.pixelCount() && !(f.coverage[p] >= 1.0f);
-            if (g.mixed[p] || !std::isfinite(f.z[p]) || !finite(f.normal[p])) continue;
-            g.id[q] = f.id[p];
-            g.nx[q] = f.normal[p].x;
-            g.ny[q] = f.normal[p].y;
-            g.nz[q] = f.normal[p].z;
-            g.z[q] = f.z[p];
-            g.gradX[q] = depthSlope(f, x, y, 1, 0);
-            g.gradY[q] = depthSlope(f, x, y, 0, 1);
-        }
+    g.id.resize(size);
+    for (auto* plane : {&g.nx, &g.ny, &g.nz, &g.z, &g.gradX, &g.gradY}) plane->resize(size);
+    tbb::parallel_for(-grid.apron, grid.height + grid.apron, [&](int y) {
+        where.forRuns(y, -grid.apron, grid.stride - grid.apron, [&](int x0, int x1) {
+            for (int x = x0; x < x1; ++x) {
+                const size_t q = g.grid.at(x, y);
+                g.id[q] = kNoTap;
+                g.nx[q] = g.ny[q] = g.nz[q] = g.z[q] = g.gradX[q] = g.gradY[q] = 0.0f;
+                if (x < 0 || y < 0 || x >= f.width || y >= f.height) continue;
+                const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+                if (mixed[p] || !std::isfinite(f.z[p]) || !finite(f.normal[p])) continue;
+                g.id[q] = f.id[p];
+                g.nx[q] = f.normal[p].x;
+                g.ny[q] = f.normal[p].y;
+                g.nz[q] = f.normal[p].z;
+                g.z[q] = f.z[p];
+                g.gradX[q] = depthSlope(f, x, y, 1, 0);
+                g.gradY[q] = depthSlope(f, x, y, 0, 1);
+            }
+        });
     });
     return g;
 }
-
-// A plane's floats as resize() leaves them: not initialised. prepareField() writes every one,
-// apron included, rather than after a pass of zeros (1080p: about 340 MB of them a push).
-template <class T>
-struct UninitialisedAllocator : std::allocator<T> {
-    template <class U>
-    struct rebind {
-        using other = UninitialisedAllocator<U>;
-    };
-    template <class U>
-    void construct(U* p) noexcept {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
-using Plane = std::vector<float, UninitialisedAllocator<float>>;
 
 // A field as the passes filter it, padded: the value, the variance of that value (summed over
 // the channels) and the area, in pixels, that the passes so far have spread it over.
@@ -150,9 +159,11 @@ struct Planes {
 
 // One field as the stage works on it: the planes the passes ping-pong between, which pixels
 // are filtered and which are taps (1 or 0), and the temporal mean's variance. A pixel that is
-// not filtered holds the same value in both planes throughout.
+// not filtered holds the same value in both planes throughout. The planes are written only
+// where the passes and the blend read them (`region`).
 struct FieldState {
     bool any = false;  // some pixel is filtered
+    BlockMask region;  // the blocks with a pixel to filter, and those their passes reach
     Planes a, b;
     Plane filtered, usable, temporalVariance;
 };
@@ -168,7 +179,7 @@ struct FieldPixel {
 
 struct FieldInputs {
     const FrameRows& f;
-    const Guide& g;
+    std::span<const uint8_t> mixed;
     const Image3& noiseOfOnePixel;
     std::span<const uint8_t> accepted;
     int window;
@@ -177,54 +188,77 @@ struct FieldInputs {
     FieldPixel at(size_t p) const {
         const glm::vec3 n = noiseOfOnePixel[p], v = field[p];
         const float variance = (n.x + n.y + n.z) / float(accepted[p]);
-        if (g.mixed[p] || !finite(v) || !std::isfinite(variance)) return {};
+        if (mixed[p] || !finite(v) || !std::isfinite(variance)) return {};
         const bool filtered = accepted[p] < window && f.id[p] != kBackgroundId && variance > 0.0f;
         return {true, filtered, v, variance};
     }
 };
 
-FieldState prepareField(const FieldInputs& in) {
-    const FrameRows& f = in.f;
-    // Most fields of most bands have no pixel to filter: then no plane is made (1080p: 100 MB
-    // a field).
-    std::atomic<bool> any{false};
+// The blocks of field k that may hold a pixel to filter (FieldPixel::filtered, but for its
+// noise, which is estimated only around them): on an object, one object's samples, averaged
+// over fewer than n frames.
+BlockMask candidatesOf(const FrameRows& f, const Grid& grid, std::span<const uint8_t> mixed,
+                       std::span<const uint8_t> accepted, int window) {
+    BlockMask m = gridMask(grid);
     tbb::parallel_for(0, f.height, [&](int y) {
-        if (any.load(std::memory_order_relaxed)) return;
-        for (size_t p = size_t(y) * size_t(f.width), end = p + size_t(f.width); p < end; ++p)
-            if (in.at(p).filtered) {
-                any.store(true, std::memory_order_relaxed);
-                return;
+        for (int x = 0; x < f.width; ++x) {
+            const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+            if (accepted[p] < window && f.id[p] != kBackgroundId && !mixed[p]) {
+                m.set(y, m.blockOf(x));
+                x = (m.blockOf(x) + 1) * kLanes - 1;  // the block is on: on to the next
             }
-    });
-    if (!any) return {};
-    const Grid& grid = in.g.grid;
-    FieldState s;
-    s.any = true;
-    Plane* planes[] = {&s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.filtered, &s.usable, &s.a.area};
-    for (Plane* plane : planes) plane->resize(grid.size());
-    // Every float of every padded row, the apron's as no tap.
-    tbb::parallel_for(0, grid.rows, [&](int row) {
-        const int y = row - grid.apron;
-        const size_t first = size_t(row) * size_t(grid.stride);
-        for (int column = 0; column < grid.stride; ++column) {
-            const int x = column - grid.apron;
-            const bool inside = x >= 0 && x < f.width && y >= 0 && y < f.height;
-            const FieldPixel v =
-                inside ? in.at(size_t(y) * size_t(f.width) + size_t(x)) : FieldPixel{};
-            const size_t q = first + size_t(column);
-            s.a.r[q] = v.value.x;
-            s.a.g[q] = v.value.y;
-            s.a.b[q] = v.value.z;
-            s.a.variance[q] = v.variance;
-            s.filtered[q] = v.filtered ? 1.0f : 0.0f;
-            s.usable[q] = v.usable ? 1.0f : 0.0f;
-            s.a.area[q] = 1.0f;
         }
     });
-    // The copies on every thread: serially these left the other cores idle.
-    Plane* copies[] = {&s.temporalVariance, &s.b.r, &s.b.g, &s.b.b, &s.b.variance, &s.b.area};
-    const Plane* sources[] = {&s.a.variance, &s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.a.area};
-    tbb::parallel_for(0, 6, [&](int i) { *copies[i] = *sources[i]; });
+    return m;
+}
+
+// How far field k's passes and blend reach from a pixel they filter: 2 steps of the last pass,
+// and the blend's 5x5.
+int passReach(const SpatialFilterOptions& o, int k) {
+    const int passes = o.passesOf(Field(k));
+    return std::max(2, passes > 0 ? 2 << (passes - 1) : 0);
+}
+
+// The field's planes where its passes and blend read them, or none when no pixel of
+// `candidates` is filtered (most fields of most bands: 1080p, 100 MB a field).
+FieldState prepareField(const FieldInputs& in, const Grid& grid, const BlockMask& candidates,
+                        int reach) {
+    const FrameRows& f = in.f;
+    BlockMask filtered = gridMask(grid);
+    tbb::parallel_for(0, f.height, [&](int y) {
+        candidates.forRuns(y, 0, f.width, [&](int x0, int x1) {
+            for (int x = x0; x < x1; ++x)
+                if (in.at(size_t(y) * size_t(f.width) + size_t(x)).filtered) {
+                    filtered.set(y, filtered.blockOf(x));
+                    x = (filtered.blockOf(x) + 1) * kLanes - 1;
+                }
+        });
+    });
+    if (!filtered.any()) return {};
+    FieldState s;
+    s.any = true;
+    s.region = filtered.dilated(reach, reach);
+    Plane* planes[] = {&s.a.r, &s.a.g, &s.a.b, &s.a.variance, &s.usable, &s.a.area,
+                       &s.b.r, &s.b.g, &s.b.b, &s.b.variance, &s.b.area, &s.temporalVariance};
+    for (Plane* plane : planes) plane->resize(grid.size());
+    s.filtered.resize(grid.size());
+    tbb::parallel_for(-grid.apron, grid.height + grid.apron, [&](int y) {
+        s.region.forRuns(y, -grid.apron, grid.stride - grid.apron, [&](int x0, int x1) {
+            for (int x = x0; x < x1; ++x) {
+                const bool inside = x >= 0 && x < f.width && y >= 0 && y < f.height;
+                const FieldPixel v =
+                    inside ? in.at(size_t(y) * size_t(f.width) + size_t(x)) : FieldPixel{};
+                const size_t q = grid.at(x, y);
+                s.a.r[q] = s.b.r[q] = v.value.x;
+                s.a.g[q] = s.b.g[q] = v.value.y;
+                s.a.b[q] = s.b.b[q] = v.value.z;
+                s.a.variance[q] = s.b.variance[q] = s.temporalVariance[q] = v.variance;
+                s.filtered[q] = v.filtered ? 1.0f : 0.0f;
+                s.usable[q] = v.usable ? 1.0f : 0.0f;
+                s.a.area[q] = s.b.area[q] = 1.0f;
+            }
+        });
+    });
     return s;
 }
 
@@ -232,7 +266,6 @@ struct Pass {
     const Guide& guide;
     const SpatialFilterOptions& options;
     int step = 1;
-    const std::vector<float>& anyFiltered;
     std::span<FieldState*> fields;  // those with a filtered pixel; a is read, b written
 };
 
@@ -273,8 +306,10 @@ struct MinimumErrorRow {
     const FrameRows& f;
     const Grid& grid;
     const FieldState& s;
-    const std::vector<float>& difference;     // |F - T|^2, padded; 0 where not filtered
-    const std::vector<uint32_t>& filteredId;  // the id where filtered, kNoTap elsewhere
+    // In the field's region: |F - T|^2, padded, 0 where not filtered; the id where filtered,
+    // kNoTap elsewhere.
+    const Plane& difference;
+    const UninitialisedVector<uint32_t>& filteredId;
     std::span<const uint8_t> accepted;
     std::span<const glm::vec3> field;  // the temporal means
 };
@@ -297,17 +332,19 @@ void blendField(const FrameRows& f, const Grid& grid, const FieldState& s,
         tbb::parallel_for(0, h, [&](int y) {
             const ResultRows::Row out = target.row(k, y);
             if (!out.field) return;
-            for (int x = 0; x < w; ++x) {
-                const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
-                if (!filteredAt(x, y)) continue;
-                const float blend = float(window - accepted[p]) / float(window - 1);
-                out.field[x] = field[p] + blend * (filteredValue(q) - field[p]);
-                // The variance of a convex combination is at most the combination of the
-                // variances.
-                const float vT = s.temporalVariance[q];
-                const float variance = (1.0f - blend) * vT + blend * s.a.variance[q];
-                if (variance > 0.0f) out.effectiveCount[x] = float(accepted[p]) * vT / variance;
-            }
+            s.region.forRuns(y, 0, w, [&](int x0, int x1) {
+                for (int x = x0; x < x1; ++x) {
+                    const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
+                    if (!filteredAt(x, y)) continue;
+                    const float blend = float(window - accepted[p]) / float(window - 1);
+                    out.field[x] = field[p] + blend * (filteredValue(q) - field[p]);
+                    // The variance of a convex combination is at most the combination of the
+                    // variances.
+                    const float vT = s.temporalVariance[q];
+                    const float variance = (1.0f - blend) * vT + blend * s.a.variance[q];
+                    if (variance > 0.0f) out.effectiveCount[x] = float(accepted[p]) * vT / variance;
+                }
+            });
         });
         return;
     }
@@ -317,19 +354,27 @@ void blendField(const FrameRows& f, const Grid& grid, const FieldState& s,
     // the noise of one difference is not; over 3x3 its noise alone, 27% of the variances, read
     // as a bias held the filter back on flat noisy fields). The temporal mean and the filtered
     // value are then combined with the weights that minimise the expected squared error.
-    // |F - T|^2 per pixel of the rows the owned rows' 5x5 reaches, padded as the planes are.
-    std::vector<float> difference(grid.size(), 0.0f);
-    std::vector<uint32_t> filteredId(grid.size(), kNoTap);
+    // |F - T|^2 per pixel of the rows the owned rows' 5x5 reaches, padded as the planes are,
+    // in the field's region (which reaches 2 pixels past its filtered blocks).
+    Plane difference(grid.size());
+    UninitialisedVector<uint32_t> filteredId(grid.size());
     const int from = std::max(0, target.ownFirst - 2), to = std::min(h, target.ownLast + 2);
-    tbb::parallel_for(from, to, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const size_t p = size_t(y) * size_t(w) + size_t(x), q = grid.at(x, y);
-            if (!filteredAt(x, y)) continue;
-            const glm::vec3 d = filteredValue(q) - field[p];
-            difference[q] = glm::dot(d, d);
-            filteredId[q] = f.id[p];
-        }
-    });
+    tbb::parallel_for(
+        std::max(-grid.apron, target.ownFirst - 2), std::min(h + grid.apron, target.ownLast + 2),
+        [&](int y) {
+            s.region.forRuns(y, -grid.apron, grid.stride - grid.apron, [&](int x0, int x1) {
+                for (int x = x0; x < x1; ++x) {
+                    const size_t q = grid.at(x, y);
+                    difference[q] = 0.0f;
+                    filteredId[q] = kNoTap;
+                    if (y < from || y >= to || x < 0 || x >= w || !filteredAt(x, y)) continue;
+                    const size_t p = size_t(y) * size_t(w) + size_t(x);
+                    const glm::vec3 d = filteredValue(q) - field[p];
+                    difference[q] = glm::dot(d, d);
+                    filteredId[q] = f.id[p];
+                }
+            });
+        });
     const MinimumErrorRow row{f, grid, s, difference, filteredId, accepted, field};
     tbb::parallel_for(target.ownFirst, target.ownLast,
                       [&](int y) { blendMinimumError(row, y, target.row(k, y)); });
@@ -384,32 +429,40 @@ void filterRows(const Frame& frame, int first, int last, const DenoisedFrame& ou
         temporal[k] = std::span(out.frame.fields[k]).subspan(from, count);
         accepted[k] = std::span(out.acceptance[k].accepted).subspan(from, count);
     }
-    std::array<Image3, kFieldCount> noise = pixelNoises(frame, o.varianceRadius, first, last);
     // The largest step's outer taps reach 2 step pixels out.
-    const Guide guide = makeGuide(noisy, 2 << (o.iterations - 1));
+    const Grid grid(noisy.width, noisy.height, 2 << (o.iterations - 1));
+    const std::vector<uint8_t> mixed = mixedPixels(noisy);
+    // Each field's work where it may have pixels to filter and as far as its passes reach:
+    // the noise of the taps, the planes, the guide.
+    std::array<BlockMask, kFieldCount> candidates, noiseNeeded;
+    tbb::parallel_for(0, kFieldCount, [&](int k) {
+        candidates[size_t(k)] = gridMask(grid);
+        if (o.fields & (1u << unsigned(k)))
+            candidates[size_t(k)] = candidatesOf(noisy, grid, mixed, accepted[size_t(k)], window);
+        const int reach = passReach(o, k);
+        noiseNeeded[size_t(k)] = candidates[size_t(k)].dilated(reach, reach);
+    });
+    std::array<Image3, kFieldCount> noise =
+        pixelNoises(frame, o.varianceRadius, first, last, noiseNeeded);
     std::array<FieldState, kFieldCount> states;
     std::vector<FieldState*> active;
+    BlockMask guided = gridMask(grid);  // the blocks some field's passes read
     for (size_t k = 0; k < size_t(kFieldCount); ++k) {
-        if (o.fields & (1u << unsigned(k)))
-            states[k] = prepareField({noisy, guide, noise[k], accepted[k], window, temporal[k]});
+        if (candidates[k].any())
+            states[k] = prepareField({noisy, mixed, noise[k], accepted[k], window, temporal[k]},
+                                     grid, candidates[k], passReach(o, int(k)));
         Image3().swap(noise[k]);  // in the planes now: free it for the next field's
-        if (states[k].any) active.push_back(&states[k]);
+        if (!states[k].any) continue;
+        active.push_back(&states[k]);
+        guided |= states[k].region;
     }
     if (active.empty()) return;
-    std::vector<float> anyFiltered(guide.grid.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, anyFiltered.size(), size_t(1) << 16),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                          for (size_t q = r.begin(); q != r.end(); ++q) {
-                              float sum = 0.0f;
-                              for (const FieldState* s : active) sum += s->filtered[q];
-                              anyFiltered[q] = sum;
-                          }
-                      });
+    const Guide guide = makeGuide(noisy, mixed, grid, guided);
     for (int i = 0; i < o.iterations; ++i) {
         for (int k = 0; k < kFieldCount; ++k)
             if (i == o.passesOf(Field(k))) std::erase(active, &states[size_t(k)]);
         if (active.empty()) break;
-        const Pass pass{guide, o, 1 << i, anyFiltered, active};
+        const Pass pass{guide, o, 1 << i, active};
         tbb::parallel_for(0, noisy.height, [&](int y) { filterRow(pass, y); });
         for (FieldState* s : active) std::swap(s->a, s->b);
     }

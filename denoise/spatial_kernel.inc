@@ -95,11 +95,14 @@ void filterRow(const Pass& pass, int y) {
     Floats geometry[kTaps];
     for (int x0 = 0; x0 < grid.width; x0 += kLanes) {
         const size_t p0 = grid.at(x0, y);
-        if (!simd::any(simd::load(&pass.anyFiltered[p0]) != 0.0f)) continue;
-        geometryWeights(pass, p0, powerOf128, geometry);
-        for (FieldState* s : pass.fields)
-            if (simd::any(simd::load(&s->filtered[p0]) != 0.0f))
-                filterBlock(pass, p0, geometry, *s);
+        bool weighed = false;  // the geometry's weights, once a field of the pass needs them
+        for (FieldState* s : pass.fields) {
+            if (!s->region.at(y, x0 / kLanes) || !simd::any(simd::load(&s->filtered[p0]) != 0.0f))
+                continue;
+            if (!weighed) geometryWeights(pass, p0, powerOf128, geometry);
+            weighed = true;
+            filterBlock(pass, p0, geometry, *s);
+        }
     }
 }
 
@@ -124,36 +127,43 @@ void filterRow(const Pass& pass, int y) {
         simd::select(noisy, vT, zero));
 }
 
-// The MinimumError blend of row y, kLanes pixels at a time: the mean of |F - T|^2 over the
+// The MinimumError blend of kLanes pixels of row y from x0 on: the mean of |F - T|^2 over the
 // filtered 5x5 neighbours with the pixel's id, then minimumErrorBlend().
-void blendMinimumError(const MinimumErrorRow& in, int y, ResultRows::Row out) {
+[[gnu::always_inline]] inline void blendMinimumErrorBlock(const MinimumErrorRow& in, int y, int x0,
+                                                          ResultRows::Row out) {
     using simd::load;
     const Grid& grid = in.grid;
     const FieldState& s = in.s;
     const ptrdiff_t stride = grid.stride;
-    for (int x0 = 0; x0 < grid.width; x0 += kLanes) {
-        const size_t p0 = grid.at(x0, y);
-        const simd::Ints id = simd::loadInts(&in.filteredId[p0]);
-        const simd::Mask filtered = id != simd::Ints{} + int32_t(kNoTap);
-        if (!simd::any(filtered)) continue;
-        Floats sum{}, count{};
-        for (int t = 0; t < 25; ++t) {
-            const size_t q = size_t(ptrdiff_t(p0) + (t / 5 - 2) * stride + t % 5 - 2);
-            const simd::Mask same = simd::loadInts(&in.filteredId[q]) == id;
-            sum += simd::select(same, load(&in.difference[q]), Floats{});
-            count += simd::select(same, simd::broadcast(1.0f), Floats{});
-        }
-        const Floats vT = load(&s.temporalVariance[p0]), vF = load(&s.a.variance[p0]);
-        Floats blend, error;
-        minimumErrorBlendLanes(vT, vF, sum / simd::max(count, simd::broadcast(1.0f)), blend, error);
-        const int lanes = std::min(kLanes, grid.width - x0);
-        for (int l = 0; l < lanes; ++l) {
-            if (!filtered[l]) continue;
-            const int x = x0 + l;
-            const size_t p = size_t(y) * size_t(grid.width) + size_t(x), q = p0 + size_t(l);
-            const glm::vec3 F(s.a.r[q], s.a.g[q], s.a.b[q]), T = in.field[p];
-            out.field[x] = T + blend[l] * (F - T);
-            if (error[l] > 0.0f) out.effectiveCount[x] = float(in.accepted[p]) * vT[l] / error[l];
-        }
+    const size_t p0 = grid.at(x0, y);
+    const simd::Ints id = simd::loadInts(&in.filteredId[p0]);
+    const simd::Mask filtered = id != simd::Ints{} + int32_t(kNoTap);
+    if (!simd::any(filtered)) return;
+    Floats sum{}, count{};
+    for (int t = 0; t < 25; ++t) {
+        const size_t q = size_t(ptrdiff_t(p0) + (t / 5 - 2) * stride + t % 5 - 2);
+        const simd::Mask same = simd::loadInts(&in.filteredId[q]) == id;
+        sum += simd::select(same, load(&in.difference[q]), Floats{});
+        count += simd::select(same, simd::broadcast(1.0f), Floats{});
     }
+    const Floats vT = load(&s.temporalVariance[p0]), vF = load(&s.a.variance[p0]);
+    Floats blend, error;
+    minimumErrorBlendLanes(vT, vF, sum / simd::max(count, simd::broadcast(1.0f)), blend, error);
+    const int lanes = std::min(kLanes, grid.width - x0);
+    for (int l = 0; l < lanes; ++l) {
+        if (!filtered[l]) continue;
+        const int x = x0 + l;
+        const size_t p = size_t(y) * size_t(grid.width) + size_t(x), q = p0 + size_t(l);
+        const glm::vec3 F(s.a.r[q], s.a.g[q], s.a.b[q]), T = in.field[p];
+        out.field[x] = T + blend[l] * (F - T);
+        if (error[l] > 0.0f) out.effectiveCount[x] = float(in.accepted[p]) * vT[l] / error[l];
+    }
+}
+
+// The MinimumError blend of row y, the blocks of the field's region (the planes hold nothing
+// elsewhere).
+void blendMinimumError(const MinimumErrorRow& in, int y, ResultRows::Row out) {
+    in.s.region.forRuns(y, 0, in.grid.width, [&](int first, int last) {
+        for (int x0 = first; x0 < last; x0 += kLanes) blendMinimumErrorBlock(in, y, x0, out);
+    });
 }

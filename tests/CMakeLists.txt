@@ -3,6 +3,7 @@ include(Catch)
 add_executable(mcnr_tests
     main.cpp
     test_animation.cpp
+    test_block_mask.cpp
     test_bench.cpp
     test_camera.cpp
     test_chunk.cpp
@@ -30,8 +31,8 @@ add_executable(mcnr_tests
     test_sphere_light.cpp
     test_wood.cpp)
 target_link_libraries(mcnr_tests PRIVATE mcnr_tools Catch2::Catch2)
-# test_half.cpp works in denoise/simd.h's lanes, as denoise/CMakeLists.txt says: no -Wpsabi.
-set_source_files_properties(test_half.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+# test_half.cpp and test_spatial_filter.cpp work in denoise/simd.h's lanes, as denoise/CMakeLists.txt says: no -Wpsabi.
+set_source_files_properties(test_half.cpp test_spatial_filter.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 target_compile_definitions(mcnr_tests PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               MCNR_EXE="$<TARGET_FILE:mcnr>")
 add_dependencies(mcnr_tests mcnr)

@@ -3,9 +3,11 @@
 #include <cmath>
 #include <limits>
 
+#include "denoise/block_mask.h"
 #include "denoise/denoiser.h"
 #include "denoise/noise_estimate.h"
 #include "denoise/predict.h"
+#include "denoise/simd.h"
 #include "renderer/integrator.h"
 #include "synthetic.h"
 #include "test_helpers.h"
@@ -288,6 +290,92 @@ TEST_CASE("the vectorised spatial stage follows the plain one", "[spatial]") {
                 }
             }
         }
+}
+
+TEST_CASE("the spatial stage where few pixels are left to filter follows the plain one",
+          "[spatial]") {
+    // The stage makes its planes and noise estimates only around the pixels to filter: a few
+    // patches of them, at the corners, the edges and inside, in a frame whose other pixels were
+    // averaged over all n frames. The filtered pixels must read the same taps as the plain
+    // stage does, whole and in bands of rows.
+    const auto [noisy, temporal] = temporalMeans("paper-wood.json", 70, 45, 4);
+    DenoisedFrame sparse = temporal[2];
+    const Frame& frame = noisy[2];
+    auto inPatch = [](int x, int y) {
+        for (const glm::ivec2 c : {glm::ivec2(0, 0), glm::ivec2(69, 44), glm::ivec2(35, 22),
+                                   glm::ivec2(17, 44), glm::ivec2(69, 10)})
+            if (std::abs(x - c.x) <= 1 && std::abs(y - c.y) <= 1) return true;
+        return false;
+    };
+    for (int k = 0; k < kFieldCount; ++k)
+        for (int y = 0; y < frame.height; ++y)
+            for (int x = 0; x < frame.width; ++x) {
+                uint8_t& a = sparse.acceptance[size_t(k)].accepted[size_t(y * frame.width + x)];
+                a = inPatch(x, y) ? 2 : 5;
+            }
+    for (int iterations : {1, 3, -3, 2}) {  // 2: the window's blend
+        SpatialFilterOptions s;
+        s.iterations = std::abs(iterations);
+        if (iterations < 0) s.fieldIterations.fill(-1);
+        if (iterations == 2) s.blend = SpatialBlend::Window;
+        INFO("iterations " << iterations);
+        DenoisedFrame plain = sparse;
+        reference::filterSpatially(frame, plain, 5, s);
+        DenoisedFrame whole = sparse;
+        filterSpatially(frame, whole, 5, s, 1 << 20);
+        int changed = 0;
+        for (int k = 0; k < kFieldCount; ++k)
+            for (size_t p = 0; p < frame.pixelCount(); ++p) {
+                const glm::vec3 a = whole.frame.fields[k][p], b = plain.frame.fields[k][p];
+                changed += a != sparse.frame.fields[k][p];
+                if (!inPatch(int(p) % frame.width, int(p) / frame.width))
+                    REQUIRE(a == sparse.frame.fields[k][p]);
+                for (int c = 0; c < 3; ++c)
+                    REQUIRE(std::abs(a[c] - b[c]) <= 1e-4f * (std::abs(b[c]) + 1e-2f));
+                REQUIRE(std::abs(whole.effectiveCount[k][p] - plain.effectiveCount[k][p]) <=
+                        1e-3f * plain.effectiveCount[k][p]);
+            }
+        CHECK(changed > 40);  // the patches were filtered
+        DenoisedFrame banded = sparse;
+        filterSpatially(frame, banded, 5, s, spatialReachRows(s));
+        for (int k = 0; k < kFieldCount; ++k) {
+            CHECK(banded.frame.fields[k] == whole.frame.fields[k]);
+            CHECK(banded.effectiveCount[k] == whole.effectiveCount[k]);
+        }
+    }
+}
+
+TEST_CASE("the noise estimates asked for in blocks are the whole frame's there, and zero elsewhere",
+          "[noise]") {
+    Scene scene = test::smallPaperScene("paper-wood.json", 53, 23);
+    scene.settings.samplesPerPixel = 4;
+    const Frame f = Renderer(scene).renderFrame(3);
+    for (const glm::ivec2 rows : {glm::ivec2(0, 23), glm::ivec2(6, 15)}) {
+        const std::array<Image3, kFieldCount> all = pixelNoises(f, 2, rows.x, rows.y);
+        const int lanes = simd::kLanes;
+        std::array<BlockMask, kFieldCount> need;
+        for (int k = 0; k < kFieldCount; ++k) {
+            // Masks reaching past the band's rows and the frame's columns, which are ignored.
+            need[size_t(k)] = BlockMask(lanes, -3, rows.y - rows.x + 3, -lanes, f.width + lanes);
+            for (int y = -3; y < rows.y - rows.x + 3; ++y)
+                for (int b = -1; b * lanes < f.width + lanes; ++b)
+                    if ((y + 2 * b + k) % 3 == 0) need[size_t(k)].set(y, b);
+        }
+        const std::array<Image3, kFieldCount> asked = pixelNoises(f, 2, rows.x, rows.y, need);
+        int on = 0;
+        for (int k = 0; k < kFieldCount; ++k)
+            for (int y = 0; y < rows.y - rows.x; ++y)
+                for (int x = 0; x < f.width; ++x) {
+                    const size_t p = size_t(y * f.width + x);
+                    const bool wanted = need[size_t(k)].at(y, x / lanes);
+                    on += wanted && all[k][p] != glm::vec3(0.0f);
+                    REQUIRE(asked[k][p] == (wanted ? all[k][p] : glm::vec3(0.0f)));
+                }
+        CHECK(on > 100);
+        need[int(Field::Spot)] = BlockMask(lanes, 0, rows.y - rows.x, 0, f.width);  // none on
+        CHECK(pixelNoises(f, 2, rows.x, rows.y, need)[int(Field::Spot)].empty());
+    }
+    CHECK_THROWS_AS(pixelNoises(f, 2, 0, 5, std::span<const BlockMask>()), std::invalid_argument);
 }
 
 TEST_CASE("the noise estimates of a whole frame are pixelNoise's", "[noise]") {
