@@ -123,16 +123,21 @@ struct Guide {
     Plane nx, ny, nz, z, gradX, gradY;
 };
 
-Guide makeGuide(const FrameRows& f, std::span<const uint8_t> mixed, const Grid& grid,
-                const BlockMask& where) {
+Guide allocateGuide(const Grid& grid) {
     Guide g{grid, {}, {}, {}, {}, {}, {}, {}};
-    const size_t size = g.grid.size();
-    g.id.resize(size);
-    for (auto* plane : {&g.nx, &g.ny, &g.nz, &g.z, &g.gradX, &g.gradY}) plane->resize(size);
+    g.id.resize(grid.size());
+    for (auto* plane : {&g.nx, &g.ny, &g.nz, &g.z, &g.gradX, &g.gradY}) plane->resize(grid.size());
+    return g;
+}
+
+// The guide's values in the blocks `where` has on.
+void fillGuide(const FrameRows& f, std::span<const uint8_t> mixed, const BlockMask& where,
+               Guide& g) {
+    const Grid& grid = g.grid;
     tbb::parallel_for(-grid.apron, grid.height + grid.apron, [&](int y) {
         where.forRuns(y, -grid.apron, grid.stride - grid.apron, [&](int x0, int x1) {
             for (int x = x0; x < x1; ++x) {
-                const size_t q = g.grid.at(x, y);
+                const size_t q = grid.at(x, y);
                 g.id[q] = kNoTap;
                 g.nx[q] = g.ny[q] = g.nz[q] = g.z[q] = g.gradX[q] = g.gradY[q] = 0.0f;
                 if (x < 0 || y < 0 || x >= f.width || y >= f.height) continue;
@@ -148,7 +153,6 @@ Guide makeGuide(const FrameRows& f, std::span<const uint8_t> mixed, const Grid& 
             }
         });
     });
-    return g;
 }
 
 // A field as the passes filter it, padded: the value, the variance of that value (summed over
@@ -444,6 +448,9 @@ void filterRows(const Frame& frame, int first, int last, const DenoisedFrame& ou
     });
     std::array<Image3, kFieldCount> noise =
         pixelNoises(frame, o.varianceRadius, first, last, noiseNeeded);
+    // Allocated before the fields' planes, as it was when it was filled first: after them, the
+    // heap's holes left 1080p `mcnr run` 17 MB more resident at its peak.
+    Guide guide = allocateGuide(grid);
     std::array<FieldState, kFieldCount> states;
     std::vector<FieldState*> active;
     BlockMask guided = gridMask(grid);  // the blocks some field's passes read
@@ -457,7 +464,7 @@ void filterRows(const Frame& frame, int first, int last, const DenoisedFrame& ou
         guided |= states[k].region;
     }
     if (active.empty()) return;
-    const Guide guide = makeGuide(noisy, mixed, grid, guided);
+    fillGuide(noisy, mixed, guided, guide);
     for (int i = 0; i < o.iterations; ++i) {
         for (int k = 0; k < kFieldCount; ++k)
             if (i == o.passesOf(Field(k))) std::erase(active, &states[size_t(k)]);
