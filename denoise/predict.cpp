@@ -200,6 +200,100 @@ template <class T>
 size_t bytesOf(const std::vector<T>& plane) {
     return plane.capacity() * sizeof(T);
 }
+// A tap's depth as its bfloat16 (detail::tapDepth): only an object's usable taps are
+// depth-tested, and the background's depth is never read.
+uint16_t tapDepthBits(bool usable, float z) {
+    return usable && std::isfinite(z) ? half::bfloatFromFloat(z) : 0;
+}
+
+// What a pair's key of a tap is made of (tapKey): taps of one class have one key in every pair.
+struct TapClass {
+    uint32_t id, lightMask, nearOccluders, mirrored;
+    bool pure;
+    bool operator==(const TapClass&) const = default;
+};
+TapClass tapClass(const PreparedFrame& held, int x, int y) {
+    const Frame& f = held.frame;
+    const size_t p = size_t(y) * size_t(f.width) + size_t(x);
+    return {held.tapIds[held.tapIndex(x, y)], f.lightMask[p], held.nearOccluders.index[p],
+            held.mirrored.index[p], f.coverage.empty() || f.coverage[p] >= 1.0f};
+}
+
+// A uniform block's code (detail::blockCode) from its depths' least and most.
+uint8_t spreadCode(float low, float high) {
+    if (!(low > 0.0f)) return detail::kUnknownSpread;
+    const double units =
+        std::ceil((double(high) - double(low)) / double(low) / double(detail::kBlockSpreadUnit));
+    return units <= 253.0 ? uint8_t(1 + int(units)) : detail::kUnknownSpread;
+}
+
+// The 4x4 blocks' codes (detail::blockCode) of a prepared frame, a row of blocks at a time from
+// each frame row's runs of four taps, which the four block rows that read a frame row share.
+// Once per frame: plain loops over arrays, which GCC vectorises.
+void fillBlockCodes(PreparedFrame& held) {
+    const int w = held.frame.width, h = held.frame.height;
+    held.blockCodes.assign(held.taps.size() + 3, detail::kMixedBlock);  // a gather reads 4 bytes
+    if (w < 4 || h < 4) return;
+    // A tap's class as two words: id, purity and lights; the two sets.
+    struct Row {
+        std::vector<uint64_t> first, second;
+        std::vector<uint8_t> uniform;     // the 4 taps from x are of one class
+        std::vector<uint8_t> below;       // the tap is of the class of the tap below it
+        std::vector<float> z, low, high;  // the taps' depths; the least and most of 4 from x
+    };
+    auto fillRow = [&](int y, Row& row) {
+        const size_t n = size_t(w);
+        for (auto* v : {&row.first, &row.second}) v->resize(n);
+        for (auto* v : {&row.uniform, &row.below}) v->resize(n);
+        for (auto* v : {&row.z, &row.low, &row.high}) v->resize(n);
+        for (int x = 0; x < w; ++x) {
+            const TapClass c = tapClass(held, x, y);
+            row.first[size_t(x)] =
+                uint64_t(c.id) | uint64_t(c.pure) << 31 | uint64_t(c.lightMask) << 32;
+            row.second[size_t(x)] = uint64_t(c.nearOccluders) | uint64_t(c.mirrored) << 32;
+            // The tap's depth, from the frame's (a tenth of the bytes of the taps).
+            const size_t p = size_t(y) * size_t(w) + size_t(x);
+            const uint16_t bits = tapDepthBits(c.id != kUnusableId, held.frame.z[p]);
+            row.z[size_t(x)] = std::bit_cast<float>(uint32_t(bits) << 16);
+        }
+        std::vector<uint8_t> same(n);  // as its right neighbour
+        for (size_t x = 0; x + 1 < n; ++x)
+            same[x] = row.first[x] == row.first[x + 1] && row.second[x] == row.second[x + 1];
+        for (size_t x = 0; x + 3 < n; ++x) {
+            row.uniform[x] = same[x] & same[x + 1] & same[x + 2];
+            row.low[x] =
+                std::min(std::min(row.z[x], row.z[x + 1]), std::min(row.z[x + 2], row.z[x + 3]));
+            row.high[x] =
+                std::max(std::max(row.z[x], row.z[x + 1]), std::max(row.z[x + 2], row.z[x + 3]));
+        }
+    };
+    auto compareBelow = [&](Row& above, const Row& row) {
+        for (size_t x = 0; x < size_t(w); ++x)
+            above.below[x] = above.first[x] == row.first[x] && above.second[x] == row.second[x];
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, h - 3, 16), [&](const tbb::blocked_range<int>& r) {
+        Row rows[4];
+        for (int y = r.begin(); y < r.end() + 3; ++y) {
+            fillRow(y, rows[y % 4]);
+            if (y > r.begin()) compareBelow(rows[(y - 1) % 4], rows[y % 4]);
+            const int by = y - 3;  // the block row whose four frame rows are filled
+            if (by < r.begin()) continue;
+            const Row &r0 = rows[by % 4], &r1 = rows[(by + 1) % 4], &r2 = rows[(by + 2) % 4],
+                      &r3 = rows[(by + 3) % 4];
+            uint8_t* out = &held.blockCodes[held.tapIndex(0, by)];
+            for (size_t x = 0; x + 3 < size_t(w); ++x) {
+                if (!(r0.uniform[x] & r1.uniform[x] & r2.uniform[x] & r3.uniform[x] & r0.below[x] &
+                      r1.below[x] & r2.below[x]))
+                    continue;
+                const float low =
+                    std::min(std::min(r0.low[x], r1.low[x]), std::min(r2.low[x], r3.low[x]));
+                const float high =
+                    std::max(std::max(r0.high[x], r1.high[x]), std::max(r2.high[x], r3.high[x]));
+                out[x] = spreadCode(low, high);
+            }
+        }
+    });
+}
 }  // namespace
 
 IdSetPlane internIdSets(const std::vector<IdSet>& plane) {
@@ -269,8 +363,8 @@ size_t heldBytes(const PreparedFrame& held) {
                    bytesOf(f.normal) + bytesOf(f.occluders) + bytesOf(f.mirrored) +
                    bytesOf(f.lightMask) + bytesOf(f.sampleCount) + bytesOf(f.beautyVariance) +
                    bytesOf(f.coverage) + bytesOf(held.filteredShadow) + bytesOf(held.taps) +
-                   bytesOf(held.tapIds) + held.nearOccluders.bytes() + held.mirrored.bytes() +
-                   held.occluders.bytes();
+                   bytesOf(held.tapIds) + bytesOf(held.blockCodes) + held.nearOccluders.bytes() +
+                   held.mirrored.bytes() + held.occluders.bytes();
     if (held.stowed)
         bytes += bytesOf(held.stowed->beautyAndShadow) + bytesOf(held.stowed->unusablePixels) +
                  bytesOf(held.stowed->unusableValues);
@@ -341,11 +435,9 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
             bool usable = true;  // not NaN, nor beyond the half floats' range
             for (int i = 0; i < 3 * kFieldCount; ++i) usable &= half::finite(t.v[size_t(i)]);
             for (uint16_t v : kept) usable &= half::finite(v);
-            // A tap of zero weight may still multiply its values: keep them finite. Only an
-            // object's taps are depth-tested; the background's depth is never read.
+            // A tap of zero weight may still multiply its values: keep them finite.
             if (!usable) t.v.fill(0);
-            t.v[kTapDepth] =
-                usable && std::isfinite(frame.z[p]) ? half::bfloatFromFloat(frame.z[p]) : 0;
+            t.v[kTapDepth] = tapDepthBits(usable, frame.z[p]);
             held.tapIds[q] = usable ? frame.id[p] : kUnusableId;
         }
     });
@@ -359,6 +451,7 @@ PreparedFrame prepareWaiting(Frame frame, const ShadowFilterOptions& shadow,
     release(frame.occluders);
     stow(frame, held, std::move(stowed));
     held.frame = std::move(frame);
+    fillBlockCodes(held);
     return held;
 }
 
@@ -412,6 +505,23 @@ PreparedFrame prepareFrame(Frame frame, const ShadowFilterOptions& shadow) {
 }
 
 namespace detail {
+
+uint8_t blockCode(const PreparedFrame& held, size_t q) {
+    const int x0 = int(q % size_t(held.stride)) - PreparedFrame::kApron,
+              y0 = int(q / size_t(held.stride)) - PreparedFrame::kApron;
+    if (x0 < 0 || y0 < 0 || x0 + 3 >= held.frame.width || y0 + 3 >= held.frame.height)
+        return kMixedBlock;  // the 4x4 reaches the apron
+    const TapClass first = tapClass(held, x0, y0);
+    float low = INFINITY, high = -INFINITY;
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i) {
+            if (!(tapClass(held, x0 + i, y0 + j) == first)) return kMixedBlock;
+            const float z = tapDepth(held.taps[held.tapIndex(x0 + i, y0 + j)]);
+            low = std::min(low, z);
+            high = std::max(high, z);
+        }
+    return spreadCode(low, high);
+}
 
 PixelPoint pixelPoint(const PreparedFrame& cur, const CameraUnprojection& camera, int x, int y) {
     const Frame& f = cur.frame;
@@ -479,16 +589,11 @@ PairPredictor::PairPredictor(const PreparedFrame& current, const PreparedFrame& 
     keys.assign(pred.tapIds.size(), kApronId << kKeyShift);
     tbb::parallel_for(0, f.height, [&](int y) {
         // A pixel mostly has its left neighbour's id, lights, sets and purity, and so its key.
-        struct Inputs {
-            uint32_t id, lightMask, nearOccluders, mirrored;
-            bool pure;
-            bool operator==(const Inputs&) const = default;
-        } last{kApronId, 0, 0, 0, false};
+        TapClass last{kApronId, 0, 0, 0, false};
         uint32_t lastKey = 0;
         for (int x = 0; x < f.width; ++x) {
-            const size_t p = size_t(y) * size_t(f.width) + size_t(x), q = pred.tapIndex(x, y);
-            const Inputs in{pred.tapIds[q], f.lightMask[p], pred.nearOccluders.index[p],
-                            pred.mirrored.index[p], f.coverage.empty() || f.coverage[p] >= 1.0f};
+            const size_t q = pred.tapIndex(x, y);
+            const TapClass in = tapClass(pred, x, y);
             if (!(in == last)) {
                 last = in;
                 lastKey = tapKey(m, in.id, in.lightMask, pred.nearOccluders.sets[in.nearOccluders],

@@ -57,6 +57,9 @@ struct PreparedFrame {
     int stride = 0;                // padded width
     std::vector<TapValues> taps;   // padded
     std::vector<uint32_t> tapIds;  // padded: the pixel's id, kUnusableId or kApronId
+    // Per tap, padded (and 3 bytes more): what the plain 4x4 whose first tap it is may take
+    // without testing each of its 16 taps (blockCode()).
+    std::vector<uint8_t> blockCodes;
     // Per pixel, the shadow occluders of its same-id neighbourhood (the shadow filter's
     // footprint and one pixel more): a pixel whose few shadow rays missed a nearby moving
     // occluder must not count its shadow as predictable.

@@ -54,6 +54,16 @@ struct PairPredictor {
                   float spotTurnDegrees = 0.0f);
 };
 
+// A 4x4 of a predictor frame's taps whose 16 taps have one id, light mask, occluder and mirror
+// sets and purity (so one key in every pair) is coded 1 + the spread of their depths over the
+// least, in units of kBlockSpreadUnit, rounded up; 255 where that is more than 253 units or
+// the least depth is 0 (no depth, or not finite); 0 where the taps differ or reach the apron.
+inline constexpr float kBlockSpreadUnit = 1.0f / 4096.0f;
+inline constexpr uint8_t kMixedBlock = 0, kUnknownSpread = 255;
+// The code of the 4x4 whose first tap is at `q` of a frame's padded taps (the tests read it
+// from PreparedFrame::blockCodes).
+uint8_t blockCode(const PreparedFrame& frame, size_t q);
+
 // A tap's depth: its bfloat16 (half::bfloatFromFloat) as a float.
 inline float tapDepth(const TapValues& t) {
     return std::bit_cast<float>(uint32_t(t.v[kTapDepth]) << 16);

@@ -82,6 +82,27 @@ template <class T>
 #endif
 }
 
+// Each lane's block code (PreparedFrame::blockCodes): the byte at `q`, by a gather of the 32-bit
+// words that start there (the plane has 3 bytes to spare).
+[[gnu::always_inline]] inline Ints gatherCodes(const uint8_t* codes, Ints q) {
+    Ints r;
+#if MCNR_ISA_LEVEL == 4
+    r = Ints(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, __m512i(q), codes, 1));
+#elif MCNR_ISA_LEVEL == 3
+    for (int h = 0; h < 2; ++h) {
+        __m256i half;
+        std::memcpy(&half, reinterpret_cast<const char*>(&q) + 32 * h, 32);
+        const __m256i got =
+            _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(codes),
+                                        half, _mm256_set1_epi32(-1), 1);
+        std::memcpy(reinterpret_cast<char*>(&r) + 32 * h, &got, 32);
+    }
+#else
+    for (int l = 0; l < kLanes; ++l) r[l] = codes[q[l]];
+#endif
+    return r & 0xff;
+}
+
 // acc += w * a tap's values (Taps16::addScaled), by F16C's conversion where the build has it.
 [[gnu::always_inline]] inline void accumulateTap(Taps16& acc, float w, const TapValues& t) {
 #if MCNR_ISA_LEVEL == 4
@@ -180,6 +201,46 @@ struct PlainLanes {
     alignas(64) float weightSum[kMaxTilePixels];  // of the 16 weights
 };
 
+// A group's tests, as PlainLanes holds them.
+[[gnu::always_inline]] inline void storeTested(PlainLanes& out, int o, Ints base, Mask bad,
+                                               Mask hidden, Ints moves, Floats weightSum) {
+    simd::store(out.weightSum + o, weightSum);
+    std::memcpy(out.base + o, &base, sizeof base);
+    std::memcpy(out.mismatch + o, &bad, sizeof bad);
+    std::memcpy(out.hidden + o, &hidden, sizeof hidden);
+    std::memcpy(out.moves + o, &moves, sizeof moves);
+}
+
+// Whether every plain lane's 4x4 is one block of one class (blockCode()) whose taps all pass
+// the depth test: the lane is the background's (never depth-tested), fails the id test on the
+// class's key (its depth then decides nothing), or its taps' depths, within the block's spread
+// of the first tap's, are within the tolerance of every expected depth. The margin (0.1% of the
+// tolerance) covers the rounding of the expected depths.
+[[gnu::always_inline]] inline bool uniformGroup(const PreparedFrame& pred, Mask plain, Ints base,
+                                                const uint32_t* keys, Ints id, Ints purity,
+                                                Floats depth, Floats slopeX, Floats slopeY,
+                                                Floats tol, const Floats (&dx)[4],
+                                                const Floats (&dy)[4]) {
+    const Ints code = gatherCodes(pred.blockCodes.data(), base);
+    if (simd::any(plain & (code == int32_t(kMixedBlock)))) return false;
+    const Ints key = gather(keys, base), tapId = (key >> kKeyShift) & 0x0fffffff;
+    const Mask mismatch = (tapId != id) | ((key & purity) != purity);
+    const Mask background = id == int32_t(kBackgroundId);
+    Mask undecided = plain & ~background & ~mismatch;
+    if (!simd::any(undecided)) return true;
+    const Floats z = gatherDepths(pred.taps.data(), base);
+    const Floats spread = z * (__builtin_convertvector(code - 1, Floats) * kBlockSpreadUnit);
+    const Floats lowX = simd::min(slopeX * dx[0], slopeX * dx[3]),
+                 highX = simd::max(slopeX * dx[0], slopeX * dx[3]);
+    const Floats lowY = simd::min(slopeY * dy[0], slopeY * dy[3]),
+                 highY = simd::max(slopeY * dy[0], slopeY * dy[3]);
+    const Floats lowest = depth + lowX + lowY, highest = depth + highX + highY;
+    const Floats margin = 0.999f * tol;
+    const Mask within = (code != int32_t(kUnknownSpread)) & (tol < INFINITY) &
+                        (z + spread - lowest <= margin) & (highest - z + spread <= margin);
+    return !simd::any(undecided & ~within);
+}
+
 [[gnu::always_inline]] inline void testGroup(const TileLanes& tile, const PlacedLanes& placed,
                                              const PairPredictor& pair, float kernelA, int g,
                                              PlainLanes& out) {
@@ -212,6 +273,23 @@ struct PlainLanes {
     Mask bad{}, hidden{};
     Ints moves = Ints{} + int32_t(kMoveBits);
     Floats weightSum{};
+    if (uniformGroup(pred, plain, base, keys, id, purity, depth, slopeX, slopeY, tol, dx, dy)) {
+        // Every plain lane's 16 taps have one key, and pass the depth test (or need not take
+        // it): the same weights, counts and tests, from the first tap's key alone.
+        const Ints key = gather(keys, base), tapId = (key >> kKeyShift) & 0x0fffffff;
+        const Mask mismatch = (tapId != id) | ((key & purity) != purity);
+        for (int t = 0; t < 16; ++t) {
+            const Floats wt = wx[t & 3] * wy[t >> 2];
+            const Mask counts = plain & (simd::abs(wt) >= 1e-4f) & (tapId != int32_t(kApronId));
+            bad |= counts & mismatch;
+            moves &= simd::select(counts, key, Ints{} + int32_t(kMoveBits));
+            const Floats counted = simd::select(counts, wt, Floats{});
+            simd::store(out.weight[t] + o, counted);
+            weightSum += counted;
+        }
+        storeTested(out, o, base, bad, hidden, moves, weightSum);
+        return;
+    }
     for (int t = 0; t < 16; ++t) {
         const int i = t & 3, j = t >> 2;
         const Ints q = base + (j * stride + i);
@@ -226,11 +304,7 @@ struct PlainLanes {
         simd::store(out.weight[t] + o, counted);
         weightSum += counted;
     }
-    simd::store(out.weightSum + o, weightSum);
-    std::memcpy(out.base + o, &base, sizeof base);
-    std::memcpy(out.mismatch + o, &bad, sizeof bad);
-    std::memcpy(out.hidden + o, &hidden, sizeof hidden);
-    std::memcpy(out.moves + o, &moves, sizeof moves);
+    storeTested(out, o, base, bad, hidden, moves, weightSum);
 }
 
 // A tested plain 4x4's prediction: its taps summed, as predictPlaced does.

@@ -300,6 +300,58 @@ TEST_CASE("id sets interned: one entry per distinct set, every pixel's set given
     CHECK(internIdSets({}).size() == 0);
 }
 
+TEST_CASE("a prepared frame's 4x4 block codes are the plain definition's, and one key each",
+          "[denoiser][kernel]") {
+    // The codes let the tile kernel test a 4x4 by its first tap (detail::blockCode): made a
+    // row of blocks at a time from the frame's depths, they must be the plain 16-tap loop's,
+    // and the taps of a uniform block must have one key in a pair. Scenes with textures, a
+    // mirror and a self-occluding shape, with unusable (NaN) pixels; paper-wood large enough
+    // that most of its blocks' depths spread by less than the codes hold (at 61x45 none do).
+    struct Shot {
+        const char* name;
+        int width, height;
+    };
+    for (const Shot shot :
+         {Shot{"paper-wood.json", 160, 120}, Shot{"shot-orbit-mirror.json", 61, 45},
+          Shot{"shot-spin-ushape.json", 61, 45}}) {
+        const char* name = shot.name;
+        Scene scene = test::smallPaperScene(name, shot.width, shot.height);
+        Renderer renderer(scene);
+        Frame rendered = renderer.renderFrame(4);
+        for (int x = 20; x < 26; ++x)
+            for (int y = 10; y < 16; ++y)
+                rendered.field(Field::Spot)[size_t(y * shot.width + x)] = glm::vec3(NAN);
+        const PreparedFrame held = prepareFrame(std::move(rendered), ShadowFilterOptions{});
+        const PreparedFrame other = prepareFrame(renderer.renderFrame(2), ShadowFilterOptions{});
+        const detail::PairPredictor pair(other, held);
+        REQUIRE(held.blockCodes.size() == held.taps.size() + 3);
+        int uniform = 0, unknown = 0, unusable = 0;
+        for (size_t q = 0; q < held.taps.size(); ++q) {
+            const uint8_t code = held.blockCodes[q];
+            REQUIRE(code == detail::blockCode(held, q));
+            if (code == detail::kMixedBlock) continue;
+            ++uniform;
+            unknown += code == detail::kUnknownSpread;
+            unusable += held.tapIds[q] == kUnusableId;
+            float low = INFINITY, high = -INFINITY;
+            for (int j = 0; j < 4; ++j)
+                for (int i = 0; i < 4; ++i) {
+                    const size_t t = q + size_t(j * held.stride + i);
+                    REQUIRE(pair.keys[t] == pair.keys[q]);
+                    low = std::min(low, detail::tapDepth(held.taps[t]));
+                    high = std::max(high, detail::tapDepth(held.taps[t]));
+                }
+            if (code != detail::kUnknownSpread)
+                CHECK(high - low <= float(code - 1) * detail::kBlockSpreadUnit * low);
+        }
+        INFO(name << ": " << uniform << " uniform blocks, " << unknown << " of unknown spread, "
+                  << unusable << " unusable");
+        CHECK(uniform > int(held.taps.size()) / 4);
+        CHECK(uniform < int(held.taps.size()));
+        if (shot.width == 160) CHECK(uniform - unknown > uniform / 4);
+    }
+}
+
 TEST_CASE("the tile kernel's lanes predict as the one-pixel kernel does",
           "[denoiser][files][kernel]") {
     // The tile kernel places, weighs and tests the plain 4x4 for a tile's pixels together in
