@@ -48,13 +48,6 @@ class BlockMask {
             on_[size_t(r) * size_t(blocks_) + size_t(c)] = 1;
     }
     bool any() const { return std::find(on_.begin(), on_.end(), 1) != on_.end(); }
-    // Some block of row y is on.
-    bool anyInRow(int y) const {
-        const int r = y - firstRow_;
-        if (r < 0 || r >= rows_) return false;
-        const auto row = on_.begin() + ptrdiff_t(r) * blocks_;
-        return std::find(row, row + blocks_, 1) != row + blocks_;
-    }
 
     // On wherever a block within `rows` rows and `columns` pixels of an on block is (within
     // the mask's range).

@@ -239,12 +239,13 @@ void fillBlockCodes(PreparedFrame& held) {
         std::vector<uint64_t> first, second;
         std::vector<uint8_t> uniform;     // the 4 taps from x are of one class
         std::vector<uint8_t> below;       // the tap is of the class of the tap below it
+        std::vector<uint8_t> same;        // the tap is of the class of its right neighbour
         std::vector<float> z, low, high;  // the taps' depths; the least and most of 4 from x
     };
     auto fillRow = [&](int y, Row& row) {
         const size_t n = size_t(w);
         for (auto* v : {&row.first, &row.second}) v->resize(n);
-        for (auto* v : {&row.uniform, &row.below}) v->resize(n);
+        for (auto* v : {&row.uniform, &row.below, &row.same}) v->resize(n);
         for (auto* v : {&row.z, &row.low, &row.high}) v->resize(n);
         for (int x = 0; x < w; ++x) {
             const TapClass c = tapClass(held, x, y);
@@ -256,11 +257,10 @@ void fillBlockCodes(PreparedFrame& held) {
             const uint16_t bits = tapDepthBits(c.id != kUnusableId, held.frame.z[p]);
             row.z[size_t(x)] = std::bit_cast<float>(uint32_t(bits) << 16);
         }
-        std::vector<uint8_t> same(n);  // as its right neighbour
         for (size_t x = 0; x + 1 < n; ++x)
-            same[x] = row.first[x] == row.first[x + 1] && row.second[x] == row.second[x + 1];
+            row.same[x] = row.first[x] == row.first[x + 1] && row.second[x] == row.second[x + 1];
         for (size_t x = 0; x + 3 < n; ++x) {
-            row.uniform[x] = same[x] & same[x + 1] & same[x + 2];
+            row.uniform[x] = row.same[x] & row.same[x + 1] & row.same[x + 2];
             row.low[x] =
                 std::min(std::min(row.z[x], row.z[x + 1]), std::min(row.z[x + 2], row.z[x + 3]));
             row.high[x] =

@@ -215,15 +215,16 @@ struct PlainLanes {
 // the depth test: the lane is the background's (never depth-tested), fails the id test on the
 // class's key (its depth then decides nothing), or its taps' depths, within the block's spread
 // of the first tap's, are within the tolerance of every expected depth. The margin (0.1% of the
-// tolerance) covers the rounding of the expected depths.
+// tolerance) covers the rounding of the expected depths. `key` is set to the first taps' keys.
 [[gnu::always_inline]] inline bool uniformGroup(const PreparedFrame& pred, Mask plain, Ints base,
                                                 const uint32_t* keys, Ints id, Ints purity,
                                                 Floats depth, Floats slopeX, Floats slopeY,
                                                 Floats tol, const Floats (&dx)[4],
-                                                const Floats (&dy)[4]) {
+                                                const Floats (&dy)[4], Ints& key) {
     const Ints code = gatherCodes(pred.blockCodes.data(), base);
     if (simd::any(plain & (code == int32_t(kMixedBlock)))) return false;
-    const Ints key = gather(keys, base), tapId = (key >> kKeyShift) & 0x0fffffff;
+    key = gather(keys, base);
+    const Ints tapId = (key >> kKeyShift) & 0x0fffffff;
     const Mask mismatch = (tapId != id) | ((key & purity) != purity);
     const Mask background = id == int32_t(kBackgroundId);
     Mask undecided = plain & ~background & ~mismatch;
@@ -273,10 +274,11 @@ struct PlainLanes {
     Mask bad{}, hidden{};
     Ints moves = Ints{} + int32_t(kMoveBits);
     Floats weightSum{};
-    if (uniformGroup(pred, plain, base, keys, id, purity, depth, slopeX, slopeY, tol, dx, dy)) {
+    if (Ints key; uniformGroup(pred, plain, base, keys, id, purity, depth, slopeX, slopeY, tol, dx,
+                               dy, key)) {
         // Every plain lane's 16 taps have one key, and pass the depth test (or need not take
         // it): the same weights, counts and tests, from the first tap's key alone.
-        const Ints key = gather(keys, base), tapId = (key >> kKeyShift) & 0x0fffffff;
+        const Ints tapId = (key >> kKeyShift) & 0x0fffffff;
         const Mask mismatch = (tapId != id) | ((key & purity) != purity);
         for (int t = 0; t < 16; ++t) {
             const Floats wt = wx[t & 3] * wy[t >> 2];

@@ -40,8 +40,6 @@ TEST_CASE("a block mask's runs and resizing keep its blocks", "[mask]") {
     runs.clear();
     m.forRuns(0, -6, 30, [&](int x0, int x1) { runs.emplace_back(x0, x1); });
     CHECK(runs.empty());
-    CHECK(m.anyInRow(1));
-    CHECK(!m.anyInRow(2));
     CHECK(m.any());
     const BlockMask r = m.resized(-1, 2, 0, 12);  // blocks 0 to 2, rows -1 to 1
     for (int y = -2; y < 4; ++y)
