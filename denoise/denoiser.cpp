@@ -199,7 +199,7 @@ DenoisedFrame Denoiser::denoiseTemporally(size_t current) const {
 
     // Tiles of 8x8: each pair's footprint of a tile (about 13x13 taps of 32 bytes) stays in L1
     // while the tile's pixels are predicted from it.
-    constexpr int kTile = 8;
+    constexpr int kTile = detail::kTileWidth;
     const int tilesX = (w + kTile - 1) / kTile, tilesY = (h + kTile - 1) / kTile;
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& r) {

@@ -858,7 +858,7 @@ Prediction predict(const PixelPoint& point, uint32_t id, bool pure, const PairPr
 
 namespace {
 
-constexpr int kMaxTilePixels = 64;
+constexpr int kMaxTilePixels = kTileWidth * kTileWidth;
 
 // One pixel of a tile: what every pair's prediction of it needs, and the running sums.
 // startPixel() writes every member: the constructor leaves them (64 pixels, 38 KB a tile).

@@ -80,6 +80,9 @@ struct Prediction {
 Prediction predict(const PixelPoint& point, uint32_t id, bool pure, const PairPredictor& pair,
                    const DenoiseOptions& options);
 
+// The tiles' size: kTileWidth x kTileWidth pixels, but at the frame's right and bottom edges.
+inline constexpr int kTileWidth = 8;
+
 // The temporal filter over one tile of the current frame (x0 <= x < x1, y0 <= y < y1): every
 // pair's prediction of every pixel, tile by tile and pair by pair so that a pair's footprint
 // of the tile stays in cache, blended per field into the pixel's own value (paper §3, with the

@@ -73,8 +73,20 @@ __attribute__((always_inline)) inline void blendPrediction(const Prediction& pr,
 }
 #endif
 
-[[gnu::always_inline]] inline void finishPixel(const PreparedFrame& cur, const TilePixel& t,
-                                               DenoisedFrame& out) {
+// A tile's results as finishPixel() makes them, per plane and pixel, written to the frame's
+// planes a row of the tile at a time: one pixel at a time they were 35 scattered stores, whose
+// misses filled the store buffer (a tenth of the tile kernel's time at 1080p).
+struct TileResults {
+    alignas(64) glm::vec3 field[kFieldCount][kMaxTilePixels];
+    uint8_t accepted[kFieldCount][kMaxTilePixels];
+    uint8_t unpredictable[kFieldCount][kMaxTilePixels];
+    // The pixel's drop reasons, the same for every field.
+    uint8_t idMismatch[kMaxTilePixels], offscreen[kMaxTilePixels], singular[kMaxTilePixels],
+        occluded[kMaxTilePixels];
+};
+
+[[gnu::always_inline]] inline void finishPixel(const PreparedFrame& cur, const TilePixel& t, int i,
+                                               TileResults& r) {
     const Frame& f = cur.frame;
     // Every value at once, as the blend adds them (Taps16's chunks of simd::Floats).
     alignas(64) float result[kTapFloats];
@@ -94,16 +106,47 @@ __attribute__((always_inline)) inline void blendPrediction(const Prediction& pr,
         const int l = 3 * k;
         // The shadow field's spatial filter belongs to its filtering: where no other frame
         // could be averaged the field passes through as rendered.
-        out.frame.fields[k][t.p] = (k == int(Field::Shadow) && t.count[l] == 1) || t.still
-                                       ? f.fields[k][t.p]
-                                       : glm::vec3(result[l], result[l + 1], result[l + 2]);
-        FieldAcceptance& acc = out.acceptance[size_t(k)];
-        acc.accepted[t.p] = uint8_t(t.count[l]);
-        if (acc.idMismatch.empty()) continue;  // DenoiseOptions::dropReasons off
-        acc.idMismatch[t.p] = uint8_t(t.idMismatch);
-        acc.offscreen[t.p] = uint8_t(t.offscreen);
-        acc.singular[t.p] = uint8_t(t.singular);
-        acc.occluded[t.p] = uint8_t(t.occluded);
-        acc.unpredictable[t.p] = uint8_t(t.unpredictable[l]);
+        r.field[k][i] = (k == int(Field::Shadow) && t.count[l] == 1) || t.still
+                            ? f.fields[k][t.p]
+                            : glm::vec3(result[l], result[l + 1], result[l + 2]);
+        r.accepted[k][i] = uint8_t(t.count[l]);
+        r.unpredictable[k][i] = uint8_t(t.unpredictable[l]);
+    }
+    r.idMismatch[i] = uint8_t(t.idMismatch);
+    r.offscreen[i] = uint8_t(t.offscreen);
+    r.singular[i] = uint8_t(t.singular);
+    r.occluded[i] = uint8_t(t.occluded);
+}
+
+// `count` values of `from` to `to`; a tile's full row (kTileWidth values) as a copy of known size.
+template <class T>
+[[gnu::always_inline]] inline void copyRow(const T* from, int count, T* to) {
+    if (count == kTileWidth)
+        std::memcpy(to, from, sizeof(T) * kTileWidth);
+    else
+        for (int x = 0; x < count; ++x) to[x] = from[x];
+}
+
+// The results of the tile's pixels (x0 <= x < x1, y0 <= y < y1), into the frame's planes.
+[[gnu::always_inline]] inline void finishTile(const PreparedFrame& cur, const TilePixel* tile,
+                                              int x0, int y0, int x1, int y1, DenoisedFrame& out) {
+    TileResults r;
+    const int width = x1 - x0, count = width * (y1 - y0);
+    for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], i, r);
+    const bool reasons = !out.acceptance[0].idMismatch.empty();  // DenoiseOptions::dropReasons
+    for (int y = y0; y < y1; ++y) {
+        const int i = (y - y0) * width;
+        const size_t p = size_t(y) * size_t(cur.frame.width) + size_t(x0);
+        for (int k = 0; k < kFieldCount; ++k) {
+            copyRow(&r.field[k][i], width, &out.frame.fields[k][p]);
+            FieldAcceptance& acc = out.acceptance[size_t(k)];
+            copyRow(&r.accepted[k][i], width, &acc.accepted[p]);
+            if (!reasons) continue;
+            copyRow(&r.idMismatch[i], width, &acc.idMismatch[p]);
+            copyRow(&r.offscreen[i], width, &acc.offscreen[p]);
+            copyRow(&r.singular[i], width, &acc.singular[p]);
+            copyRow(&r.occluded[i], width, &acc.occluded[p]);
+            copyRow(&r.unpredictable[k][i], width, &acc.unpredictable[p]);
+        }
     }
 }

@@ -473,7 +473,7 @@ void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
     int moving = 0;  // pixels that are predicted
     for (int i = 0; i < count; ++i) moving += !tile[i].still;
     if (moving == 0 || pairs.empty()) {
-        for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], out);
+        finishTile(cur, tile, x0, y0, x1, y1, out);
         return;
     }
     const TileLanes lanes = lanesOf(tile, count);
@@ -542,5 +542,5 @@ void filterTile(const PreparedFrame& cur, std::span<const PairPredictor> pairs,
         }
     }
     if (options.blendThreshold > 0.0f) estimateSharedBias(cur, std::span(tile, size_t(count)));
-    for (int i = 0; i < count; ++i) finishPixel(cur, tile[i], out);
+    finishTile(cur, tile, x0, y0, x1, y1, out);
 }
