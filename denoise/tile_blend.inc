@@ -75,7 +75,7 @@ __attribute__((always_inline)) inline void blendPrediction(const Prediction& pr,
 
 // A tile's results as finishPixel() makes them, per plane and pixel, written to the frame's
 // planes a row of the tile at a time: one pixel at a time they were 35 scattered stores, whose
-// misses filled the store buffer (a tenth of the tile kernel's time at 1080p).
+// misses filled the store buffer (a tenth of the tile kernel's samples at 1080p; rows: -4%).
 struct TileResults {
     alignas(64) glm::vec3 field[kFieldCount][kMaxTilePixels];
     uint8_t accepted[kFieldCount][kMaxTilePixels];
