@@ -23,7 +23,7 @@ if(MCNR_BUILD_BENCHMARKS)
   target_compile_definitions(mcnr_bench PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
   # Denoiser milliseconds per frame (Google Benchmark).
-  add_executable(mcnr_bench_denoise bench_denoise.cpp)
+  add_executable(mcnr_bench_denoise bench_denoise.cpp bench_push_floor.cpp)
   target_link_libraries(mcnr_bench_denoise PRIVATE mcnr_renderer benchmark::benchmark)
   target_include_directories(mcnr_bench_denoise PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_definitions(mcnr_bench_denoise PRIVATE MCNR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

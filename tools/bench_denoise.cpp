@@ -4,6 +4,9 @@
 // per_render is a push's time over that of rendering as many pixels at the paper's sampling,
 // timed beside it (the median of the repetition's pairs).
 //   build/mcnr_bench_denoise --benchmark_repetitions=5
+// The floors of a push, memory included, are in bench_push_floor.cpp.
+#include "tools/bench_denoise.h"
+
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <tbb/blocked_range.h>
@@ -41,8 +44,9 @@ const std::vector<Frame>& frames(int width, int height) {
     return v;
 }
 
-// Seconds per pixel of a render of paper-wood at the paper's sampling (320x243, frame 15), on
-// the threads the caller allows.
+}  // namespace
+
+namespace mcnr::bench {
 double renderSecondsPerPixel() {
     static Renderer renderer(paperWood(320, 243));
     static Frame f;
@@ -51,6 +55,16 @@ double renderSecondsPerPixel() {
     const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
     return took.count() / (320.0 * 243.0);
 }
+
+double medianOf(std::vector<double>& values) {
+    std::nth_element(values.begin(), values.begin() + ptrdiff_t(values.size() / 2), values.end());
+    return values[values.size() / 2];
+}
+}  // namespace mcnr::bench
+
+namespace {
+using mcnr::bench::medianOf;
+using mcnr::bench::renderSecondsPerPixel;
 
 void BM_DenoiseFrame(benchmark::State& state) {
     const int width = int(state.range(0)), height = int(state.range(1)), n = int(state.range(2));
@@ -93,9 +107,7 @@ void BM_DenoiseFrame(benchmark::State& state) {
     state.counters["Mpixel_per_s"] = benchmark::Counter(
         double(width) * height * 1e-6 * double(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["faults_per_push"] = faults / double(state.iterations());
-    std::nth_element(perRender.begin(), perRender.begin() + ptrdiff_t(perRender.size() / 2),
-                     perRender.end());
-    state.counters["per_render"] = perRender[perRender.size() / 2];  // the target: 0.3
+    state.counters["per_render"] = medianOf(perRender);  // the target: 0.3
 }
 
 // The arithmetic floor of the paper's kernel: per pixel, n - 1 predictions of 16 taps, each tap
