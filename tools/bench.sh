@@ -6,8 +6,8 @@
 # 2. throughput into DIR/throughput.txt: mcnr_bench (renderer rays/s, the Embree ray-cast
 #    floor, 1 thread against all), mcnr_bench_denoise (ms per frame at 320x243 and 1920x1080,
 #    n = 3, 5, 9, 1 and 2 threads, and per_render: over a render of as many pixels at the
-#    paper's sampling; the floors of a push beside them) and the peak memory of `mcnr run` on paper-wood, and (not
-#    with --quick) on paper-wood-1080p, 12 frames.
+#    paper's sampling; the floors of a push beside them) and the peak memory of `mcnr run`
+#    on paper-wood, and (not with --quick) on paper-wood-1080p, 12 frames.
 # --no-sweep: the throughput only.
 set -euo pipefail
 quick=()

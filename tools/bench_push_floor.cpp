@@ -153,10 +153,12 @@ __attribute__((target("arch=x86-64-v4"), noinline)) void kernelFloorTile(FloorPl
         for (int x = x0; x < x1; ++x) writeNewestTap(f, x, y);
     static thread_local std::vector<FloatTap> footprints;
     if (!perRead) {
+        // The taps the tile's 4x4s read: one before the tile and two after, within the apron.
+        const int w = x1 - x0 + 3, h = y1 - y0 + 3;
         footprints.resize(predictors * kFootprint * kFootprint);
         for (size_t k = 0; k < predictors; ++k)
-            for (int j = 0; j < kFootprint; ++j)
-                for (int i = 0; i < kFootprint; ++i)
+            for (int j = 0; j < h; ++j)
+                for (int i = 0; i < w; ++i)
                     _mm512_store_ps(
                         footprints[(k * kFootprint + size_t(j)) * kFootprint + size_t(i)].v,
                         loadTap(&f.taps[k][f.tap(x0 - 1 + i, y0 - 1 + j)]));
